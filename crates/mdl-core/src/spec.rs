@@ -1,0 +1,191 @@
+//! What the painter must know about a robot to interpret its statements: body radius and sensor
+//! mounting geometry for each configuration `P_C` (§4.3, Fig. 16). A reconfigured robot's readings are
+//! painted with the mounts of the configuration recorded in each statement.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::statement::ConfigId;
+
+/// A sonar transducer: where it sits on the body and how it sees.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SonarMount {
+    /// Offset from the body centre in the robot frame (+x ahead, +y left), world units.
+    pub offset_x: f64,
+    pub offset_y: f64,
+    /// Direction of the beam axis relative to the robot heading, radians.
+    pub heading: f64,
+    /// Full opening angle of the cone, radians, in (0, π).
+    pub beam_width: f64,
+    /// Longest range the transducer reports, world units.
+    pub max_range: f64,
+}
+
+/// A laser range finder: a single ray.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LaserMount {
+    pub offset_x: f64,
+    pub offset_y: f64,
+    pub heading: f64,
+    pub max_range: f64,
+}
+
+/// The contact (bump) sensor at the front of the body; on a hit it paints a patch `width` wide and
+/// `depth` deep directly ahead of the body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ContactMount {
+    pub width: f64,
+    pub depth: f64,
+}
+
+/// One configuration of the robot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConfigSpec {
+    /// Body radius in this configuration, world units.
+    pub radius: f64,
+    #[serde(default)]
+    pub sonars: Vec<SonarMount>,
+    #[serde(default)]
+    pub lasers: Vec<LaserMount>,
+    #[serde(default)]
+    pub contact: Option<ContactMount>,
+    /// Half thickness of the occupied arc a sonar echo paints, world units. The painter never paints
+    /// an arc thinner than one cell, so every cell the arc passes through is marked.
+    #[serde(default)]
+    pub echo_half_thickness: f64,
+}
+
+/// Everything the painter needs about one robot. Configuration `ConfigId(i)` is `configs[i]`; a
+/// statement whose configuration is ∅ uses configuration 0.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotSpec {
+    pub configs: Vec<ConfigSpec>,
+}
+
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SpecError {
+    #[error("robot spec has no configurations")]
+    NoConfigs,
+    #[error("robot spec field `{field}` is {value}: {why}")]
+    Invalid {
+        field: String,
+        value: f64,
+        why: &'static str,
+    },
+}
+
+impl RobotSpec {
+    /// The dissertation's robot (§5.1.2): radius 5 in a 100 × 100 world, a ring of 8 sonars equally
+    /// spaced round the body, a contact sensor ahead. Beam width 30° and range 30 are this project's
+    /// choice; the dissertation does not state them.
+    pub fn paper_robot() -> Self {
+        Self::ring_robot(5.0, 8, 30f64.to_radians(), 30.0)
+    }
+
+    /// A disc of `radius` with `n` sonars equally spaced on its rim, the first pointing ahead.
+    pub fn ring_robot(radius: f64, n: usize, beam_width: f64, max_range: f64) -> Self {
+        let sonars = (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                SonarMount {
+                    offset_x: radius * a.cos(),
+                    offset_y: radius * a.sin(),
+                    heading: a,
+                    beam_width,
+                    max_range,
+                }
+            })
+            .collect();
+        RobotSpec {
+            configs: vec![ConfigSpec {
+                radius,
+                sonars,
+                lasers: vec![LaserMount {
+                    offset_x: radius,
+                    offset_y: 0.0,
+                    heading: 0.0,
+                    max_range: 2.0 * max_range,
+                }],
+                contact: Some(ContactMount {
+                    width: radius,
+                    depth: 1.0,
+                }),
+                echo_half_thickness: 0.5,
+            }],
+        }
+    }
+
+    /// The configuration a statement refers to, or `None` if the spec has no such configuration.
+    pub fn config(&self, id: Option<ConfigId>) -> Option<&ConfigSpec> {
+        self.configs.get(id.map_or(0, |c| c.0 as usize))
+    }
+
+    /// Checks every number is finite and in range, naming the first bad field.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        if self.configs.is_empty() {
+            return Err(SpecError::NoConfigs);
+        }
+        let bad = |field: String, value: f64, why: &'static str| {
+            Err(SpecError::Invalid { field, value, why })
+        };
+        for (ci, c) in self.configs.iter().enumerate() {
+            let p = format!("configs[{ci}]");
+            if !(c.radius.is_finite() && c.radius > 0.0) {
+                return bad(format!("{p}.radius"), c.radius, "must be finite and > 0");
+            }
+            if !(c.echo_half_thickness.is_finite() && c.echo_half_thickness >= 0.0) {
+                return bad(
+                    format!("{p}.echo_half_thickness"),
+                    c.echo_half_thickness,
+                    "must be finite and >= 0",
+                );
+            }
+            for (si, s) in c.sonars.iter().enumerate() {
+                let q = format!("{p}.sonars[{si}]");
+                for (name, v) in [
+                    ("offset_x", s.offset_x),
+                    ("offset_y", s.offset_y),
+                    ("heading", s.heading),
+                ] {
+                    if !v.is_finite() {
+                        return bad(format!("{q}.{name}"), v, "must be finite");
+                    }
+                }
+                if !(s.beam_width > 0.0 && s.beam_width < std::f64::consts::PI) {
+                    return bad(
+                        format!("{q}.beam_width"),
+                        s.beam_width,
+                        "must be in (0, π) radians",
+                    );
+                }
+                if !(s.max_range.is_finite() && s.max_range > 0.0) {
+                    return bad(format!("{q}.max_range"), s.max_range, "must be finite and > 0");
+                }
+            }
+            for (li, l) in c.lasers.iter().enumerate() {
+                let q = format!("{p}.lasers[{li}]");
+                for (name, v) in [
+                    ("offset_x", l.offset_x),
+                    ("offset_y", l.offset_y),
+                    ("heading", l.heading),
+                ] {
+                    if !v.is_finite() {
+                        return bad(format!("{q}.{name}"), v, "must be finite");
+                    }
+                }
+                if !(l.max_range.is_finite() && l.max_range > 0.0) {
+                    return bad(format!("{q}.max_range"), l.max_range, "must be finite and > 0");
+                }
+            }
+            if let Some(k) = &c.contact {
+                if !(k.width.is_finite() && k.width > 0.0) {
+                    return bad(format!("{p}.contact.width"), k.width, "must be finite and > 0");
+                }
+                if !(k.depth.is_finite() && k.depth > 0.0) {
+                    return bad(format!("{p}.contact.depth"), k.depth, "must be finite and > 0");
+                }
+            }
+        }
+        Ok(())
+    }
+}
