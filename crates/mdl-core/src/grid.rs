@@ -161,7 +161,9 @@ impl LabelTable {
     }
 
     pub fn get(&self, label: crate::LabelId) -> Option<&Tag> {
-        (label.0 as usize).checked_sub(1).and_then(|i| self.tags.get(i))
+        (label.0 as usize)
+            .checked_sub(1)
+            .and_then(|i| self.tags.get(i))
     }
 }
 

@@ -1,1 +1,325 @@
-//! (in progress)
+//! The statement log: the append-only Map Description List of one robot, its registry points and the
+//! block pointer of §4.9 / Table 6.
+//!
+//! Recorded poses are never edited. A fix (a waypoint answer, or the return-to-start reasoning of
+//! §4.9) states where the robot really was at one statement; the error Δ between that and the
+//! *currently corrected* pose there is spread over the block since the previous fix by a TDT, which
+//! sets each statement's pose CorFac. The block pointer then moves to the fix: the next block starts
+//! from the fix's correction (its `carry`), which statements after the fix inherit until the next fix
+//! writes their own CorFac. Because the fixes themselves are kept, corrections can be cleared and
+//! rebuilt with another engine, and the result is the same as if that engine had been used all along.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::statement::{Mds, PoseCorrection, Time};
+use crate::tdt::{check_fractions, Tdt, TdtError};
+
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum LogError {
+    #[error("statement {index}: time {got} is earlier than the previous statement's time {last}; times must be non-decreasing")]
+    TimeWentBack { index: usize, last: u64, got: u64 },
+    #[error("statement {index}: `{field}` is not a finite number")]
+    NonFinite { index: usize, field: &'static str },
+    #[error(
+        "fix at statement {at} is outside the current block (statements {block_start}..{len})"
+    )]
+    FixOutsideBlock {
+        at: usize,
+        block_start: usize,
+        len: usize,
+    },
+    #[error("fix at statement {at}: the statement has no recorded location to correct")]
+    FixWithoutLocation { at: usize },
+    #[error("fix at statement {at}: fixed pose `{field}` is not a finite number")]
+    FixNonFinite { at: usize, field: &'static str },
+    #[error("TDT `{engine}` failed: {source}")]
+    Tdt {
+        engine: &'static str,
+        #[source]
+        source: TdtError,
+    },
+}
+
+/// Where a fix says the robot really was.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FixedPose {
+    pub x: f64,
+    pub y: f64,
+    /// The true heading, when the fix can tell it; only then is heading corrected.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<f64>,
+}
+
+/// A registry point: the observation, kept so corrections can be rebuilt with any engine.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RegistryPoint {
+    /// Index of the statement at which the fix was taken.
+    pub at: usize,
+    pub fixed: FixedPose,
+}
+
+/// What applying one fix did.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AppliedFix {
+    pub point: RegistryPoint,
+    /// The error detected at the fix, relative to the correction already in force there.
+    pub delta: PoseCorrection,
+    /// The correction of the fix statement afterwards: the next block's carry.
+    pub total: PoseCorrection,
+    /// First statement of the corrected block.
+    pub block_start: usize,
+}
+
+/// One robot's Map Description List.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct MdlLog {
+    statements: Vec<Mds>,
+    registry: Vec<RegistryPoint>,
+    /// One entry per registry point whose correction is currently applied (all of them, unless
+    /// corrections were cleared).
+    applied: Vec<AppliedFix>,
+    block_start: usize,
+}
+
+/// Smallest signed difference `a − b` of two angles, in (−π, π].
+fn angle_diff(a: f64, b: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    let d = (a - b).rem_euclid(tau);
+    if d > std::f64::consts::PI {
+        d - tau
+    } else {
+        d
+    }
+}
+
+impl MdlLog {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Builds a log from statements, checking each as [`MdlLog::append`] does.
+    pub fn from_statements(statements: impl IntoIterator<Item = Mds>) -> Result<Self, LogError> {
+        let mut log = MdlLog::new();
+        for s in statements {
+            log.append(s)?;
+        }
+        Ok(log)
+    }
+
+    /// Appends a statement and returns its index. Rejects a time earlier than the last statement's
+    /// and any non-finite number.
+    pub fn append(&mut self, mds: Mds) -> Result<usize, LogError> {
+        let index = self.statements.len();
+        if let Some(last) = self.statements.last() {
+            if mds.time < last.time {
+                return Err(LogError::TimeWentBack {
+                    index,
+                    last: last.time.0,
+                    got: mds.time.0,
+                });
+            }
+        }
+        if let Some(field) = mds.position.first_non_finite().or_else(|| {
+            mds.action_reaction
+                .as_ref()
+                .and_then(|ar| ar.first_non_finite())
+        }) {
+            return Err(LogError::NonFinite { index, field });
+        }
+        if let Some(p) = &mds.corfac.pose {
+            if !(p.dx.is_finite() && p.dy.is_finite() && p.dtheta.is_finite()) {
+                return Err(LogError::NonFinite {
+                    index,
+                    field: "corfac.pose",
+                });
+            }
+        }
+        self.statements.push(mds);
+        Ok(index)
+    }
+
+    pub fn len(&self) -> usize {
+        self.statements.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.statements.is_empty()
+    }
+    pub fn statements(&self) -> &[Mds] {
+        &self.statements
+    }
+    pub fn get(&self, index: usize) -> Option<&Mds> {
+        self.statements.get(index)
+    }
+    pub fn last_time(&self) -> Option<Time> {
+        self.statements.last().map(|m| m.time)
+    }
+    /// The block pointer: first statement of the block the next fix will correct.
+    pub fn block_start(&self) -> usize {
+        self.block_start
+    }
+    pub fn registry_points(&self) -> &[RegistryPoint] {
+        &self.registry
+    }
+    pub fn applied_fixes(&self) -> &[AppliedFix] {
+        &self.applied
+    }
+
+    /// The correction in force after the last applied fix; statements after it inherit it.
+    pub fn carry(&self) -> PoseCorrection {
+        self.applied
+            .last()
+            .map_or(PoseCorrection::ZERO, |f| f.total)
+    }
+
+    /// The pose correction painting applies to statement `index`: its own CorFac, else the carry of
+    /// the last applied fix before it, else none.
+    pub fn effective_pose_correction(&self, index: usize) -> PoseCorrection {
+        if let Some(p) = self.statements.get(index).and_then(|m| m.corfac.pose) {
+            return p;
+        }
+        let k = self.applied.partition_point(|f| f.point.at < index);
+        k.checked_sub(1)
+            .map_or(PoseCorrection::ZERO, |k| self.applied[k].total)
+    }
+
+    /// Statements `range` paired with the pose correction painting applies to each, in order,
+    /// without allocating.
+    pub fn corrected(
+        &self,
+        range: std::ops::Range<usize>,
+    ) -> impl Iterator<Item = (&Mds, PoseCorrection)> + '_ {
+        let start = range.start.min(self.statements.len());
+        let end = range.end.min(self.statements.len()).max(start);
+        let mut next_fix = self.applied.partition_point(|f| f.point.at < start);
+        let mut carry = next_fix
+            .checked_sub(1)
+            .map_or(PoseCorrection::ZERO, |k| self.applied[k].total);
+        self.statements[start..end]
+            .iter()
+            .enumerate()
+            .map(move |(k, m)| {
+                let i = start + k;
+                let c = m.corfac.pose.unwrap_or(carry);
+                while next_fix < self.applied.len() && self.applied[next_fix].point.at <= i {
+                    carry = self.applied[next_fix].total;
+                    next_fix += 1;
+                }
+                (m, c)
+            })
+    }
+
+    /// Applies a fix taken at statement `at` (which must lie in the current block) with `engine`:
+    /// writes the pose CorFac of every statement from the block pointer to `at`, records the
+    /// registry point and moves the block pointer to `at`.
+    pub fn apply_fix(
+        &mut self,
+        at: usize,
+        fixed: FixedPose,
+        engine: &dyn Tdt,
+    ) -> Result<AppliedFix, LogError> {
+        let len = self.statements.len();
+        if at < self.block_start || at >= len {
+            return Err(LogError::FixOutsideBlock {
+                at,
+                block_start: self.block_start,
+                len,
+            });
+        }
+        for (field, v) in [("x", fixed.x), ("y", fixed.y)] {
+            if !v.is_finite() {
+                return Err(LogError::FixNonFinite { at, field });
+            }
+        }
+        if fixed.rotation.is_some_and(|r| !r.is_finite()) {
+            return Err(LogError::FixNonFinite {
+                at,
+                field: "rotation",
+            });
+        }
+        let point = RegistryPoint { at, fixed };
+        let applied = self.correct_block(point, engine)?;
+        self.registry.push(point);
+        Ok(applied)
+    }
+
+    fn correct_block(
+        &mut self,
+        point: RegistryPoint,
+        engine: &dyn Tdt,
+    ) -> Result<AppliedFix, LogError> {
+        let at = point.at;
+        let start = self.block_start;
+        let m = &self.statements[at];
+        let loc = m
+            .position
+            .location
+            .ok_or(LogError::FixWithoutLocation { at })?;
+        let carry = self.carry();
+        let dtheta = match (point.fixed.rotation, m.position.rotation) {
+            (Some(t), Some(r)) => angle_diff(t, r + carry.dtheta),
+            _ => 0.0,
+        };
+        let delta = PoseCorrection {
+            dx: point.fixed.x - (loc.x + carry.dx),
+            dy: point.fixed.y - (loc.y + carry.dy),
+            dtheta,
+        };
+        let total = PoseCorrection {
+            dx: point.fixed.x - loc.x,
+            dy: point.fixed.y - loc.y,
+            dtheta: carry.dtheta + dtheta,
+        };
+        let block = &self.statements[start..=at];
+        let mut fractions = Vec::with_capacity(block.len());
+        let tdt_err = |source| LogError::Tdt {
+            engine: engine.name(),
+            source,
+        };
+        engine.fractions(block, &mut fractions).map_err(tdt_err)?;
+        check_fractions(block.len(), &fractions).map_err(tdt_err)?;
+        for (m, &f) in self.statements[start..=at].iter_mut().zip(&fractions) {
+            // Exact end points: the block start keeps the carry, the fix lands exactly on the fix.
+            m.corfac.pose = Some(if f == 0.0 {
+                carry
+            } else if f == 1.0 {
+                total
+            } else {
+                carry.lerp(total, f)
+            });
+        }
+        let applied = AppliedFix {
+            point,
+            delta,
+            total,
+            block_start: start,
+        };
+        self.applied.push(applied);
+        self.block_start = at;
+        Ok(applied)
+    }
+
+    /// Removes every correction factor (all four elements) from every statement. Registry points
+    /// are kept, so [`MdlLog::reapply`] can rebuild the pose corrections.
+    pub fn clear_corrections(&mut self) {
+        for m in &mut self.statements {
+            m.corfac = Default::default();
+        }
+        self.applied.clear();
+    }
+
+    /// Rebuilds every pose correction from the recorded registry points with `engine`. Other
+    /// correction elements are left as they are.
+    pub fn reapply(&mut self, engine: &dyn Tdt) -> Result<(), LogError> {
+        for m in &mut self.statements {
+            m.corfac.pose = None;
+        }
+        self.applied.clear();
+        self.block_start = 0;
+        let points = self.registry.clone();
+        for p in points {
+            self.correct_block(p, engine)?;
+        }
+        Ok(())
+    }
+}

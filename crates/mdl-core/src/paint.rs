@@ -1,1 +1,568 @@
-//! (in progress)
+//! The painter Ψ (Eq. 18): turns statements into a local map with the brushes of Fig. 19.
+//!
+//! This is the hot loop of the whole system: every correction repaints a robot's whole log. Every
+//! brush is a union of convex pieces (cone, disc, band, annulus sector), so it is rasterised row by
+//! row: for each grid row one square root and a few divisions give the span of cells whose centres
+//! lie inside, and the span is filled with `slice::fill` (a memset). Trigonometry is per statement
+//! (one `sin_cos` of the heading; mount angles are pre-rotated once per painter), never per cell.
+//! Painting allocates nothing.
+//!
+//! Painting is in time order and later statements overwrite earlier ones. Within one sonar ring
+//! all free cones are painted before any echo arc, so one beam's cone never erases a neighbour's echo.
+//! A brush's label (if any) is written to band b3 on every cell the statement paints; statements
+//! without a label leave b3 alone, so a terrain tag survives later sensor sweeps.
+
+use std::ops::Range;
+
+use crate::grid::{LocalMap, FREE, OCCUPIED};
+use crate::log::MdlLog;
+use crate::spec::{RobotSpec, SpecError};
+use crate::statement::{ActionReaction, BrushKind, Mds, PoseCorrection};
+
+/// Whether painting applies the correction factors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PaintMode {
+    /// Exactly what the robot recorded.
+    Raw,
+    /// Recorded values with every correction factor applied.
+    Corrected,
+}
+
+/// What one painting call did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PaintStats {
+    /// Statements whose brush painted (a null brush counts as painted: it had nothing to paint).
+    pub painted: usize,
+    /// Statements that could not be painted: no location or heading, or a configuration the robot
+    /// spec does not have.
+    pub skipped: usize,
+    /// Cell writes, counting a cell once per write (the benchmarks' work measure).
+    pub cells_written: u64,
+}
+
+impl std::ops::AddAssign for PaintStats {
+    fn add_assign(&mut self, o: Self) {
+        self.painted += o.painted;
+        self.skipped += o.skipped;
+        self.cells_written += o.cells_written;
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Mount {
+    offset_x: f64,
+    offset_y: f64,
+    cos: f64,
+    sin: f64,
+    cos_half: f64,
+    sin_half: f64,
+    max_range: f64,
+}
+
+#[derive(Debug, Clone)]
+struct PreparedConfig {
+    radius: f64,
+    sonars: Vec<Mount>,
+    lasers: Vec<Mount>,
+    contact: Option<(f64, f64)>,
+    echo_half_thickness: f64,
+}
+
+/// A painter for one robot: its spec with every mount angle turned into a rotation once.
+#[derive(Debug, Clone)]
+pub struct Painter {
+    configs: Vec<PreparedConfig>,
+}
+
+/// A 2-vector.
+type V = (f64, f64);
+
+#[inline]
+fn rotate(v: V, c: f64, s: f64) -> V {
+    (v.0 * c - v.1 * s, v.0 * s + v.1 * c)
+}
+
+/// Empty interval marker.
+const NONE: V = (1.0, -1.0);
+
+/// Intersects `[lo, hi]` with `{dx : a·dx + b ≥ 0}`.
+#[inline]
+fn clip(iv: V, a: f64, b: f64) -> V {
+    if a > 0.0 {
+        (iv.0.max(-b / a), iv.1)
+    } else if a < 0.0 {
+        (iv.0, iv.1.min(-b / a))
+    } else if b >= 0.0 {
+        iv
+    } else {
+        NONE
+    }
+}
+
+/// Row `dy` of the disc of squared radius `r2` round the origin.
+#[inline]
+fn disc_row(dy: f64, r2: f64) -> V {
+    let s2 = r2 - dy * dy;
+    if s2 < 0.0 {
+        NONE
+    } else {
+        let s = s2.sqrt();
+        (-s, s)
+    }
+}
+
+/// Row `dy` of the cone with apex at the origin between the edge directions `right` (clockwise
+/// edge) and `left`, cut at squared radius `r2`. The cone is narrower than a half plane.
+#[inline]
+fn sector_row(dy: f64, r2: f64, left: V, right: V) -> V {
+    let iv = disc_row(dy, r2);
+    if iv.0 > iv.1 {
+        return iv;
+    }
+    // cross(right, d) ≥ 0 and cross(d, left) ≥ 0.
+    let iv = clip(iv, -right.1, right.0 * dy);
+    clip(iv, left.1, -dy * left.0)
+}
+
+/// Row `dy` of the band `t_lo ≤ d·u ≤ t_hi`, `|u × d| ≤ half_w` (u a unit vector).
+#[inline]
+fn band_row(dy: f64, u: V, t_lo: f64, t_hi: f64, half_w: f64) -> V {
+    let iv = (f64::NEG_INFINITY, f64::INFINITY);
+    let iv = clip(iv, u.0, u.1 * dy - t_lo);
+    let iv = clip(iv, -u.0, t_hi - u.1 * dy);
+    let iv = clip(iv, u.1, half_w - u.0 * dy);
+    clip(iv, -u.1, u.0 * dy + half_w)
+}
+
+#[inline]
+fn union(a: V, b: V) -> V {
+    if a.0 > a.1 {
+        b
+    } else if b.0 > b.1 {
+        a
+    } else {
+        (a.0.min(b.0), a.1.max(b.1))
+    }
+}
+
+/// The three bands as mutable slices plus the grid geometry, for one painting call.
+struct Canvas<'a> {
+    width: usize,
+    height: usize,
+    res: f64,
+    inv_res: f64,
+    ox: f64,
+    oy: f64,
+    occupancy: &'a mut [u8],
+    known: &'a mut [u8],
+    labels: &'a mut [u8],
+    written: u64,
+}
+
+impl Canvas<'_> {
+    /// Rows whose centre y lies in `[y_lo, y_hi]`.
+    #[inline]
+    fn rows(&self, y_lo: f64, y_hi: f64) -> Range<usize> {
+        let lo = ((y_lo - self.oy) * self.inv_res - 0.5).ceil().max(0.0);
+        let hi = ((y_hi - self.oy) * self.inv_res - 0.5).floor() + 1.0;
+        let hi = hi.min(self.height as f64);
+        if !(hi > lo) {
+            return 0..0;
+        }
+        lo as usize..hi as usize
+    }
+
+    /// Fills the cells of row `iy` whose centre x lies in `[x_lo, x_hi]`.
+    #[inline]
+    fn span(&mut self, iy: usize, x_lo: f64, x_hi: f64, value: u8, label: Option<u8>) {
+        if !(x_lo <= x_hi) {
+            return;
+        }
+        let lo = ((x_lo - self.ox) * self.inv_res - 0.5).ceil().max(0.0);
+        let hi = (((x_hi - self.ox) * self.inv_res - 0.5).floor() + 1.0).min(self.width as f64);
+        if !(hi > lo) {
+            return;
+        }
+        let row = iy * self.width;
+        let cells = row + lo as usize..row + hi as usize;
+        self.written += cells.len() as u64;
+        self.occupancy[cells.clone()].fill(value);
+        self.known[cells.clone()].fill(1);
+        if let Some(l) = label {
+            self.labels[cells].fill(l);
+        }
+    }
+
+    /// Paints the cells of a shape given, per row centre `y`, up to two x intervals relative to
+    /// `cx` (empty intervals have lo > hi).
+    #[inline]
+    fn shape(
+        &mut self,
+        cx: f64,
+        cy: f64,
+        y_range: V,
+        value: u8,
+        label: Option<u8>,
+        mut row: impl FnMut(f64) -> [V; 2],
+    ) {
+        for iy in self.rows(y_range.0, y_range.1) {
+            let dy = self.oy + (iy as f64 + 0.5) * self.res - cy;
+            for (lo, hi) in row(dy) {
+                self.span(iy, cx + lo, cx + hi, value, label);
+            }
+        }
+    }
+
+    /// Free cone of radius `r` from `p` along `u` with half angle given by (cos, sin).
+    fn cone(&mut self, p: V, u: V, half: V, r: f64, label: Option<u8>) {
+        let left = rotate(u, half.0, half.1);
+        let right = rotate(u, half.0, -half.1);
+        let y_range = sector_y_extent(p, u, half.0, left, right, r);
+        let r2 = r * r;
+        self.shape(p.0, p.1, y_range, FREE, label, |dy| {
+            [sector_row(dy, r2, left, right), NONE]
+        });
+    }
+
+    /// Occupied arc of the cone at range `r`, `w` thick on each side.
+    fn arc(&mut self, p: V, u: V, half: V, r: f64, w: f64, label: Option<u8>) {
+        let left = rotate(u, half.0, half.1);
+        let right = rotate(u, half.0, -half.1);
+        let r_out = r + w;
+        let r_in = (r - w).max(0.0);
+        let y_range = sector_y_extent(p, u, half.0, left, right, r_out);
+        let (ro2, ri2) = (r_out * r_out, r_in * r_in);
+        self.shape(p.0, p.1, y_range, OCCUPIED, label, |dy| {
+            let outer = sector_row(dy, ro2, left, right);
+            let inner = disc_row(dy, ri2);
+            if inner.0 > inner.1 {
+                [outer, NONE]
+            } else {
+                [
+                    (outer.0, outer.1.min(inner.0)),
+                    (outer.0.max(inner.1), outer.1),
+                ]
+            }
+        });
+    }
+
+    /// Grid traversal (Amanatides–Woo) of the segment from `p` along unit `u` for `len`, painting
+    /// every cell it crosses free, and the cell at its end occupied when `hit`.
+    fn ray(&mut self, p: V, u: V, len: f64, hit: bool, label: Option<u8>) {
+        let gx = (p.0 - self.ox) * self.inv_res;
+        let gy = (p.1 - self.oy) * self.inv_res;
+        let glen = len * self.inv_res;
+        let (mut ix, mut iy) = (gx.floor() as i64, gy.floor() as i64);
+        let step_x: i64 = if u.0 > 0.0 { 1 } else { -1 };
+        let step_y: i64 = if u.1 > 0.0 { 1 } else { -1 };
+        let next = |g: f64, i: i64, d: f64| -> (f64, f64) {
+            if d > 0.0 {
+                (((i + 1) as f64 - g) / d, 1.0 / d)
+            } else if d < 0.0 {
+                ((g - i as f64) / -d, -1.0 / d)
+            } else {
+                (f64::INFINITY, f64::INFINITY)
+            }
+        };
+        let (mut tx, dtx) = next(gx, ix, u.0);
+        let (mut ty, dty) = next(gy, iy, u.1);
+        let end = (p.0 + u.0 * len, p.1 + u.1 * len);
+        let end_cell = (
+            ((end.0 - self.ox) * self.inv_res).floor() as i64,
+            ((end.1 - self.oy) * self.inv_res).floor() as i64,
+        );
+        // Bounded: a segment of length L crosses at most 2·L + 2 cells.
+        for _ in 0..(2.0 * glen + 3.0) as usize {
+            if (ix, iy) == end_cell {
+                break;
+            }
+            self.cell(ix, iy, FREE, label);
+            if tx.min(ty) > glen {
+                break;
+            }
+            if tx < ty {
+                tx += dtx;
+                ix += step_x;
+            } else {
+                ty += dty;
+                iy += step_y;
+            }
+        }
+        if hit {
+            self.cell(end_cell.0, end_cell.1, OCCUPIED, label);
+        } else {
+            self.cell(end_cell.0, end_cell.1, FREE, label);
+        }
+    }
+
+    #[inline]
+    fn cell(&mut self, ix: i64, iy: i64, value: u8, label: Option<u8>) {
+        if ix >= 0 && iy >= 0 && (ix as usize) < self.width && (iy as usize) < self.height {
+            let i = iy as usize * self.width + ix as usize;
+            self.occupancy[i] = value;
+            self.known[i] = 1;
+            if let Some(l) = label {
+                self.labels[i] = l;
+            }
+            self.written += 1;
+        }
+    }
+}
+
+/// y extent of the cone sector from `p` along `u` (half angle cosine `cos_half`) cut at `r`.
+#[inline]
+fn sector_y_extent(p: V, u: V, cos_half: f64, left: V, right: V, r: f64) -> V {
+    let lo = p.1.min(p.1 + r * left.1).min(p.1 + r * right.1);
+    let hi = p.1.max(p.1 + r * left.1).max(p.1 + r * right.1);
+    // The arc reaches straight up (down) when that direction lies inside the cone.
+    let hi = if u.1 >= cos_half { p.1 + r } else { hi };
+    let lo = if -u.1 >= cos_half { p.1 - r } else { lo };
+    (lo, hi)
+}
+
+impl Painter {
+    pub fn new(spec: &RobotSpec) -> Result<Self, SpecError> {
+        spec.validate()?;
+        let mount = |ox: f64, oy: f64, heading: f64, half: f64, max_range: f64| {
+            let (sin, cos) = heading.sin_cos();
+            let (sin_half, cos_half) = half.sin_cos();
+            Mount {
+                offset_x: ox,
+                offset_y: oy,
+                cos,
+                sin,
+                cos_half,
+                sin_half,
+                max_range,
+            }
+        };
+        let configs = spec
+            .configs
+            .iter()
+            .map(|c| PreparedConfig {
+                radius: c.radius,
+                sonars: c
+                    .sonars
+                    .iter()
+                    .map(|s| {
+                        mount(
+                            s.offset_x,
+                            s.offset_y,
+                            s.heading,
+                            s.beam_width / 2.0,
+                            s.max_range,
+                        )
+                    })
+                    .collect(),
+                lasers: c
+                    .lasers
+                    .iter()
+                    .map(|l| mount(l.offset_x, l.offset_y, l.heading, 0.0, l.max_range))
+                    .collect(),
+                contact: c.contact.map(|k| (k.width, k.depth)),
+                echo_half_thickness: c.echo_half_thickness,
+            })
+            .collect();
+        Ok(Painter { configs })
+    }
+
+    /// Clears `map` and paints the whole log.
+    pub fn paint_log(&self, log: &MdlLog, mode: PaintMode, map: &mut LocalMap) -> PaintStats {
+        map.clear();
+        self.paint_range(log, 0..log.len(), mode, map)
+    }
+
+    /// Paints statements `range` of the log over what `map` already holds (incremental painting).
+    pub fn paint_range(
+        &self,
+        log: &MdlLog,
+        range: Range<usize>,
+        mode: PaintMode,
+        map: &mut LocalMap,
+    ) -> PaintStats {
+        let (spec, occupancy, known, labels) = map.bands_mut();
+        let mut canvas = Canvas {
+            width: spec.width as usize,
+            height: spec.height as usize,
+            res: spec.resolution,
+            inv_res: 1.0 / spec.resolution,
+            ox: spec.origin_x,
+            oy: spec.origin_y,
+            occupancy,
+            known,
+            labels,
+            written: 0,
+        };
+        let mut stats = PaintStats::default();
+        match mode {
+            PaintMode::Raw => {
+                let end = range.end.min(log.len());
+                let start = range.start.min(end);
+                for m in &log.statements()[start..end] {
+                    self.paint_one(m, None, &mut canvas, &mut stats);
+                }
+            }
+            PaintMode::Corrected => {
+                for (m, c) in log.corrected(range) {
+                    self.paint_one(m, Some(c), &mut canvas, &mut stats);
+                }
+            }
+        }
+        stats.cells_written = canvas.written;
+        stats
+    }
+
+    /// Paints a single statement, raw (`correction = None`) or with its reaction and brush
+    /// corrections and the given pose correction.
+    pub fn paint_statement(
+        &self,
+        mds: &Mds,
+        correction: Option<PoseCorrection>,
+        map: &mut LocalMap,
+    ) -> PaintStats {
+        let (spec, occupancy, known, labels) = map.bands_mut();
+        let mut canvas = Canvas {
+            width: spec.width as usize,
+            height: spec.height as usize,
+            res: spec.resolution,
+            inv_res: 1.0 / spec.resolution,
+            ox: spec.origin_x,
+            oy: spec.origin_y,
+            occupancy,
+            known,
+            labels,
+            written: 0,
+        };
+        let mut stats = PaintStats::default();
+        self.paint_one(mds, correction, &mut canvas, &mut stats);
+        stats.cells_written = canvas.written;
+        stats
+    }
+
+    fn paint_one(
+        &self,
+        m: &Mds,
+        correction: Option<PoseCorrection>,
+        canvas: &mut Canvas<'_>,
+        stats: &mut PaintStats,
+    ) {
+        let Some(ar) = &m.action_reaction else {
+            stats.painted += 1;
+            return;
+        };
+        if m.brush.kind == BrushKind::Null {
+            stats.painted += 1;
+            return;
+        }
+        let (Some(loc), Some(rot), Some(cfg)) = (
+            m.position.location,
+            m.position.rotation,
+            self.configs
+                .get(m.position.config.map_or(0, |c| c.0 as usize)),
+        ) else {
+            stats.skipped += 1;
+            return;
+        };
+        let c = correction.unwrap_or(PoseCorrection::ZERO);
+        let pos = (loc.x + c.dx, loc.y + c.dy);
+        let (sin, cos) = (rot + c.dtheta).sin_cos();
+        let u = (cos, sin);
+        let label = m.brush.label.map(|l| l.0);
+        // Reaction and brush corrections only apply when painting corrected.
+        let reaction = correction.and(m.corfac.reaction);
+        let cutoff = correction
+            .and(m.corfac.brush)
+            .and_then(|b| b.max_range)
+            .unwrap_or(f64::INFINITY);
+        let fix_range = |r: f64| reaction.map_or(r, |k| r * k.scale + k.offset);
+        let min_w = 0.71 * canvas.res; // every cell an arc point falls in has its centre this close
+
+        match (m.brush.kind, ar) {
+            (BrushKind::SonarArc, ActionReaction::SonarRing { ranges }) => {
+                let beams = cfg.sonars.iter().zip(ranges.iter());
+                for (mnt, range) in beams.clone() {
+                    let (p, dir) = mount_pose(pos, u, mnt);
+                    let max = mnt.max_range.min(cutoff);
+                    let r = range.map(fix_range).filter(|&r| r > 0.0 && r <= max);
+                    canvas.cone(
+                        p,
+                        dir,
+                        (mnt.cos_half, mnt.sin_half),
+                        r.unwrap_or(max),
+                        label,
+                    );
+                }
+                let w = cfg.echo_half_thickness.max(min_w);
+                for (mnt, range) in beams {
+                    let max = mnt.max_range.min(cutoff);
+                    if let Some(r) = range.map(fix_range).filter(|&r| r > 0.0 && r <= max) {
+                        let (p, dir) = mount_pose(pos, u, mnt);
+                        canvas.arc(p, dir, (mnt.cos_half, mnt.sin_half), r, w, label);
+                    }
+                }
+            }
+            (BrushKind::Laser, ActionReaction::Laser { mount, range }) => {
+                let Some(mnt) = cfg.lasers.get(*mount as usize) else {
+                    stats.skipped += 1;
+                    return;
+                };
+                let (p, dir) = mount_pose(pos, u, mnt);
+                let max = mnt.max_range.min(cutoff);
+                match range.map(fix_range).filter(|&r| r > 0.0 && r <= max) {
+                    Some(r) => canvas.ray(p, dir, r, true, label),
+                    None => canvas.ray(p, dir, max, false, label),
+                }
+            }
+            (BrushKind::Contact, ActionReaction::Contact { hit }) => {
+                if let (true, Some((width, depth))) = (*hit, cfg.contact) {
+                    let (t_lo, t_hi, half_w) = (cfg.radius, cfg.radius + depth, width / 2.0);
+                    let ys = [t_lo, t_hi].map(|t| {
+                        let a = pos.1 + u.1 * t + u.0 * half_w;
+                        let b = pos.1 + u.1 * t - u.0 * half_w;
+                        (a.min(b), a.max(b))
+                    });
+                    let y_range = (ys[0].0.min(ys[1].0), ys[0].1.max(ys[1].1));
+                    canvas.shape(pos.0, pos.1, y_range, OCCUPIED, label, |dy| {
+                        [band_row(dy, u, t_lo, t_hi, half_w), NONE]
+                    });
+                }
+            }
+            (
+                BrushKind::Footprint,
+                ActionReaction::Move {
+                    commanded,
+                    reported,
+                },
+            ) => {
+                // Signed: a negative move backs up.
+                let d = reported.unwrap_or(*commanded);
+                let rho = cfg.radius;
+                let end = (u.0 * d, u.1 * d); // relative to pos
+                let (t_lo, t_hi) = (d.min(0.0), d.max(0.0));
+                let y_range = (pos.1 + end.1.min(0.0) - rho, pos.1 + end.1.max(0.0) + rho);
+                let r2 = rho * rho;
+                canvas.shape(pos.0, pos.1, y_range, FREE, label, |dy| {
+                    let a = disc_row(dy, r2);
+                    let b = disc_row(dy - end.1, r2);
+                    let b = (b.0 + end.0, b.1 + end.0);
+                    let band = band_row(dy, u, t_lo, t_hi, rho);
+                    [union(union(a, b), band), NONE]
+                });
+            }
+            // A brush that does not fit its reaction cannot be interpreted.
+            _ => {
+                stats.skipped += 1;
+                return;
+            }
+        }
+        stats.painted += 1;
+    }
+}
+
+/// World position and beam direction of a mount on a body at `pos` heading `u`.
+#[inline]
+fn mount_pose(pos: V, u: V, m: &Mount) -> (V, V) {
+    let off = rotate((m.offset_x, m.offset_y), u.0, u.1);
+    let dir = rotate((m.cos, m.sin), u.0, u.1);
+    ((pos.0 + off.0, pos.1 + off.1), dir)
+}

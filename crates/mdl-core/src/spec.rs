@@ -159,7 +159,11 @@ impl RobotSpec {
                     );
                 }
                 if !(s.max_range.is_finite() && s.max_range > 0.0) {
-                    return bad(format!("{q}.max_range"), s.max_range, "must be finite and > 0");
+                    return bad(
+                        format!("{q}.max_range"),
+                        s.max_range,
+                        "must be finite and > 0",
+                    );
                 }
             }
             for (li, l) in c.lasers.iter().enumerate() {
@@ -174,15 +178,27 @@ impl RobotSpec {
                     }
                 }
                 if !(l.max_range.is_finite() && l.max_range > 0.0) {
-                    return bad(format!("{q}.max_range"), l.max_range, "must be finite and > 0");
+                    return bad(
+                        format!("{q}.max_range"),
+                        l.max_range,
+                        "must be finite and > 0",
+                    );
                 }
             }
             if let Some(k) = &c.contact {
                 if !(k.width.is_finite() && k.width > 0.0) {
-                    return bad(format!("{p}.contact.width"), k.width, "must be finite and > 0");
+                    return bad(
+                        format!("{p}.contact.width"),
+                        k.width,
+                        "must be finite and > 0",
+                    );
                 }
                 if !(k.depth.is_finite() && k.depth > 0.0) {
-                    return bad(format!("{p}.contact.depth"), k.depth, "must be finite and > 0");
+                    return bad(
+                        format!("{p}.contact.depth"),
+                        k.depth,
+                        "must be finite and > 0",
+                    );
                 }
             }
         }

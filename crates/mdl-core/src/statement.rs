@@ -109,7 +109,10 @@ pub enum ActionReaction {
     /// Query for a waypoint; `None` when no waypoint was in range and line of sight.
     WaypointFix { answer: Option<WaypointAnswer> },
     /// A system event (reboot, self-test, reconfiguration …) with its status text.
-    System { action: String, status: Option<String> },
+    System {
+        action: String,
+        status: Option<String>,
+    },
 }
 
 impl ActionReaction {
@@ -299,7 +302,10 @@ pub struct CorFac {
 
 impl CorFac {
     pub fn is_empty(&self) -> bool {
-        self.time.is_none() && self.pose.is_none() && self.reaction.is_none() && self.brush.is_none()
+        self.time.is_none()
+            && self.pose.is_none()
+            && self.reaction.is_none()
+            && self.brush.is_none()
     }
 }
 
