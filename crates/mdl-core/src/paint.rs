@@ -85,17 +85,43 @@ fn rotate(v: V, c: f64, s: f64) -> V {
 /// Empty interval marker.
 const NONE: V = (1.0, -1.0);
 
-/// Intersects `[lo, hi]` with `{dx : a·dx + b ≥ 0}`.
-#[inline]
-fn clip(iv: V, a: f64, b: f64) -> V {
-    if a > 0.0 {
-        (iv.0.max(-b / a), iv.1)
-    } else if a < 0.0 {
-        (iv.0, iv.1.min(-b / a))
-    } else if b >= 0.0 {
-        iv
-    } else {
-        NONE
+/// The half plane `a·dx + k·dy + c ≥ 0` as a bound on dx that is linear in the row offset dy, so a
+/// row costs one multiply-add per edge instead of a division.
+#[derive(Debug, Clone, Copy)]
+enum Bound {
+    /// `dx ≥ m·dy + q`
+    Lower(f64, f64),
+    /// `dx ≤ m·dy + q`
+    Upper(f64, f64),
+    /// The edge is horizontal: the whole row is in when `k·dy + c ≥ 0`, else none of it.
+    Row(f64, f64),
+}
+
+impl Bound {
+    #[inline]
+    fn new(a: f64, k: f64, c: f64) -> Bound {
+        if a > 0.0 {
+            Bound::Lower(-k / a, -c / a)
+        } else if a < 0.0 {
+            Bound::Upper(-k / a, -c / a)
+        } else {
+            Bound::Row(k, c)
+        }
+    }
+
+    #[inline]
+    fn clip(self, iv: V, dy: f64) -> V {
+        match self {
+            Bound::Lower(m, q) => (iv.0.max(m * dy + q), iv.1),
+            Bound::Upper(m, q) => (iv.0, iv.1.min(m * dy + q)),
+            Bound::Row(k, c) => {
+                if k * dy + c >= 0.0 {
+                    iv
+                } else {
+                    NONE
+                }
+            }
+        }
     }
 }
 
@@ -111,27 +137,44 @@ fn disc_row(dy: f64, r2: f64) -> V {
     }
 }
 
-/// Row `dy` of the cone with apex at the origin between the edge directions `right` (clockwise
-/// edge) and `left`, cut at squared radius `r2`. The cone is narrower than a half plane.
+/// The two edges of a cone with apex at the origin between the edge directions `right` (clockwise
+/// edge) and `left`; the cone is narrower than a half plane.
 #[inline]
-fn sector_row(dy: f64, r2: f64, left: V, right: V) -> V {
+fn cone_edges(left: V, right: V) -> [Bound; 2] {
+    // cross(right, d) ≥ 0 and cross(d, left) ≥ 0.
+    [
+        Bound::new(-right.1, right.0, 0.0),
+        Bound::new(left.1, -left.0, 0.0),
+    ]
+}
+
+/// Row `dy` of the cone with edges `edges` cut at squared radius `r2`.
+#[inline]
+fn sector_row(dy: f64, r2: f64, edges: &[Bound; 2]) -> V {
     let iv = disc_row(dy, r2);
     if iv.0 > iv.1 {
         return iv;
     }
-    // cross(right, d) ≥ 0 and cross(d, left) ≥ 0.
-    let iv = clip(iv, -right.1, right.0 * dy);
-    clip(iv, left.1, -dy * left.0)
+    edges[1].clip(edges[0].clip(iv, dy), dy)
 }
 
-/// Row `dy` of the band `t_lo ≤ d·u ≤ t_hi`, `|u × d| ≤ half_w` (u a unit vector).
+/// The band `t_lo ≤ d·u ≤ t_hi`, `|u × d| ≤ half_w` (u a unit vector) as four edges.
 #[inline]
-fn band_row(dy: f64, u: V, t_lo: f64, t_hi: f64, half_w: f64) -> V {
-    let iv = (f64::NEG_INFINITY, f64::INFINITY);
-    let iv = clip(iv, u.0, u.1 * dy - t_lo);
-    let iv = clip(iv, -u.0, t_hi - u.1 * dy);
-    let iv = clip(iv, u.1, half_w - u.0 * dy);
-    clip(iv, -u.1, u.0 * dy + half_w)
+fn band_edges(u: V, t_lo: f64, t_hi: f64, half_w: f64) -> [Bound; 4] {
+    [
+        Bound::new(u.0, u.1, -t_lo),
+        Bound::new(-u.0, -u.1, t_hi),
+        Bound::new(u.1, -u.0, half_w),
+        Bound::new(-u.1, u.0, half_w),
+    ]
+}
+
+#[inline]
+fn band_row(dy: f64, edges: &[Bound; 4]) -> V {
+    edges.iter().fold(
+        (f64::NEG_INFINITY, f64::INFINITY),
+        |iv, e| e.clip(iv, dy),
+    )
 }
 
 #[inline]
@@ -218,9 +261,9 @@ impl Canvas<'_> {
         let left = rotate(u, half.0, half.1);
         let right = rotate(u, half.0, -half.1);
         let y_range = sector_y_extent(p, u, half.0, left, right, r);
-        let r2 = r * r;
+        let (r2, edges) = (r * r, cone_edges(left, right));
         self.shape(p.0, p.1, y_range, FREE, label, |dy| {
-            [sector_row(dy, r2, left, right), NONE]
+            [sector_row(dy, r2, &edges), NONE]
         });
     }
 
@@ -231,9 +274,9 @@ impl Canvas<'_> {
         let r_out = r + w;
         let r_in = (r - w).max(0.0);
         let y_range = sector_y_extent(p, u, half.0, left, right, r_out);
-        let (ro2, ri2) = (r_out * r_out, r_in * r_in);
+        let (ro2, ri2, edges) = (r_out * r_out, r_in * r_in, cone_edges(left, right));
         self.shape(p.0, p.1, y_range, OCCUPIED, label, |dy| {
-            let outer = sector_row(dy, ro2, left, right);
+            let outer = sector_row(dy, ro2, &edges);
             let inner = disc_row(dy, ri2);
             if inner.0 > inner.1 {
                 [outer, NONE]
@@ -522,8 +565,9 @@ impl Painter {
                         (a.min(b), a.max(b))
                     });
                     let y_range = (ys[0].0.min(ys[1].0), ys[0].1.max(ys[1].1));
+                    let edges = band_edges(u, t_lo, t_hi, half_w);
                     canvas.shape(pos.0, pos.1, y_range, OCCUPIED, label, |dy| {
-                        [band_row(dy, u, t_lo, t_hi, half_w), NONE]
+                        [band_row(dy, &edges), NONE]
                     });
                 }
             }
@@ -540,12 +584,12 @@ impl Painter {
                 let end = (u.0 * d, u.1 * d); // relative to pos
                 let (t_lo, t_hi) = (d.min(0.0), d.max(0.0));
                 let y_range = (pos.1 + end.1.min(0.0) - rho, pos.1 + end.1.max(0.0) + rho);
-                let r2 = rho * rho;
+                let (r2, edges) = (rho * rho, band_edges(u, t_lo, t_hi, rho));
                 canvas.shape(pos.0, pos.1, y_range, FREE, label, |dy| {
                     let a = disc_row(dy, r2);
                     let b = disc_row(dy - end.1, r2);
                     let b = (b.0 + end.0, b.1 + end.0);
-                    let band = band_row(dy, u, t_lo, t_hi, rho);
+                    let band = band_row(dy, &edges);
                     [union(union(a, b), band), NONE]
                 });
             }
