@@ -24,7 +24,11 @@ fn sonar_log(n: usize) -> MdlLog {
     };
     let mut log = MdlLog::new();
     for t in 0..n {
-        let (x, y, th) = (10.0 + 80.0 * next(), 10.0 + 80.0 * next(), 6.283 * next());
+        let (x, y, th) = (
+            10.0 + 80.0 * next(),
+            10.0 + 80.0 * next(),
+            std::f64::consts::TAU * next(),
+        );
         let ranges = (0..8)
             .map(|_| (next() < 0.67).then(|| 3.0 + 26.0 * next()))
             .collect();
@@ -65,13 +69,16 @@ fn bench_painter(c: &mut Criterion) {
         let mut occupancy = vec![0u8; spec.cells()];
         let mut known = vec![0u8; spec.cells()];
         group.throughput(Throughput::Elements(spec.cells() as u64));
-        group.bench_function(BenchmarkId::new("memset", format!("{cells}x{cells}")), |b| {
-            b.iter(|| {
-                occupancy.fill(black_box(255));
-                known.fill(black_box(1));
-                black_box((&occupancy, &known));
-            })
-        });
+        group.bench_function(
+            BenchmarkId::new("memset", format!("{cells}x{cells}")),
+            |b| {
+                b.iter(|| {
+                    occupancy.fill(black_box(255));
+                    known.fill(black_box(1));
+                    black_box((&occupancy, &known));
+                })
+            },
+        );
     }
     group.finish();
 }

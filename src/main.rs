@@ -15,7 +15,11 @@ use mdl_core::tdt::{Tdt, TdtKind};
 use mdl_core::{GridSpec, LocalMap, RobotSpec};
 
 #[derive(Parser)]
-#[command(name = "mdlsim", version, about = "Cooperative multi-robot mapping with after-the-fact map correction")]
+#[command(
+    name = "mdlsim",
+    version,
+    about = "Cooperative multi-robot mapping with after-the-fact map correction"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -29,7 +33,7 @@ enum Command {
         /// Directory the pictures are written to (created if missing).
         #[arg(long, default_value = "out/paint-example")]
         out: PathBuf,
-        /// Scale of the built-in drift (1 = default: 2–10 % slip per leg, 2° and 1.5° turn errors).
+        /// Scale of the built-in drift (1 = default: 12 % slip along the bottom leg, 1–2 % on two others, one corner turned 1° too far).
         #[arg(long, default_value_t = 1.0)]
         drift: f64,
         /// Map cells per side of the 100 × 100 world.
@@ -71,7 +75,8 @@ fn paint_example_command(out: PathBuf, drift: f64, cells: u32, tdt: &str) -> Res
     let robot = RobotSpec::paper_robot();
     let painter = Painter::new(&robot)?;
     let truth = paint_example::truth(grid);
-    let log = paint_example::corrected_journey(&robot, paint_example::Drift::scaled(drift), &engine);
+    let log =
+        paint_example::corrected_journey(&robot, paint_example::Drift::scaled(drift), &engine);
 
     let mut raw = LocalMap::new(grid)?;
     let mut corrected = LocalMap::new(grid)?;
@@ -95,7 +100,10 @@ fn paint_example_command(out: PathBuf, drift: f64, cells: u32, tdt: &str) -> Res
     );
     overlay.write_png(&out.join("overlay.png"))?;
 
-    let fix = log.applied_fixes().last().expect("the journey ends with a fix");
+    let fix = log
+        .applied_fixes()
+        .last()
+        .expect("the journey ends with a fix");
     println!(
         "rectangle journey of §4.9: {} statements, drift x{drift}, {cells}x{cells} map, TDT {}",
         log.len(),

@@ -4,7 +4,7 @@
 //! A robot of the dissertation's kind (radius 5, a ring of 8 sonars) circles a 40 × 24 rectangle
 //! counter-clockwise in a 100 × 100 world, scanning after every 5-unit move. It believes its
 //! encoders, but slips: each leg it really travels a few percent farther than reported, and two of
-//! its corners turn a little too far. Sonar ranges come from the true pose (the centre ray of each
+//! one corner turns a little too far. Sonar ranges come from the true pose (the centre ray of each
 //! beam against the rectangle). Back at its start it gets a fix there — the "A = A′" reasoning of
 //! §4.9, here a waypoint at the start — and a TDT spreads the detected error over the journey.
 
@@ -24,7 +24,7 @@ const STEP: f64 = 5.0;
 /// The drift the journey is built with.
 #[derive(Debug, Clone, Copy)]
 pub struct Drift {
-    /// Fraction by which each of the four legs' true moves exceed the reported ones.
+    /// Fraction by which each leg's true moves exceed the reported ones (left, bottom, right, top).
     pub slip: [f64; 4],
     /// Extra true rotation at each of the three corners, radians.
     pub turn_error: [f64; 3],
@@ -34,8 +34,9 @@ impl Drift {
     /// The default journey's drift, scaled by `k` (1 = the default).
     pub fn scaled(k: f64) -> Self {
         Drift {
-            slip: [0.03 * k, 0.10 * k, 0.02 * k, 0.06 * k],
-            turn_error: [2f64.to_radians() * k, 0.0, -1.5f64.to_radians() * k],
+            // Gravel along the bottom: most of the error is picked up on one leg.
+            slip: [0.01 * k, 0.12 * k, 0.02 * k, 0.0],
+            turn_error: [0.0, 1f64.to_radians() * k, 0.0],
         }
     }
 }

@@ -38,7 +38,8 @@ impl Picture {
         for p in parts {
             for y in 0..p.height {
                 let dst = (y + gap) * width + x0;
-                pixels[dst..dst + p.width].copy_from_slice(&p.pixels[y * p.width..(y + 1) * p.width]);
+                pixels[dst..dst + p.width]
+                    .copy_from_slice(&p.pixels[y * p.width..(y + 1) * p.width]);
             }
             x0 += p.width + gap;
         }
@@ -92,7 +93,6 @@ impl Picture {
 
 pub const UNKNOWN: Rgb = [150, 150, 150];
 pub const FREE: Rgb = [255, 255, 255];
-pub const OCCUPIED_COLOUR: Rgb = [0, 0, 0];
 /// Truth obstacles under an overlay.
 pub const TRUTH: Rgb = [170, 200, 235];
 /// Mapped obstacles over the truth.

@@ -77,6 +77,12 @@ pub struct Painter {
 /// A 2-vector.
 type V = (f64, f64);
 
+/// `a > b`, false when either is NaN: a span with a NaN end is empty.
+#[inline]
+fn greater(a: f64, b: f64) -> bool {
+    matches!(a.partial_cmp(&b), Some(std::cmp::Ordering::Greater))
+}
+
 #[inline]
 fn rotate(v: V, c: f64, s: f64) -> V {
     (v.0 * c - v.1 * s, v.0 * s + v.1 * c)
@@ -171,10 +177,9 @@ fn band_edges(u: V, t_lo: f64, t_hi: f64, half_w: f64) -> [Bound; 4] {
 
 #[inline]
 fn band_row(dy: f64, edges: &[Bound; 4]) -> V {
-    edges.iter().fold(
-        (f64::NEG_INFINITY, f64::INFINITY),
-        |iv, e| e.clip(iv, dy),
-    )
+    edges
+        .iter()
+        .fold((f64::NEG_INFINITY, f64::INFINITY), |iv, e| e.clip(iv, dy))
 }
 
 #[inline]
@@ -209,7 +214,7 @@ impl Canvas<'_> {
         let lo = ((y_lo - self.oy) * self.inv_res - 0.5).ceil().max(0.0);
         let hi = ((y_hi - self.oy) * self.inv_res - 0.5).floor() + 1.0;
         let hi = hi.min(self.height as f64);
-        if !(hi > lo) {
+        if !greater(hi, lo) {
             return 0..0;
         }
         lo as usize..hi as usize
@@ -218,12 +223,12 @@ impl Canvas<'_> {
     /// Fills the cells of row `iy` whose centre x lies in `[x_lo, x_hi]`.
     #[inline]
     fn span(&mut self, iy: usize, x_lo: f64, x_hi: f64, value: u8, label: Option<u8>) {
-        if !(x_lo <= x_hi) {
+        if greater(x_lo, x_hi) || x_lo.is_nan() || x_hi.is_nan() {
             return;
         }
         let lo = ((x_lo - self.ox) * self.inv_res - 0.5).ceil().max(0.0);
         let hi = (((x_hi - self.ox) * self.inv_res - 0.5).floor() + 1.0).min(self.width as f64);
-        if !(hi > lo) {
+        if !greater(hi, lo) {
             return;
         }
         let row = iy * self.width;

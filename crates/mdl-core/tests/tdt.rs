@@ -64,10 +64,11 @@ fn table8() -> (Vec<Mds>, Vec<u32>) {
     push(mv(next(), p[0].0, p[0].1, 10.0), 1);
     push(scan(next(), p[1].0, p[1].1), 2);
     push(mv(next(), p[1].0, p[1].1, 10.0), 2);
-    for k in 2..5 {
-        push(rot(next(), p[k].0, p[k].1), k as u32 + 1);
-        push(scan(next(), p[k].0, p[k].1), k as u32 + 1);
-        push(mv(next(), p[k].0, p[k].1, 7.0), k as u32 + 1);
+    for (k, &(x, y)) in p.iter().enumerate().take(5).skip(2) {
+        let i = k as u32 + 1;
+        push(rot(next(), x, y), i);
+        push(scan(next(), x, y), i);
+        push(mv(next(), x, y, 7.0), i);
     }
     push(rot(next(), p[5].0, p[5].1), 6);
     push(scan(next(), p[5].0, p[5].1), 6);
