@@ -207,7 +207,23 @@ struct Canvas<'a> {
     written: u64,
 }
 
-impl Canvas<'_> {
+impl<'a> Canvas<'a> {
+    fn new(map: &'a mut LocalMap) -> Self {
+        let (spec, occupancy, known, labels) = map.bands_mut();
+        Canvas {
+            width: spec.width as usize,
+            height: spec.height as usize,
+            res: spec.resolution,
+            inv_res: 1.0 / spec.resolution,
+            ox: spec.origin_x,
+            oy: spec.origin_y,
+            occupancy,
+            known,
+            labels,
+            written: 0,
+        }
+    }
+
     /// Rows whose centre y lies in `[y_lo, y_hi]`.
     #[inline]
     fn rows(&self, y_lo: f64, y_hi: f64) -> Range<usize> {
@@ -428,19 +444,7 @@ impl Painter {
         mode: PaintMode,
         map: &mut LocalMap,
     ) -> PaintStats {
-        let (spec, occupancy, known, labels) = map.bands_mut();
-        let mut canvas = Canvas {
-            width: spec.width as usize,
-            height: spec.height as usize,
-            res: spec.resolution,
-            inv_res: 1.0 / spec.resolution,
-            ox: spec.origin_x,
-            oy: spec.origin_y,
-            occupancy,
-            known,
-            labels,
-            written: 0,
-        };
+        let mut canvas = Canvas::new(map);
         let mut stats = PaintStats::default();
         match mode {
             PaintMode::Raw => {
@@ -468,19 +472,7 @@ impl Painter {
         correction: Option<PoseCorrection>,
         map: &mut LocalMap,
     ) -> PaintStats {
-        let (spec, occupancy, known, labels) = map.bands_mut();
-        let mut canvas = Canvas {
-            width: spec.width as usize,
-            height: spec.height as usize,
-            res: spec.resolution,
-            inv_res: 1.0 / spec.resolution,
-            ox: spec.origin_x,
-            oy: spec.origin_y,
-            occupancy,
-            known,
-            labels,
-            written: 0,
-        };
+        let mut canvas = Canvas::new(map);
         let mut stats = PaintStats::default();
         self.paint_one(mds, correction, &mut canvas, &mut stats);
         stats.cells_written = canvas.written;
