@@ -1,13 +1,18 @@
 # `make test` is the README's test command and what CI runs: everything a fresh machine needs.
-.PHONY: test fmt lint unit bench
+.PHONY: test fmt lint wasm unit bench
 
-test: fmt lint unit
+test: fmt lint wasm unit
 
 fmt:
 	cargo fmt --all -- --check
 
 lint:
 	cargo clippy --workspace --all-targets -- -D warnings
+
+# mdl-core must build for the browser viewer; adding the target is a no-op once installed.
+wasm:
+	rustup target add wasm32-unknown-unknown
+	cargo build -p mdl-core --target wasm32-unknown-unknown
 
 unit:
 	cargo test --workspace
