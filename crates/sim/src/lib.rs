@@ -3,5 +3,8 @@
 //! waypoint beacons and a lossy radio. It hands agent code only *perceived* values through a robot
 //! I/O handle; ground truth stays with the mission runner and the metrics. It builds on `mdl-core`
 //! and must never depend on `mdl-agents`, and Rapier types must never appear in its public API.
-//!
-//! Not built yet: this crate is a placeholder until its issue is worked.
+
+pub mod errors;
+pub mod radio;
+pub mod rng;
+pub mod world;
