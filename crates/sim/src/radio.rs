@@ -1,1 +1,686 @@
-//! (in progress)
+//! The robots' radio: broadcast and unicast with latency, loss, corruption and an optional range
+//! limit, deterministic to the bit.
+//!
+//! This module owns message transport between robots and nothing else: what the payload means
+//! (map tiles with their own checksums, §4.8) is the agents' business, and where the robots are is
+//! the world's — the caller passes every live robot's *true* position with each send.
+//!
+//! Determinism rests on three choices:
+//!
+//! * Every decision about a message (out of range, lost, corrupted, which bytes) is taken when it is
+//!   sent, from the *sender's* radio stream (`StreamRng::new(seed, sender, Stream::Radio)`), and the
+//!   outcome is queued. Nothing depends on when, or in which order, recipients call
+//!   [`Radio::receive`].
+//! * Each (message, candidate recipient) consumes exactly [`DRAWS_PER_RECIPIENT`] draws, in
+//!   ascending recipient id, whatever the outcome and whatever the loss and corruption rates. So
+//!   changing the loss rate changes which messages are lost, not the corruption of the others, and
+//!   the order in which the caller lists positions does not matter.
+//! * Latency is at least one tick: a message sent during tick `t` cannot be heard during tick `t`,
+//!   so what a robot hears never depends on whether the runner stepped the sender before it.
+//!
+//! Only ordered containers (`BTreeMap`, sorted `Vec`) are used, so no hash order can leak in.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::rng::{splitmix64, Stream, StreamRng};
+
+/// How many draws of the sender's radio stream each (message, candidate recipient) consumes: one
+/// for loss, one for corruption, one seeding the byte flips.
+pub const DRAWS_PER_RECIPIENT: usize = 3;
+
+/// The radio channel's properties.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RadioConfig {
+    /// Ticks from send to delivery, ≥ 1 (see the module docs for why not 0).
+    pub latency_ticks: u64,
+    /// Probability that a delivery to one recipient is lost, in `[0, 1]`. Each recipient of a
+    /// broadcast is decided independently.
+    pub loss: f64,
+    /// Probability that a delivery that is not lost arrives corrupted, in `[0, 1]`.
+    pub corruption: f64,
+    /// How many bytes of a corrupted message are altered, ≥ 1 (all of them if the message is
+    /// shorter). Each altered byte is XORed with a non-zero mask, so a corrupted non-empty message
+    /// always differs from what was sent.
+    pub corrupt_bytes: u32,
+    /// The largest sender–recipient distance, world units, inclusive; `None` for no limit.
+    pub range: Option<f64>,
+}
+
+impl Default for RadioConfig {
+    /// A perfect radio with one tick of latency.
+    fn default() -> Self {
+        Self {
+            latency_ticks: 1,
+            loss: 0.0,
+            corruption: 0.0,
+            corrupt_bytes: 4,
+            range: None,
+        }
+    }
+}
+
+/// A [`RadioConfig`] field that cannot be used.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum RadioError {
+    #[error("radio.{field} is {value}: {why}")]
+    Invalid {
+        field: &'static str,
+        value: String,
+        why: &'static str,
+    },
+}
+
+fn invalid(field: &'static str, value: impl ToString, why: &'static str) -> RadioError {
+    RadioError::Invalid {
+        field,
+        value: value.to_string(),
+        why,
+    }
+}
+
+impl RadioConfig {
+    /// Checks every field; the error names the field and its value.
+    pub fn validate(&self) -> Result<(), RadioError> {
+        if self.latency_ticks == 0 {
+            return Err(invalid(
+                "latency_ticks",
+                self.latency_ticks,
+                "must be >= 1 (a message must not arrive in the tick it is sent)",
+            ));
+        }
+        for (field, p) in [("loss", self.loss), ("corruption", self.corruption)] {
+            if !(0.0..=1.0).contains(&p) {
+                return Err(invalid(field, p, "must be a probability in [0, 1]"));
+            }
+        }
+        if self.corrupt_bytes == 0 {
+            return Err(invalid("corrupt_bytes", self.corrupt_bytes, "must be >= 1"));
+        }
+        if let Some(r) = self.range {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(invalid(
+                    "range",
+                    r,
+                    "must be finite and > 0 (omit it for no limit)",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Where a message goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Destination {
+    /// Every other live robot (within range).
+    Broadcast,
+    /// One robot.
+    Robot(u32),
+}
+
+/// A message as a recipient gets it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Delivery {
+    pub from: u32,
+    pub to: u32,
+    /// The tick the message was sent.
+    pub sent_at: u64,
+    /// The radio's send sequence number; with the delivery tick it fixes the delivery order.
+    pub seq: u64,
+    pub payload: Vec<u8>,
+    /// Ground truth: whether the radio altered the payload. It is here for the counters, the
+    /// metrics and tests; agent code must not read it — a real receiver learns of corruption only
+    /// from the checksums inside the payload.
+    pub corrupted: bool,
+}
+
+/// What the radio did, summed over the mission. `sent` counts messages (send calls); the others
+/// count (message, recipient) copies. Every copy is out of range, lost, delivered or still in flight
+/// ([`Radio::in_flight`]); `corrupted` counts the delivered copies that were corrupted.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RadioCounters {
+    pub sent: u64,
+    pub delivered: u64,
+    pub lost: u64,
+    pub corrupted: u64,
+    pub out_of_range: u64,
+}
+
+/// The radio of one mission.
+#[derive(Debug, Clone)]
+pub struct Radio {
+    config: RadioConfig,
+    mission_seed: u64,
+    /// One stream per sender, created when it first sends.
+    streams: BTreeMap<u32, StreamRng>,
+    next_seq: u64,
+    /// Per recipient, copies waiting, keyed by (delivery tick, send sequence number).
+    queues: BTreeMap<u32, BTreeMap<(u64, u64), Delivery>>,
+    counters: RadioCounters,
+}
+
+impl Radio {
+    /// A radio with the given properties; the configuration is validated.
+    pub fn new(config: RadioConfig, mission_seed: u64) -> Result<Self, RadioError> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            mission_seed,
+            streams: BTreeMap::new(),
+            next_seq: 0,
+            queues: BTreeMap::new(),
+            counters: RadioCounters::default(),
+        })
+    }
+
+    pub fn config(&self) -> &RadioConfig {
+        &self.config
+    }
+
+    /// Sends `payload` from robot `from` at tick `now`.
+    ///
+    /// `positions` lists every live robot id with its true position at send time, in any order; a
+    /// broadcast goes to every listed robot except the sender, a unicast to its target. A unicast to
+    /// a robot not listed (dead, or no such robot) is counted lost. With a range limit, a recipient
+    /// farther than the range from the sender is counted out of range; a sender missing from
+    /// `positions` reaches nobody then. Returns the message's sequence number.
+    pub fn send(
+        &mut self,
+        now: u64,
+        from: u32,
+        to: Destination,
+        payload: Vec<u8>,
+        positions: &[(u32, f64, f64)],
+    ) -> u64 {
+        let seq = self.next_seq;
+        self.next_seq += 1;
+        self.counters.sent += 1;
+
+        // Candidate recipients in ascending id, so the draws do not depend on the listing order.
+        let mut candidates: Vec<u32> = match to {
+            Destination::Broadcast => positions
+                .iter()
+                .map(|&(id, _, _)| id)
+                .filter(|&id| id != from)
+                .collect(),
+            Destination::Robot(id) => vec![id],
+        };
+        candidates.sort_unstable();
+        candidates.dedup();
+
+        let position_of = |id: u32| {
+            positions
+                .iter()
+                .find(|&&(rid, _, _)| rid == id)
+                .map(|&(_, x, y)| (x, y))
+        };
+        let sender_at = position_of(from);
+        let deliver_at = now.saturating_add(self.config.latency_ticks);
+        let config = &self.config;
+        let rng = self
+            .streams
+            .entry(from)
+            .or_insert_with(|| StreamRng::new(self.mission_seed, from, Stream::Radio));
+
+        for to in candidates {
+            // Always these three draws, in this order, whatever happens to the copy.
+            let loss_draw = rng.next_f64();
+            let corruption_draw = rng.next_f64();
+            let flip_seed = rng.next_u64();
+
+            let Some(target_at) = position_of(to) else {
+                self.counters.lost += 1;
+                continue;
+            };
+            if let Some(range) = config.range {
+                let in_range = sender_at.is_some_and(|(sx, sy)| {
+                    let (dx, dy) = (target_at.0 - sx, target_at.1 - sy);
+                    dx * dx + dy * dy <= range * range
+                });
+                if !in_range {
+                    self.counters.out_of_range += 1;
+                    continue;
+                }
+            }
+            // `draw < p` is never true for p = 0 and always true for p = 1, as draws lie in [0, 1).
+            if loss_draw < config.loss {
+                self.counters.lost += 1;
+                continue;
+            }
+            let mut copy = payload.clone();
+            // An empty payload has no bytes to alter; it arrives intact and is not counted.
+            let corrupted = corruption_draw < config.corruption && !copy.is_empty();
+            if corrupted {
+                corrupt(&mut copy, config.corrupt_bytes, flip_seed);
+            }
+            self.queues.entry(to).or_default().insert(
+                (deliver_at, seq),
+                Delivery {
+                    from,
+                    to,
+                    sent_at: now,
+                    seq,
+                    payload: copy,
+                    corrupted,
+                },
+            );
+        }
+        seq
+    }
+
+    /// The messages for `robot` whose delivery tick is `now` or earlier, in order of delivery tick
+    /// and then send sequence number. Each is handed over once.
+    pub fn receive(&mut self, now: u64, robot: u32) -> Vec<Delivery> {
+        let Some(queue) = self.queues.get_mut(&robot) else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        while let Some(entry) = queue.first_entry() {
+            if entry.key().0 > now {
+                break;
+            }
+            let delivery = entry.remove();
+            self.counters.delivered += 1;
+            if delivery.corrupted {
+                self.counters.corrupted += 1;
+            }
+            out.push(delivery);
+        }
+        out
+    }
+
+    /// Copies queued and not yet received.
+    pub fn in_flight(&self) -> u64 {
+        self.queues.values().map(|q| q.len() as u64).sum()
+    }
+
+    pub fn counters(&self) -> RadioCounters {
+        self.counters
+    }
+}
+
+/// Alters `min(count, len)` distinct bytes of a non-empty `payload`, each XORed with a non-zero
+/// mask. The positions and masks come from a splitmix64 sequence seeded by one draw of the sender's
+/// stream, so the main stream's consumption stays fixed however many bytes are altered. Positions
+/// are chosen by Floyd's algorithm (one draw per position, no rejection).
+fn corrupt(payload: &mut [u8], count: u32, seed: u64) {
+    let n = payload.len() as u64;
+    let k = u64::from(count).min(n);
+    let mut state = seed;
+    // Uniform in [0, bound) by the widening multiply (Lemire), bias < bound / 2⁶⁴.
+    let mut below =
+        |bound: u64| ((u128::from(splitmix64(&mut state)) * u128::from(bound)) >> 64) as u64;
+    let mut chosen: Vec<u64> = Vec::with_capacity(k as usize);
+    for j in (n - k)..n {
+        let t = below(j + 1);
+        chosen.push(if chosen.contains(&t) { j } else { t });
+    }
+    for index in chosen {
+        let mask = 1 + below(255) as u8;
+        payload[index as usize] ^= mask;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn radio(config: RadioConfig) -> Radio {
+        Radio::new(config, 99).unwrap()
+    }
+
+    /// Robots 0..n on a line, 10 units apart.
+    fn line(n: u32) -> Vec<(u32, f64, f64)> {
+        (0..n).map(|i| (i, 10.0 * f64::from(i), 0.0)).collect()
+    }
+
+    fn noisy() -> RadioConfig {
+        RadioConfig {
+            latency_ticks: 3,
+            loss: 0.3,
+            corruption: 0.2,
+            corrupt_bytes: 2,
+            range: Some(25.0),
+        }
+    }
+
+    /// A fixed little traffic pattern; returns everything every robot received.
+    fn traffic(r: &mut Radio) -> Vec<Delivery> {
+        let pos = line(5);
+        let mut got = Vec::new();
+        for tick in 0..50u64 {
+            for from in 0..5u32 {
+                let to = if (tick + u64::from(from)) % 3 == 0 {
+                    Destination::Robot((from + 1) % 5)
+                } else {
+                    Destination::Broadcast
+                };
+                r.send(tick, from, to, vec![from as u8, tick as u8, 7, 7, 7], &pos);
+            }
+            for robot in 0..5 {
+                got.extend(r.receive(tick, robot));
+            }
+        }
+        got
+    }
+
+    #[test]
+    fn same_calls_give_identical_deliveries() {
+        let (mut a, mut b) = (radio(noisy()), radio(noisy()));
+        let (da, db) = (traffic(&mut a), traffic(&mut b));
+        assert!(!da.is_empty());
+        assert_eq!(da, db);
+        assert_eq!(a.counters(), b.counters());
+        // A different seed gives different outcomes.
+        let mut c = Radio::new(noisy(), 100).unwrap();
+        assert_ne!(traffic(&mut c), da);
+    }
+
+    #[test]
+    fn receive_timing_does_not_change_outcomes() {
+        // One radio is polled every tick, the other only at the end and in reverse robot order.
+        let pos = line(4);
+        let (mut a, mut b) = (radio(noisy()), radio(noisy()));
+        let mut got_a: BTreeMap<u32, Vec<Delivery>> = BTreeMap::new();
+        for tick in 0..30u64 {
+            for from in 0..4 {
+                a.send(
+                    tick,
+                    from,
+                    Destination::Broadcast,
+                    vec![1, 2, 3, tick as u8],
+                    &pos,
+                );
+                b.send(
+                    tick,
+                    from,
+                    Destination::Broadcast,
+                    vec![1, 2, 3, tick as u8],
+                    &pos,
+                );
+            }
+            for robot in 0..4 {
+                got_a
+                    .entry(robot)
+                    .or_default()
+                    .extend(a.receive(tick, robot));
+            }
+        }
+        for robot in 0..4 {
+            got_a
+                .entry(robot)
+                .or_default()
+                .extend(a.receive(1000, robot));
+        }
+        for robot in (0..4).rev() {
+            assert_eq!(b.receive(1000, robot), got_a[&robot]);
+        }
+        assert_eq!(a.counters(), b.counters());
+    }
+
+    #[test]
+    fn lossless_delivers_everything_after_exactly_latency() {
+        let config = RadioConfig {
+            latency_ticks: 4,
+            ..RadioConfig::default()
+        };
+        let mut r = radio(config);
+        let pos = line(3);
+        r.send(10, 0, Destination::Broadcast, b"map".to_vec(), &pos);
+        for tick in 10..14 {
+            for robot in 0..3 {
+                assert!(r.receive(tick, robot).is_empty(), "early at {tick}");
+            }
+        }
+        assert!(
+            r.receive(14, 0).is_empty(),
+            "sender hears its own broadcast"
+        );
+        for robot in [1, 2] {
+            let got = r.receive(14, robot);
+            assert_eq!(got.len(), 1);
+            let d = &got[0];
+            assert_eq!((d.from, d.to, d.sent_at), (0, robot, 10));
+            assert_eq!(d.payload, b"map");
+            assert!(!d.corrupted);
+            assert!(r.receive(100, robot).is_empty(), "delivered twice");
+        }
+        let c = r.counters();
+        assert_eq!(
+            c,
+            RadioCounters {
+                sent: 1,
+                delivered: 2,
+                ..RadioCounters::default()
+            }
+        );
+        assert_eq!(r.in_flight(), 0);
+    }
+
+    #[test]
+    fn total_loss_delivers_nothing() {
+        let mut r = radio(RadioConfig {
+            loss: 1.0,
+            ..RadioConfig::default()
+        });
+        let pos = line(4);
+        for tick in 0..100 {
+            r.send(
+                tick,
+                (tick % 4) as u32,
+                Destination::Broadcast,
+                vec![1],
+                &pos,
+            );
+            r.send(tick, 0, Destination::Robot(2), vec![2], &pos);
+        }
+        for robot in 0..4 {
+            assert!(r.receive(1000, robot).is_empty());
+        }
+        let c = r.counters();
+        assert_eq!((c.sent, c.delivered, c.lost), (200, 0, 300 + 100));
+    }
+
+    #[test]
+    fn partial_loss_matches_its_rate() {
+        let mut r = radio(RadioConfig {
+            loss: 0.3,
+            ..RadioConfig::default()
+        });
+        let pos = line(2);
+        for tick in 0..10_000 {
+            r.send(tick, 0, Destination::Robot(1), vec![0], &pos);
+        }
+        let got = r.receive(u64::MAX, 1);
+        let c = r.counters();
+        assert_eq!(c.delivered + c.lost, 10_000);
+        assert_eq!(got.len() as u64, c.delivered);
+        let lost = c.lost as f64 / 10_000.0;
+        // Standard error √(0.21/10⁴) ≈ 0.0046.
+        assert!((lost - 0.3).abs() < 0.02, "lost fraction {lost}");
+    }
+
+    #[test]
+    fn corruption_alters_bytes_and_is_counted() {
+        let mut r = radio(RadioConfig {
+            corruption: 1.0,
+            corrupt_bytes: 3,
+            ..RadioConfig::default()
+        });
+        let pos = line(2);
+        let original: Vec<u8> = (0..32).collect();
+        for tick in 0..200 {
+            r.send(tick, 0, Destination::Robot(1), original.clone(), &pos);
+        }
+        r.send(200, 0, Destination::Robot(1), vec![0xAB], &pos);
+        r.send(200, 0, Destination::Robot(1), Vec::new(), &pos);
+        let got = r.receive(u64::MAX, 1);
+        assert_eq!(got.len(), 202);
+        for d in &got[..200] {
+            assert!(d.corrupted);
+            let changed = d
+                .payload
+                .iter()
+                .zip(&original)
+                .filter(|(a, b)| a != b)
+                .count();
+            assert_eq!(changed, 3, "{:?}", d.payload);
+        }
+        // Shorter than corrupt_bytes: every byte altered.
+        assert!(got[200].corrupted);
+        assert_ne!(got[200].payload, vec![0xAB]);
+        // Nothing to alter in an empty message.
+        assert!(!got[201].corrupted);
+        assert!(got[201].payload.is_empty());
+        let c = r.counters();
+        assert_eq!((c.delivered, c.corrupted), (202, 201));
+
+        // Partial corruption: the rate shows, and intact copies are untouched.
+        let mut r = radio(RadioConfig {
+            corruption: 0.25,
+            ..RadioConfig::default()
+        });
+        for tick in 0..4000 {
+            r.send(tick, 0, Destination::Robot(1), original.clone(), &pos);
+        }
+        let got = r.receive(u64::MAX, 1);
+        for d in &got {
+            assert_eq!(d.corrupted, d.payload != original);
+        }
+        let rate = r.counters().corrupted as f64 / 4000.0;
+        assert!((rate - 0.25).abs() < 0.03, "corrupted fraction {rate}");
+    }
+
+    #[test]
+    fn range_limit_blocks_far_robots() {
+        let mut r = radio(RadioConfig {
+            range: Some(20.0),
+            ..RadioConfig::default()
+        });
+        let pos = line(4); // x = 0, 10, 20, 30
+        r.send(0, 0, Destination::Broadcast, vec![1], &pos);
+        r.send(0, 3, Destination::Robot(0), vec![2], &pos);
+        assert!(r.receive(1, 0).is_empty());
+        assert_eq!(r.receive(1, 1).len(), 1);
+        assert_eq!(r.receive(1, 2).len(), 1, "exactly at the range is in range");
+        assert!(r.receive(1, 3).is_empty());
+        let c = r.counters();
+        assert_eq!((c.delivered, c.out_of_range), (2, 2));
+
+        // A sender that is not listed has no position and reaches nobody under a range limit.
+        r.send(2, 9, Destination::Broadcast, vec![3], &pos);
+        for robot in 0..4 {
+            assert!(r.receive(10, robot).is_empty());
+        }
+        assert_eq!(r.counters().out_of_range, 6);
+    }
+
+    #[test]
+    fn unicast_reaches_only_its_target() {
+        let mut r = radio(RadioConfig::default());
+        let pos = line(4);
+        r.send(0, 1, Destination::Robot(3), vec![5], &pos);
+        r.send(0, 1, Destination::Robot(7), vec![6], &pos);
+        for robot in [0, 1, 2] {
+            assert!(r.receive(5, robot).is_empty());
+        }
+        let got = r.receive(5, 3);
+        assert_eq!(got.len(), 1);
+        assert_eq!(
+            (got[0].from, got[0].to, got[0].payload.clone()),
+            (1, 3, vec![5])
+        );
+        // The unlisted target counts as lost.
+        assert_eq!(r.counters().lost, 1);
+        assert_eq!(r.counters().delivered, 1);
+    }
+
+    #[test]
+    fn delivery_order_is_tick_then_sequence() {
+        let mut r = radio(RadioConfig {
+            latency_ticks: 2,
+            ..RadioConfig::default()
+        });
+        let pos = line(4);
+        // Sent at ticks 5, 3, 3, 4 by different robots (in that call order).
+        let s0 = r.send(5, 1, Destination::Robot(0), vec![0], &pos);
+        let s1 = r.send(3, 2, Destination::Robot(0), vec![1], &pos);
+        let s2 = r.send(3, 3, Destination::Broadcast, vec![2], &pos);
+        let s3 = r.send(4, 1, Destination::Robot(0), vec![3], &pos);
+        assert_eq!((s0, s1, s2, s3), (0, 1, 2, 3));
+        let got = r.receive(7, 0);
+        let order: Vec<(u64, u64)> = got.iter().map(|d| (d.sent_at + 2, d.seq)).collect();
+        assert_eq!(order, vec![(5, 1), (5, 2), (6, 3), (7, 0)]);
+    }
+
+    #[test]
+    fn listing_order_of_positions_does_not_matter() {
+        let mut pos = line(6);
+        let (mut a, mut b) = (radio(noisy()), radio(noisy()));
+        for tick in 0..40 {
+            a.send(tick, 2, Destination::Broadcast, vec![9; 8], &pos);
+            pos.reverse();
+            b.send(tick, 2, Destination::Broadcast, vec![9; 8], &pos);
+        }
+        for robot in 0..6 {
+            assert_eq!(a.receive(1000, robot), b.receive(1000, robot));
+        }
+    }
+
+    #[test]
+    fn validation_names_field_and_value() {
+        let bad = |config: RadioConfig| Radio::new(config, 0).unwrap_err().to_string();
+        let d = RadioConfig::default;
+        assert_eq!(
+            bad(RadioConfig { loss: 1.5, ..d() }),
+            "radio.loss is 1.5: must be a probability in [0, 1]"
+        );
+        assert!(bad(RadioConfig {
+            loss: f64::NAN,
+            ..d()
+        })
+        .starts_with("radio.loss is NaN"));
+        assert!(bad(RadioConfig {
+            corruption: -0.1,
+            ..d()
+        })
+        .starts_with("radio.corruption is -0.1"));
+        assert!(bad(RadioConfig {
+            corrupt_bytes: 0,
+            ..d()
+        })
+        .starts_with("radio.corrupt_bytes is 0"));
+        assert!(bad(RadioConfig {
+            latency_ticks: 0,
+            ..d()
+        })
+        .starts_with("radio.latency_ticks is 0"));
+        assert!(bad(RadioConfig {
+            range: Some(-5.0),
+            ..d()
+        })
+        .starts_with("radio.range is -5"));
+        assert!(bad(RadioConfig {
+            range: Some(f64::INFINITY),
+            ..d()
+        })
+        .starts_with("radio.range is inf"));
+        assert!(Radio::new(noisy(), 0).is_ok());
+    }
+
+    #[test]
+    fn serde_defaults_and_unknown_fields() {
+        let c: RadioConfig = toml::from_str("").unwrap();
+        assert_eq!(c, RadioConfig::default());
+        let c: RadioConfig = toml::from_str("loss = 0.1\nrange = 30.0\n").unwrap();
+        assert_eq!(c.loss, 0.1);
+        assert_eq!(c.range, Some(30.0));
+        assert_eq!(c.latency_ticks, 1);
+        let e = toml::from_str::<RadioConfig>("los = 0.1\n").unwrap_err();
+        assert!(e.to_string().contains("los"), "{e}");
+    }
+}
