@@ -5,6 +5,7 @@
 //! and must never depend on `mdl-agents`, and Rapier types must never appear in its public API.
 
 pub mod errors;
+pub mod geometry;
 pub mod radio;
 pub mod rng;
 pub mod world;
