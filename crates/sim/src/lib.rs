@@ -3,9 +3,25 @@
 //! waypoint beacons and a lossy radio. It hands agent code only *perceived* values through a robot
 //! I/O handle; ground truth stays with the mission runner and the metrics. It builds on `mdl-core`
 //! and must never depend on `mdl-agents`, and Rapier types must never appear in its public API.
+//!
+//! Ground truth is a capability, not a convention: reading it needs a [`TruthAccess`], which only
+//! [`Sim::new`] creates. Robot code cannot make one:
+//!
+//! ```compile_fail
+//! let forged = mdl_sim::TruthAccess(());
+//! ```
 
 pub mod errors;
 pub mod geometry;
+pub mod io;
+mod physics;
 pub mod radio;
 pub mod rng;
+pub mod sim;
 pub mod world;
+
+pub use io::{Command, Message, Reading, Refusal, RobotId, RobotIo};
+pub use sim::{
+    RobotDef, Sim, SimConfig, SimError, StartPose, TruePose, TruthAccess, WaypointConfig,
+    WaypointState,
+};

@@ -1,0 +1,111 @@
+//! Simulator speed: one sonar-ring scan, one move, and a full tick (every robot sensing or moving,
+//! then the clock advancing) for 1, 8 and 64 robots.
+//!
+//! `cargo bench --bench sim`
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use mdl_core::RobotSpec;
+use mdl_sim::errors::ErrorModel;
+use mdl_sim::world::WorldSpec;
+use mdl_sim::{Command, RobotDef, RobotId, Sim, SimConfig, StartPose};
+
+/// `n` paper robots on a grid 40 apart in an open square world sized to hold them.
+fn open_world_with(n: usize) -> Sim {
+    let side = (n as f64).sqrt().ceil() as usize;
+    let mut world = WorldSpec::paper_three_objects();
+    world.obstacles.clear();
+    world.width = 40.0 * side as f64 + 20.0;
+    world.height = world.width;
+    let robots = (0..n)
+        .map(|i| RobotDef {
+            spec: RobotSpec::paper_robot(),
+            start: StartPose {
+                x: 30.0 + 40.0 * (i % side) as f64,
+                y: 30.0 + 40.0 * (i / side) as f64,
+                heading_deg: 10.0 * i as f64,
+            },
+            speed: 1.0,
+            waypoints: 0,
+            errors: None,
+        })
+        .collect();
+    let (sim, _) = Sim::new(SimConfig {
+        world,
+        robots,
+        errors: ErrorModel::paper(2.0, 0.2),
+        radio: Default::default(),
+        waypoints: Default::default(),
+        seed: 1,
+    })
+    .unwrap();
+    sim
+}
+
+fn bench_sim(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sim");
+    group.sample_size(20);
+    group.measurement_time(std::time::Duration::from_secs(3));
+
+    // The experiment-two world: three objects to echo off.
+    let mut one = {
+        let (sim, _) = Sim::new(SimConfig {
+            world: WorldSpec::paper_three_objects(),
+            robots: vec![RobotDef {
+                spec: RobotSpec::paper_robot(),
+                start: StartPose {
+                    x: 15.0,
+                    y: 15.0,
+                    heading_deg: 30.0,
+                },
+                speed: 1.0,
+                waypoints: 0,
+                errors: None,
+            }],
+            errors: ErrorModel::paper(2.0, 0.2),
+            radio: Default::default(),
+            waypoints: Default::default(),
+            seed: 1,
+        })
+        .unwrap();
+        sim
+    };
+    group.bench_function("sonar_ring", |b| {
+        b.iter(|| black_box(one.io(RobotId(0)).execute(&Command::Sonar)))
+    });
+    let mut forward = true;
+    group.bench_function("move", |b| {
+        b.iter(|| {
+            let d = if forward { 5.0 } else { -5.0 };
+            forward = !forward;
+            black_box(one.io(RobotId(0)).execute(&Command::Move { distance: d }))
+        })
+    });
+
+    for n in [1usize, 8, 64] {
+        let mut sim = open_world_with(n);
+        let mut k = 0u64;
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_with_input(BenchmarkId::new("step", n), &n, |b, &n| {
+            b.iter(|| {
+                k += 1;
+                let commands: Vec<Command> = (0..n)
+                    .map(|i| match (k + i as u64) % 4 {
+                        0 => Command::Sonar,
+                        1 => Command::Move { distance: 3.0 },
+                        2 => Command::Rotate { angle: 1.7 },
+                        _ => Command::Move { distance: -3.0 },
+                    })
+                    .collect();
+                let r = sim.step(&commands, 1).unwrap();
+                sim.advance();
+                black_box(r)
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_sim);
+criterion_main!(benches);

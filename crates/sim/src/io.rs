@@ -1,0 +1,141 @@
+//! The boundary between the world and robot programs — the dissertation's "algorithm shell"
+//! (§5.1.2): commands a robot can give and the *perceived* readings it gets back.
+//!
+//! Nothing in this module carries ground truth. A [`Reading`] holds what the robot's own sensors and
+//! encoders report (noisy ranges, the distance the encoders counted, a waypoint's answer); a
+//! [`Message`] is what the radio delivered, possibly corrupted, without a flag saying so. The true
+//! pose of a robot is reachable only through [`Sim::true_pose`](crate::Sim::true_pose), which needs a
+//! [`TruthAccess`](crate::TruthAccess) that only the creator of the simulation holds — so a program
+//! handed a [`RobotIo`] cannot see where it really is.
+
+use mdl_core::{ConfigId, WaypointAnswer};
+use serde::{Deserialize, Serialize};
+
+use crate::radio::Destination;
+use crate::sim::Sim;
+
+/// Index of a robot in its simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct RobotId(pub u32);
+
+/// One thing a robot can be told to do in a tick.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "command", rename_all = "snake_case")]
+pub enum Command {
+    /// Do nothing this tick.
+    Idle,
+    /// Drive straight ahead (negative: back up), world units.
+    Move { distance: f64 },
+    /// Turn in place, radians, counter-clockwise positive.
+    Rotate { angle: f64 },
+    /// Fire the whole sonar ring of the current configuration.
+    Sonar,
+    /// Fire one laser of the current configuration.
+    Laser { mount: u8 },
+    /// Read the contact sensor.
+    Contact,
+    /// Ask for the nearest locked waypoint in range and line of sight.
+    QueryWaypoint,
+    /// Drop a waypoint here.
+    DeployWaypoint,
+    /// Change configuration (P_C): radius and sensor mounts change with it.
+    SetConfig { config: ConfigId },
+}
+
+/// Why a command was not carried out.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Refusal {
+    /// The robot is dead.
+    Dead,
+    /// The current configuration has no such sensor (a laser mount, a contact sensor).
+    NoSuchSensor,
+    /// The robot carries no more waypoints.
+    NoWaypointsLeft,
+    /// The spec has no such configuration.
+    NoSuchConfig,
+    /// The new configuration's body would overlap something.
+    NoRoomToReconfigure,
+}
+
+/// What a robot perceives after a command.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "reading", rename_all = "snake_case")]
+pub enum Reading {
+    Idle,
+    /// `reported` is what the encoders counted; `bumped` is the contact sensor firing because the
+    /// body ran into something before the move was complete.
+    Moved {
+        commanded: f64,
+        reported: f64,
+        bumped: bool,
+    },
+    Rotated {
+        commanded: f64,
+        reported: f64,
+    },
+    /// One range per sonar mount; `None` is no echo within the maximum range.
+    Sonar {
+        ranges: Vec<Option<f64>>,
+    },
+    Laser {
+        mount: u8,
+        range: Option<f64>,
+    },
+    Contact {
+        hit: bool,
+    },
+    Waypoint {
+        answer: Option<WaypointAnswer>,
+    },
+    /// The id of the waypoint dropped.
+    Deployed {
+        waypoint: u32,
+    },
+    Configured {
+        config: ConfigId,
+    },
+    Refused {
+        why: Refusal,
+    },
+}
+
+/// A radio message as the receiver sees it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Message {
+    pub from: u32,
+    pub sent_at: u64,
+    pub payload: Vec<u8>,
+}
+
+/// One robot's handle on the world: commands in, perceived readings out, the radio and the clock.
+/// It borrows the simulation for as long as it is used, and offers nothing else.
+pub struct RobotIo<'a> {
+    pub(crate) sim: &'a mut Sim,
+    pub(crate) robot: RobotId,
+}
+
+impl RobotIo<'_> {
+    pub fn id(&self) -> RobotId {
+        self.robot
+    }
+
+    /// The mission clock, in ticks.
+    pub fn clock(&self) -> u64 {
+        self.sim.tick()
+    }
+
+    /// Carries out one command now and returns what the robot perceives.
+    pub fn execute(&mut self, command: &Command) -> Reading {
+        self.sim.execute_one(self.robot, command)
+    }
+
+    pub fn send(&mut self, to: Destination, payload: Vec<u8>) {
+        self.sim.send(self.robot, to, payload);
+    }
+
+    /// Messages delivered by now, oldest first.
+    pub fn receive(&mut self) -> Vec<Message> {
+        self.sim.receive(self.robot)
+    }
+}

@@ -1,0 +1,305 @@
+//! The Rapier2D scene behind the world: walls, obstacles and robot discs as colliders, queried by
+//! ray and shape casts. Private to the crate: no Rapier type leaves this module.
+//!
+//! Nothing here is simulated dynamically. Robots are moved kinematically by the simulator (a shape
+//! cast tells how far a disc can go before it touches something), so the scene is a set of
+//! colliders without bodies and a BVH broad phase kept current with `set_aabb` after each change.
+//! Obstacles are closed polylines (their outline), which handles concave shapes exactly; walls are
+//! boxes filling the wall band. Everything runs in f64 (`rapier2d-f64`) with Rapier's
+//! `enhanced-determinism`, so the same calls give the same answers on every machine.
+
+use rapier2d_f64::parry::query::{DefaultQueryDispatcher, ShapeCastOptions};
+use rapier2d_f64::prelude::*;
+
+/// Collision group of walls and obstacles.
+const SCENERY: Group = Group::GROUP_1;
+/// Collision group of robots.
+const ROBOTS: Group = Group::GROUP_2;
+
+/// What a cast may hit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Hits {
+    /// Walls and obstacles only (line of sight between waypoints).
+    Scenery,
+    /// Walls, obstacles and every robot but the caster.
+    Everything,
+}
+
+pub(crate) struct Physics {
+    params: IntegrationParameters,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    broad_phase: BroadPhaseBvh,
+    robots: Vec<ColliderHandle>,
+    moving: Vec<ColliderHandle>,
+}
+
+fn vec2(p: [f64; 2]) -> Vector {
+    Vector::new(p[0], p[1])
+}
+
+/// A closed polyline through `outline` (world coordinates, implicitly closed).
+fn closed_polyline(outline: &[[f64; 2]]) -> ColliderBuilder {
+    let n = outline.len() as u32;
+    let vertices = outline.iter().copied().map(vec2).collect();
+    let indices = (0..n).map(|i| [i, (i + 1) % n]).collect();
+    ColliderBuilder::polyline(vertices, Some(indices))
+}
+
+impl Physics {
+    /// `walls` are axis-aligned boxes `[x0, y0, x1, y1]`, `obstacles` closed outlines, `moving` the
+    /// outlines of moving obstacles in their local frame, `robots` the discs `(x, y, radius)`.
+    pub(crate) fn new(
+        walls: &[[f64; 4]],
+        obstacles: &[Vec<[f64; 2]>],
+        moving: &[(Vec<[f64; 2]>, [f64; 3])],
+        robots: &[(f64, f64, f64)],
+    ) -> Self {
+        let scenery = InteractionGroups::new(SCENERY, Group::ALL, InteractionTestMode::And);
+        let robot_groups = InteractionGroups::new(ROBOTS, Group::ALL, InteractionTestMode::And);
+        let mut colliders = ColliderSet::new();
+        for w in walls {
+            let (hx, hy) = ((w[2] - w[0]) / 2.0, (w[3] - w[1]) / 2.0);
+            colliders.insert(
+                ColliderBuilder::cuboid(hx, hy)
+                    .translation(Vector::new(w[0] + hx, w[1] + hy))
+                    .collision_groups(scenery),
+            );
+        }
+        for outline in obstacles {
+            colliders.insert(closed_polyline(outline).collision_groups(scenery));
+        }
+        let moving = moving
+            .iter()
+            .map(|(outline, pose)| {
+                colliders.insert(
+                    closed_polyline(outline)
+                        .position(Pose::new(Vector::new(pose[0], pose[1]), pose[2]))
+                        .collision_groups(scenery),
+                )
+            })
+            .collect();
+        let robots = robots
+            .iter()
+            .map(|&(x, y, r)| {
+                colliders.insert(
+                    ColliderBuilder::ball(r)
+                        .translation(Vector::new(x, y))
+                        .collision_groups(robot_groups),
+                )
+            })
+            .collect();
+        let mut physics = Physics {
+            params: IntegrationParameters::default(),
+            bodies: RigidBodySet::new(),
+            colliders,
+            broad_phase: BroadPhaseBvh::new(),
+            robots,
+            moving,
+        };
+        let handles: Vec<ColliderHandle> = physics.colliders.iter().map(|(h, _)| h).collect();
+        for h in handles {
+            physics.refresh(h);
+        }
+        physics
+    }
+
+    fn refresh(&mut self, h: ColliderHandle) {
+        let aabb = self.colliders[h].compute_aabb();
+        self.broad_phase.set_aabb(&self.params, h, aabb);
+    }
+
+    fn query(&self, hits: Hits, except_robot: Option<usize>) -> QueryPipeline<'_> {
+        let groups = match hits {
+            Hits::Scenery => InteractionGroups::new(Group::ALL, SCENERY, InteractionTestMode::And),
+            Hits::Everything => InteractionGroups::all(),
+        };
+        let mut filter = QueryFilter::new().groups(groups);
+        if let Some(r) = except_robot {
+            filter = filter.exclude_collider(self.robots[r]);
+        }
+        self.broad_phase.as_query_pipeline(
+            &DefaultQueryDispatcher,
+            &self.bodies,
+            &self.colliders,
+            filter,
+        )
+    }
+
+    pub(crate) fn set_robot_position(&mut self, robot: usize, x: f64, y: f64) {
+        let h = self.robots[robot];
+        self.colliders[h].set_translation(Vector::new(x, y));
+        self.refresh(h);
+    }
+
+    pub(crate) fn set_robot_radius(&mut self, robot: usize, radius: f64) {
+        let h = self.robots[robot];
+        self.colliders[h].set_shape(SharedShape::ball(radius));
+        self.refresh(h);
+    }
+
+    /// Takes a robot out of the scene (a dead robot no longer blocks anyone).
+    pub(crate) fn disable_robot(&mut self, robot: usize) {
+        let h = self.robots[robot];
+        // Queries filter by collision groups; a collider in no group is never hit.
+        self.colliders[h].set_collision_groups(InteractionGroups::none());
+        self.refresh(h);
+    }
+
+    pub(crate) fn set_moving_pose(&mut self, index: usize, x: f64, y: f64, rotation: f64) {
+        let h = self.moving[index];
+        self.colliders[h].set_position(Pose::new(Vector::new(x, y), rotation));
+        self.refresh(h);
+    }
+
+    /// Distance along the unit direction `dir` from `from` to the first thing hit, within `max`.
+    pub(crate) fn cast_ray(
+        &self,
+        from: (f64, f64),
+        dir: (f64, f64),
+        max: f64,
+        hits: Hits,
+        except_robot: Option<usize>,
+    ) -> Option<f64> {
+        let ray = Ray::new(Vector::new(from.0, from.1), Vector::new(dir.0, dir.1));
+        self.query(hits, except_robot)
+            .cast_ray(&ray, max, true)
+            .map(|(_, toi)| toi)
+    }
+
+    /// How far the disc of `radius` at `from` can travel along the unit direction `dir` (at most
+    /// `max`) before it comes within `skin` of anything but itself; `None` if nothing is in the way.
+    pub(crate) fn cast_disc(
+        &self,
+        robot: usize,
+        from: (f64, f64),
+        radius: f64,
+        dir: (f64, f64),
+        max: f64,
+        skin: f64,
+    ) -> Option<f64> {
+        let options = ShapeCastOptions {
+            max_time_of_impact: max,
+            target_distance: skin,
+            stop_at_penetration: false,
+            compute_impact_geometry_on_penetration: false,
+        };
+        self.query(Hits::Everything, Some(robot))
+            .cast_shape(
+                &Pose::translation(from.0, from.1),
+                Vector::new(dir.0, dir.1),
+                &Ball::new(radius),
+                options,
+            )
+            .map(|(_, hit)| hit.time_of_impact)
+    }
+
+    /// Whether a disc at `(x, y)` would touch anything `hits` names, other than `except_robot`.
+    pub(crate) fn disc_touches(
+        &self,
+        x: f64,
+        y: f64,
+        radius: f64,
+        hits: Hits,
+        except_robot: Option<usize>,
+    ) -> bool {
+        let ball = Ball::new(radius);
+        let query = self.query(hits, except_robot);
+        let touches = query
+            .intersect_shape(Pose::translation(x, y), &ball)
+            .next()
+            .is_some();
+        touches
+    }
+
+    /// Whether the segment from `a` to `b` is clear of walls and obstacles.
+    pub(crate) fn line_of_sight(&self, a: (f64, f64), b: (f64, f64)) -> bool {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let len = dx.hypot(dy);
+        if len == 0.0 {
+            return true;
+        }
+        self.cast_ray(a, (dx / len, dy / len), len, Hits::Scenery, None)
+            .is_none()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 100 × 100 box with a 1-thick wall band, a concave "U" obstacle and two robots.
+    fn scene() -> Physics {
+        let walls = [
+            [-1.0, -1.0, 101.0, 1.0],
+            [-1.0, 99.0, 101.0, 101.0],
+            [-1.0, -1.0, 1.0, 101.0],
+            [99.0, -1.0, 101.0, 101.0],
+        ];
+        // A U opening upwards: x in [40, 60], y in [40, 60], notch x in [45, 55], y above 45.
+        let u = vec![
+            [40.0, 40.0],
+            [60.0, 40.0],
+            [60.0, 60.0],
+            [55.0, 60.0],
+            [55.0, 45.0],
+            [45.0, 45.0],
+            [45.0, 60.0],
+            [40.0, 60.0],
+        ];
+        Physics::new(&walls, &[u], &[], &[(20.0, 20.0, 5.0), (80.0, 20.0, 5.0)])
+    }
+
+    #[test]
+    fn rays_hit_walls_obstacles_and_robots_but_not_the_caster() {
+        let p = scene();
+        // From robot 0's centre east: robot 1's near side is at x = 75.
+        let d = p.cast_ray((20.0, 20.0), (1.0, 0.0), 200.0, Hits::Everything, Some(0));
+        assert!((d.unwrap() - 55.0).abs() < 1e-9, "{d:?}");
+        // Scenery only: through robot 1 to the wall surface at x = 99.
+        let d = p.cast_ray((20.0, 20.0), (1.0, 0.0), 200.0, Hits::Scenery, None);
+        assert!((d.unwrap() - 79.0).abs() < 1e-9, "{d:?}");
+        // Down into the U's notch: the floor of the notch is at y = 45.
+        let d = p.cast_ray((50.0, 90.0), (0.0, -1.0), 200.0, Hits::Everything, None);
+        assert!((d.unwrap() - 45.0).abs() < 1e-9, "{d:?}");
+        assert_eq!(
+            p.cast_ray((50.0, 90.0), (0.0, 1.0), 5.0, Hits::Everything, None),
+            None
+        );
+    }
+
+    #[test]
+    fn a_disc_cast_stops_short_of_contact() {
+        let p = scene();
+        let t = p
+            .cast_disc(0, (20.0, 20.0), 5.0, (0.0, -1.0), 100.0, 1e-6)
+            .unwrap();
+        // Centre 20, radius 5, wall surface at y = 1: 14 of travel, minus the skin.
+        assert!((t - 14.0).abs() < 1e-5, "{t}");
+        assert!(p
+            .cast_disc(0, (20.0, 20.0), 5.0, (0.0, 1.0), 10.0, 1e-6)
+            .is_none());
+    }
+
+    #[test]
+    fn line_of_sight_is_blocked_by_the_concave_obstacle() {
+        let p = scene();
+        assert!(p.line_of_sight((30.0, 70.0), (70.0, 70.0)));
+        assert!(!p.line_of_sight((30.0, 50.0), (70.0, 50.0)));
+        // Into the notch from above is clear; through its floor is not.
+        assert!(p.line_of_sight((50.0, 90.0), (50.0, 50.0)));
+        assert!(!p.line_of_sight((50.0, 90.0), (50.0, 30.0)));
+    }
+
+    #[test]
+    fn moved_robots_are_found_where_they_went() {
+        let mut p = scene();
+        p.set_robot_position(1, 20.0, 50.0);
+        let d = p.cast_ray((20.0, 20.0), (0.0, 1.0), 200.0, Hits::Everything, Some(0));
+        assert!((d.unwrap() - 25.0).abs() < 1e-9, "{d:?}");
+        assert!(p.disc_touches(20.0, 57.0, 3.0, Hits::Everything, None));
+        assert!(!p.disc_touches(20.0, 57.0, 3.0, Hits::Scenery, None));
+        p.disable_robot(1);
+        assert!(!p.disc_touches(20.0, 57.0, 3.0, Hits::Everything, None));
+    }
+}

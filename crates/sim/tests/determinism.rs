@@ -1,0 +1,110 @@
+//! Same scenario and seed ⇒ bit-identical readings and true poses, whatever the worker thread count.
+
+use mdl_core::RobotSpec;
+use mdl_sim::errors::ErrorModel;
+use mdl_sim::io::{Command, Reading, RobotId};
+use mdl_sim::sim::{RobotDef, Sim, SimConfig, StartPose, WaypointConfig};
+use mdl_sim::world::WorldSpec;
+
+/// FNV-1a over the bits of everything observed.
+struct Hash(u64);
+impl Hash {
+    fn add(&mut self, v: u64) {
+        for b in v.to_le_bytes() {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+    fn f(&mut self, v: f64) {
+        self.add(v.to_bits());
+    }
+    fn reading(&mut self, r: &Reading) {
+        // The JSON text of a reading holds every number at full precision.
+        for b in serde_json::to_string(r).unwrap().bytes() {
+            self.add(b as u64);
+        }
+    }
+}
+
+/// The scripted run: 3 robots, `ticks` ticks, each robot a command per tick from a fixed script.
+fn run(ticks: usize, threads: usize) -> u64 {
+    let world = WorldSpec::paper_three_objects();
+    let robots = [(15.0, 15.0), (85.0, 15.0), (50.0, 88.0)]
+        .into_iter()
+        .map(|(x, y)| RobotDef {
+            spec: RobotSpec::paper_robot(),
+            start: StartPose {
+                x,
+                y,
+                heading_deg: 0.0,
+            },
+            speed: 1.0,
+            waypoints: 3,
+            errors: None,
+        })
+        .collect();
+    let waypoints = WaypointConfig {
+        origin: Some([15.0, 30.0]),
+        ..Default::default()
+    };
+    let (mut sim, truth) = Sim::new(SimConfig {
+        world,
+        robots,
+        errors: ErrorModel::paper(2.0, 0.25),
+        radio: Default::default(),
+        waypoints,
+        seed: 2026,
+    })
+    .unwrap();
+    let mut h = Hash(0xcbf2_9ce4_8422_2325);
+    let mut script = 0x1234_5678u64;
+    for _ in 0..ticks {
+        let commands: Vec<Command> = (0..3)
+            .map(|_| {
+                script = script
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                match (script >> 33) % 10 {
+                    0..=2 => Command::Move {
+                        distance: 2.0 + ((script >> 20) % 8) as f64,
+                    },
+                    3 => Command::Move { distance: -3.0 },
+                    4 | 5 => Command::Rotate {
+                        angle: ((script >> 12) % 628) as f64 / 100.0 - std::f64::consts::PI,
+                    },
+                    6 | 7 => Command::Sonar,
+                    8 => Command::Laser { mount: 0 },
+                    _ => {
+                        if (script >> 40).is_multiple_of(50) {
+                            Command::DeployWaypoint
+                        } else if (script >> 40).is_multiple_of(5) {
+                            Command::QueryWaypoint
+                        } else {
+                            Command::Contact
+                        }
+                    }
+                }
+            })
+            .collect();
+        for r in sim.step(&commands, threads).unwrap() {
+            h.reading(&r);
+        }
+        for i in 0..3 {
+            let p = sim.true_pose(RobotId(i), &truth);
+            h.f(p.x);
+            h.f(p.y);
+            h.f(p.heading);
+        }
+        sim.advance();
+    }
+    h.0
+}
+
+#[test]
+fn identical_across_runs_and_thread_counts() {
+    let a = run(5000, 1);
+    assert_eq!(a, run(5000, 1));
+    assert_eq!(a, run(5000, 2));
+    assert_eq!(a, run(5000, 3));
+    // And the hash sees the run: a different length hashes differently.
+    assert_ne!(a, run(4999, 1));
+}
