@@ -85,22 +85,28 @@ fn bench_sim(c: &mut Criterion) {
 
     for n in [1usize, 8, 64] {
         let mut sim = open_world_with(n);
-        let mut k = 0u64;
-        group.throughput(Throughput::Elements(n as u64));
-        group.bench_with_input(BenchmarkId::new("step", n), &n, |b, &n| {
-            b.iter(|| {
-                k += 1;
-                let commands: Vec<Command> = (0..n)
+        // Four ticks of commands, built once and cycled: the bench measures the simulator only.
+        let ticks: Vec<Vec<Command>> = (0..4u64)
+            .map(|k| {
+                (0..n)
                     .map(|i| match (k + i as u64) % 4 {
                         0 => Command::Sonar,
                         1 => Command::Move { distance: 3.0 },
                         2 => Command::Rotate { angle: 1.7 },
                         _ => Command::Move { distance: -3.0 },
                     })
-                    .collect();
-                let r = sim.step(&commands, 1).unwrap();
+                    .collect()
+            })
+            .collect();
+        let mut k = 0usize;
+        let mut readings = Vec::new();
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_with_input(BenchmarkId::new("step", n), &n, |b, _| {
+            b.iter(|| {
+                k = (k + 1) % 4;
+                sim.step_into(&ticks[k], 1, &mut readings).unwrap();
                 sim.advance();
-                black_box(r)
+                black_box(&readings);
             })
         });
     }

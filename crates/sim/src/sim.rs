@@ -475,13 +475,26 @@ impl Sim {
     /// Serves one command per robot (`commands[i]` for robot i) in one tick, reading sensors on up
     /// to `threads` worker threads. Does not advance the clock.
     pub fn step(&mut self, commands: &[Command], threads: usize) -> Result<Vec<Reading>, SimError> {
+        let mut readings = Vec::new();
+        self.step_into(commands, threads, &mut readings)?;
+        Ok(readings)
+    }
+
+    /// [`Sim::step`] into a reused buffer: once `readings` has held a tick's readings, later ticks
+    /// allocate nothing in the simulator (sonar range lists are refilled in place).
+    pub fn step_into(
+        &mut self,
+        commands: &[Command],
+        threads: usize,
+        readings: &mut Vec<Reading>,
+    ) -> Result<(), SimError> {
         if commands.len() != self.robots.len() {
             return Err(SimError::CommandCount {
                 given: commands.len(),
                 robots: self.robots.len(),
             });
         }
-        let mut readings: Vec<Reading> = vec![Reading::Idle; commands.len()];
+        readings.resize(commands.len(), Reading::Idle);
         // Phase 1: sensors, read-only on the world, each robot with its own streams.
         let threads = threads.clamp(1, self.robots.len());
         let chunk = self.robots.len().div_ceil(threads);
@@ -499,11 +512,7 @@ impl Sim {
                 base += robots.len();
                 let work = move || {
                     for (k, ((r, c), o)) in robots.iter_mut().zip(cmds).zip(out).enumerate() {
-                        if let Some(reading) =
-                            sense(physics, &specs[first + k].spec, first + k, r, c)
-                        {
-                            *o = reading;
-                        }
+                        sense(physics, &specs[first + k].spec, first + k, r, c, o);
                     }
                 };
                 if threads == 1 {
@@ -519,7 +528,7 @@ impl Sim {
                 readings[i] = self.act(i, c);
             }
         }
-        Ok(readings)
+        Ok(())
     }
 
     /// Carries out one command for one robot now (the [`RobotIo`] path).
@@ -527,7 +536,16 @@ impl Sim {
         let i = robot.0 as usize;
         if is_sensor(command) {
             let spec = &self.config.robots[i].spec;
-            sense(&self.physics, spec, i, &mut self.robots[i], command).unwrap_or(Reading::Idle)
+            let mut reading = Reading::Idle;
+            sense(
+                &self.physics,
+                spec,
+                i,
+                &mut self.robots[i],
+                command,
+                &mut reading,
+            );
+            reading
         } else {
             self.act(i, command)
         }
@@ -756,55 +774,69 @@ fn is_sensor(c: &Command) -> bool {
     matches!(c, Command::Sonar | Command::Laser { .. } | Command::Contact)
 }
 
-/// Reads a sensor for robot `i`; `None` for commands that are not sensor reads.
+/// Reads a sensor for robot `i` into `out`; leaves `out` alone for commands that are not sensor
+/// reads. A sonar reading reuses the range list `out` already holds.
 fn sense(
     physics: &Physics,
     spec: &RobotSpec,
     i: usize,
     r: &mut RobotState,
     command: &Command,
-) -> Option<Reading> {
+    out: &mut Reading,
+) {
     if !is_sensor(command) {
-        return None;
+        return;
     }
     if !r.alive {
-        return Some(Reading::Refused { why: Refusal::Dead });
+        *out = Reading::Refused { why: Refusal::Dead };
+        return;
     }
-    let cfg = spec.config(Some(r.config))?;
+    let Some(cfg) = spec.config(Some(r.config)) else {
+        *out = Reading::Refused {
+            why: Refusal::NoSuchConfig,
+        };
+        return;
+    };
     let (sin, cos) = r.heading.sin_cos();
     let mount_pose = |ox: f64, oy: f64, heading: f64| {
         let p = (r.x + ox * cos - oy * sin, r.y + ox * sin + oy * cos);
         (p, r.heading + heading)
     };
-    Some(match *command {
+    *out = match *command {
         Command::Sonar => {
-            let ranges = cfg
-                .sonars
-                .iter()
-                .map(|m| {
-                    let (p, axis) = mount_pose(m.offset_x, m.offset_y, m.heading);
-                    let half = m.beam_width / 2.0;
-                    let nearest = (0..SONAR_RAYS)
-                        .filter_map(|k| {
-                            let a = axis - half + m.beam_width * k as f64 / (SONAR_RAYS - 1) as f64;
-                            let (s, c) = a.sin_cos();
-                            physics.cast_ray(p, (c, s), m.max_range, Hits::Everything, Some(i))
-                        })
-                        .min_by(f64::total_cmp);
-                    // One draw per mount whether or not it echoes: the stream stays aligned.
-                    let err = r.errors.sonar_error(&mut r.streams.sonar);
+            let mut ranges = match std::mem::replace(out, Reading::Idle) {
+                Reading::Sonar { mut ranges } => {
+                    ranges.clear();
+                    ranges
+                }
+                _ => Vec::with_capacity(cfg.sonars.len()),
+            };
+            for m in &cfg.sonars {
+                let (p, axis) = mount_pose(m.offset_x, m.offset_y, m.heading);
+                let half = m.beam_width / 2.0;
+                let nearest = (0..SONAR_RAYS)
+                    .filter_map(|k| {
+                        let a = axis - half + m.beam_width * k as f64 / (SONAR_RAYS - 1) as f64;
+                        let (s, c) = a.sin_cos();
+                        physics.cast_ray(p, (c, s), m.max_range, Hits::Everything, Some(i))
+                    })
+                    .min_by(f64::total_cmp);
+                // One draw per mount whether or not it echoes: the stream stays aligned.
+                let err = r.errors.sonar_error(&mut r.streams.sonar);
+                ranges.push(
                     nearest
                         .map(|d| (d + err).max(0.0))
-                        .filter(|&d| d <= m.max_range)
-                })
-                .collect();
+                        .filter(|&d| d <= m.max_range),
+                );
+            }
             Reading::Sonar { ranges }
         }
         Command::Laser { mount } => {
             let Some(m) = cfg.lasers.get(mount as usize) else {
-                return Some(Reading::Refused {
+                *out = Reading::Refused {
                     why: Refusal::NoSuchSensor,
-                });
+                };
+                return;
             };
             let (p, axis) = mount_pose(m.offset_x, m.offset_y, m.heading);
             let (s, c) = axis.sin_cos();
@@ -819,15 +851,16 @@ fn sense(
         }
         Command::Contact => {
             let Some(k) = cfg.contact else {
-                return Some(Reading::Refused {
+                *out = Reading::Refused {
                     why: Refusal::NoSuchSensor,
-                });
+                };
+                return;
             };
             let hit = physics
                 .cast_disc(i, (r.x, r.y), cfg.radius, (cos, sin), k.depth, SKIN)
                 .is_some();
             Reading::Contact { hit }
         }
-        _ => return None,
-    })
+        _ => return,
+    };
 }

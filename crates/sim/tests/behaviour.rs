@@ -405,3 +405,50 @@ fn reconfiguring_changes_the_body() {
         }
     );
 }
+
+#[test]
+fn moving_obstacles_follow_their_path_in_the_physics_scene() {
+    let mut w = world(vec![]);
+    w.moving = vec![mdl_sim::world::MovingObstacle {
+        shape: Shape::Ellipse { rx: 4.0, ry: 4.0 },
+        path: vec![
+            mdl_sim::world::PathPoint {
+                t: 0.0,
+                x: 50.0,
+                y: 85.0,
+                rotation_deg: 0.0,
+            },
+            mdl_sim::world::PathPoint {
+                t: 10.0,
+                x: 50.0,
+                y: 50.0,
+                rotation_deg: 0.0,
+            },
+        ],
+        looped: false,
+    }];
+    let (mut sim, truth) = Sim::new(config(
+        w,
+        vec![long_range_robot(20.0, 50.0)],
+        ErrorModel::none(),
+    ))
+    .unwrap();
+    let laser = |sim: &mut Sim| match sim.io(RobotId(0)).execute(&Command::Laser { mount: 0 }) {
+        Reading::Laser { range, .. } => range,
+        other => panic!("{other:?}"),
+    };
+    // At first the beam (from x = 25) reaches past its 60-unit range: the wall is 74 away.
+    assert_eq!(laser(&mut sim), None);
+    for _ in 0..10 {
+        sim.advance();
+    }
+    // Now the disc of radius 4 sits at (50, 50): its near side is at x = 46 (a 64-gon, so within
+    // a fraction of a unit).
+    let r = laser(&mut sim).expect("the obstacle is in the way");
+    assert!((r - 21.0).abs() < 0.05, "{r}");
+    // The truth grid sees it there too.
+    let g = mdl_core::GridSpec::square(100.0, 100).unwrap();
+    let t = sim.truth_grid(g, &truth).unwrap();
+    assert_eq!(t.occupied[g.index(50, 50)], mdl_core::OCCUPIED);
+    assert_eq!(t.occupied[g.index(50, 85)], 0);
+}
