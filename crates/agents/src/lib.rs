@@ -1,7 +1,16 @@
-//! `mdl-agents` owns the robot programs (object trace, space-fill, wander, waypoint deployment), the
-//! mapping agent that records every event as a Map Description Statement and corrects its own log at
-//! beacons, and the mission runner and parameter sweeps. Agents talk only over message channels and
-//! see the world only through `mdl-sim`'s robot I/O handle; this crate must never reach for ground
-//! truth from agent code, and must never depend on the CLI, the viewer or the Python module.
-//!
-//! Not built yet: this crate is a placeholder until its issues are worked.
+//! `mdl-agents` owns the robot programs (object trace, wander, attracted wander), the MDL mapping
+//! agent that records every event as a Map Description Statement and corrects its own log at
+//! registry points, the scenario format and the mission runner. Programs see the world only through
+//! the robot I/O trait ([`shell::RobotShell`]), which returns perceived values; only the runner
+//! holds the simulation's ground-truth capability. This crate must never depend on the CLI, the
+//! viewer or the Python module.
+
+pub mod agent;
+pub mod programs;
+pub mod runner;
+pub mod scenario;
+pub mod shell;
+
+pub use agent::{MappingAgent, Pose};
+pub use runner::{run, EndReason, MissionResult, RobotResult};
+pub use scenario::{Scenario, ScenarioError};

@@ -73,7 +73,8 @@ pub struct WaypointConfig {
     /// The primary waypoint, locked exactly where it stands: the origin of the coordinate system.
     #[serde(default)]
     pub origin: Option<[f64; 2]>,
-    /// Waypoints placed before the mission; they lock by ranging like deployed ones.
+    /// Waypoints surveyed before the mission: locked exactly where they stand, like the origin
+    /// (experiment one's second registry point).
     #[serde(default)]
     pub placed: Vec<[f64; 2]>,
 }
@@ -177,7 +178,7 @@ pub struct WaypointState {
     pub y: f64,
     /// The position it believes and announces, once it has ranged a locked waypoint.
     pub locked: Option<[f64; 2]>,
-    /// Who dropped it; `None` for the origin and pre-placed waypoints.
+    /// Who dropped it; `None` for the origin and surveyed waypoints.
     pub deployed_by: Option<RobotId>,
 }
 
@@ -392,7 +393,7 @@ impl Sim {
             sim.add_waypoint(o, Some(o), None);
         }
         for p in sim.config.waypoints.placed.clone() {
-            sim.add_waypoint(p, None, None);
+            sim.add_waypoint(p, Some(p), None);
         }
         sim.lock_waypoints();
         Ok((sim, TruthAccess(())))

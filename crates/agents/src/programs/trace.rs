@@ -1,0 +1,322 @@
+//! Object trace (Table 5, §5.2.1): find the object, get parallel to it (Eq. 42, Fig. 34), follow its
+//! contour counter-clockwise at a set distance through concave and convex corners, and stop back
+//! at the start after one loop, correcting at the registry points on the way.
+//!
+//! Counter-clockwise round an object keeps it on the robot's left, so the controller reads the left
+//! (90°), front-left (45°) and front (0°) sonars of the ring. Each iteration scans, looks for a
+//! registry point, then either turns away from an object ahead (concave corner), turns towards the
+//! object it lost (convex corner), or steers parallel to the edge the left and front-left echoes
+//! lie on while holding the stand-off distance, and moves one step.
+
+use serde::{Deserialize, Serialize};
+
+use mdl_core::log::FixedPose;
+
+use super::{Program, ProgramStatus};
+use crate::agent::{MappingAgent, Pose};
+use crate::shell::RobotShell;
+
+/// Parameters of the trace, world units and degrees.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TraceParams {
+    /// Gap to keep between the body and the object.
+    pub standoff: f64,
+    /// Length of one step along the contour.
+    pub step: f64,
+    /// A waypoint this close (by its measured range) is used as a registry point.
+    pub fix_range: f64,
+    /// Distance to travel before the start may count as reached again.
+    pub min_loop: f64,
+    /// How close to the start (by the navigation pose) ends the loop.
+    pub close_radius: f64,
+    /// The origin waypoint answering from this close (measured range) also ends the loop: a
+    /// physical sign of being back, immune to drift.
+    pub close_waypoint_range: f64,
+    /// Steering gain on the stand-off error, degrees per world unit.
+    pub gain_deg: f64,
+    /// Largest single steering turn, degrees.
+    pub max_turn_deg: f64,
+    /// Heading, degrees, in which the robot looks for the object at the start.
+    pub approach_heading_deg: f64,
+}
+
+impl Default for TraceParams {
+    fn default() -> Self {
+        TraceParams {
+            standoff: 4.0,
+            step: 4.0,
+            fix_range: 12.0,
+            min_loop: 60.0,
+            close_radius: 6.0,
+            close_waypoint_range: 18.0,
+            gain_deg: 8.0,
+            max_turn_deg: 35.0,
+            approach_heading_deg: 90.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    Start,
+    Approach,
+    Follow,
+    Return,
+    Done,
+}
+
+/// Index of the sonar nearest to `deg` degrees off the robot's heading, in a ring of `n`.
+fn sonar_at(n: usize, deg: f64) -> usize {
+    ((deg / 360.0 * n as f64).round() as isize).rem_euclid(n as isize) as usize
+}
+
+pub struct Trace {
+    p: TraceParams,
+    phase: Phase,
+    /// Where the robot started (the origin it returns to).
+    start: Option<Pose>,
+    /// Where it began following the contour: the loop closes here.
+    loop_start: Option<Pose>,
+    travelled: f64,
+    last_fix_waypoint: Option<u32>,
+    /// The waypoint of the first fix, at the start.
+    origin_waypoint: Option<u32>,
+}
+
+impl Trace {
+    pub fn new(p: TraceParams) -> Self {
+        Trace {
+            p,
+            phase: Phase::Start,
+            start: None,
+            loop_start: None,
+            travelled: 0.0,
+            last_fix_waypoint: None,
+            origin_waypoint: None,
+        }
+    }
+
+    /// Queries for a waypoint. A close one not used last is a registry point (Table 5, lines
+    /// 15–19); with `force` any close one is. Returns the answer's waypoint and whether a fix was
+    /// applied.
+    fn registry_point(
+        &mut self,
+        agent: &mut MappingAgent,
+        shell: &mut dyn RobotShell,
+        force: bool,
+    ) -> Option<(u32, f64, bool)> {
+        let (at, answer) = agent.query_waypoint(shell)?;
+        let new = self.last_fix_waypoint != Some(answer.waypoint);
+        let mut fixed = false;
+        if answer.range <= self.p.fix_range && (new || force) {
+            let pose = agent.position_from(&answer);
+            if agent.apply_fix(at, pose).is_ok() {
+                self.last_fix_waypoint = Some(answer.waypoint);
+                fixed = true;
+            }
+        }
+        Some((answer.waypoint, answer.range, fixed))
+    }
+
+    /// Uses the answer as a registry point whatever its range (the loop has closed beside it).
+    fn fix_now(&mut self, agent: &mut MappingAgent) {
+        let Some((at, Some(answer))) =
+            agent
+                .log()
+                .statements()
+                .iter()
+                .enumerate()
+                .next_back()
+                .map(|(i, m)| match &m.action_reaction {
+                    Some(mdl_core::ActionReaction::WaypointFix { answer }) => (i, *answer),
+                    _ => (i, None),
+                })
+        else {
+            return;
+        };
+        let pose = agent.position_from(&answer);
+        if agent.apply_fix(at, pose).is_ok() {
+            self.last_fix_waypoint = Some(answer.waypoint);
+        }
+    }
+
+    /// §4.9's return-to-start reasoning, for when no waypoint answers: facing the object along the
+    /// approach heading at the stand-off, the robot is as far along that heading as it was at the
+    /// start (the object's edge has not moved). That fixes the position along the approach axis;
+    /// across it nothing is known, so the perceived coordinate is kept.
+    fn geometric_fix(
+        &mut self,
+        agent: &mut MappingAgent,
+        shell: &mut dyn RobotShell,
+        start: Pose,
+        front: usize,
+    ) {
+        let heading = self.p.approach_heading_deg.to_radians();
+        let turn = heading - agent.pose().heading;
+        let turn =
+            (turn + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        agent.rotate_by(shell, turn);
+        let Some(r) = agent.sonar(shell).get(front).copied().flatten() else {
+            return;
+        };
+        agent.move_by(shell, r - self.p.standoff);
+        // A scan here gives the fix a statement recorded at this pose.
+        agent.sonar(shell);
+        let here = agent.pose();
+        let u = (heading.cos(), heading.sin());
+        let along = (start.x - here.x) * u.0 + (start.y - here.y) * u.1;
+        let at = agent.log().len() - 1;
+        let _ = agent.apply_fix(
+            at,
+            FixedPose {
+                x: here.x + along * u.0,
+                y: here.y + along * u.1,
+                rotation: None,
+            },
+        );
+    }
+
+    /// Turns the object to the left side and starts following from here.
+    fn begin_following(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) {
+        agent.rotate_by(shell, -std::f64::consts::FRAC_PI_2);
+        self.loop_start = Some(agent.pose());
+        self.travelled = 0.0;
+        self.phase = Phase::Follow;
+    }
+
+    fn step_ahead(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell, d: f64) -> bool {
+        let (reported, bumped) = agent.move_by(shell, d);
+        self.travelled += reported.abs();
+        bumped
+    }
+}
+
+impl Program for Trace {
+    fn name(&self) -> &'static str {
+        "trace"
+    }
+
+    fn step(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) -> ProgramStatus {
+        let n = agent.spec().configs.first().map_or(0, |c| c.sonars.len());
+        if n == 0 {
+            // Nothing to trace with.
+            self.phase = Phase::Done;
+            return ProgramStatus::Done;
+        }
+        let radius = agent.spec().configs[0].radius;
+        let (front, front_left, left) = (sonar_at(n, 0.0), sonar_at(n, 45.0), sonar_at(n, 90.0));
+        let d = self.p.standoff;
+        match self.phase {
+            Phase::Start => {
+                // Find Registry Point, Remember Origin (Table 5, lines 3–7).
+                self.origin_waypoint = self.registry_point(agent, shell, true).map(|(w, _, _)| w);
+                self.start = Some(agent.pose());
+                let turn = self.p.approach_heading_deg.to_radians() - agent.pose().heading;
+                if turn.abs() > 1e-9 {
+                    agent.rotate_by(shell, turn);
+                }
+                self.phase = Phase::Approach;
+            }
+            Phase::Approach => {
+                let ranges = agent.sonar(shell);
+                match ranges.get(front).copied().flatten() {
+                    Some(r) if r <= d + 0.5 => {
+                        // Turn the object to the left side and start following.
+                        self.begin_following(agent, shell);
+                    }
+                    Some(r) => {
+                        if self.step_ahead(agent, shell, (r - d).min(3.0 * self.p.step)) {
+                            self.begin_following(agent, shell);
+                        }
+                    }
+                    None => {
+                        self.step_ahead(agent, shell, 2.0 * self.p.step);
+                    }
+                }
+            }
+            Phase::Follow => {
+                let ranges = agent.sonar(shell);
+                let seen = self.registry_point(agent, shell, false);
+                if let Some((w, range, fixed)) = seen {
+                    if Some(w) == self.origin_waypoint
+                        && self.travelled > self.p.min_loop
+                        && range <= self.p.close_waypoint_range
+                    {
+                        if !fixed {
+                            self.fix_now(agent);
+                        }
+                        self.phase = Phase::Return;
+                        return ProgramStatus::Running;
+                    }
+                }
+                let get = |i: usize| ranges.get(i).copied().flatten();
+                let (f, fl, l) = (get(front), get(front_left), get(left));
+                let max_turn = self.p.max_turn_deg.to_radians();
+                if f.is_some_and(|f| f < d + self.p.step) {
+                    // Concave corner: something ahead, turn clockwise away from it.
+                    agent.rotate_by(shell, -max_turn);
+                } else if l.is_none_or(|l| l > 3.0 * d) && fl.is_none_or(|fl| fl > 3.0 * d) {
+                    // Convex corner: the object fell away on the left; swing round it.
+                    self.step_ahead(agent, shell, self.p.step);
+                    agent.rotate_by(shell, max_turn);
+                } else {
+                    // Eq. 42: the edge runs from A (left echo) to B (front-left echo).
+                    let mut turn = 0.0;
+                    if let (Some(l), Some(fl)) = (l, fl) {
+                        let s = std::f64::consts::FRAC_1_SQRT_2;
+                        let a = (0.0, radius + l);
+                        let b = ((radius + fl) * s, (radius + fl) * s);
+                        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+                        if dx > 0.0 {
+                            turn += dy.atan2(dx);
+                        }
+                    }
+                    let gap = l.or(fl.map(|fl| fl * std::f64::consts::FRAC_1_SQRT_2));
+                    if let Some(g) = gap {
+                        turn += (self.p.gain_deg * (g - d)).to_radians();
+                    }
+                    let turn = turn.clamp(-max_turn, max_turn);
+                    if turn.abs() > 1f64.to_radians() {
+                        agent.rotate_by(shell, turn);
+                    }
+                    self.step_ahead(agent, shell, self.p.step);
+                }
+                let start = self.loop_start.expect("set when following begins");
+                let here = agent.pose();
+                if self.travelled > self.p.min_loop
+                    && (here.x - start.x).hypot(here.y - start.y) < self.p.close_radius
+                {
+                    self.phase = Phase::Return;
+                }
+            }
+            Phase::Return => {
+                // Move To Origin, Find Registry Point, Adjust Correction Factors, Halt (lines 10–13).
+                let start = self.start.expect("start is remembered first");
+                let here = agent.pose();
+                let (dx, dy) = (start.x - here.x, start.y - here.y);
+                let dist = dx.hypot(dy);
+                if dist > 0.5 {
+                    let turn = dy.atan2(dx) - here.heading;
+                    let turn = (turn + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                        - std::f64::consts::PI;
+                    agent.rotate_by(shell, turn);
+                    agent.move_by(shell, dist);
+                }
+                if !self
+                    .registry_point(agent, shell, true)
+                    .is_some_and(|(_, _, fixed)| fixed)
+                {
+                    self.geometric_fix(agent, shell, start, front);
+                }
+                self.phase = Phase::Done;
+            }
+            Phase::Done => {}
+        }
+        if self.phase == Phase::Done {
+            ProgramStatus::Done
+        } else {
+            ProgramStatus::Running
+        }
+    }
+}

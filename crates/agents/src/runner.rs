@@ -1,0 +1,184 @@
+//! The mission runner: builds the world and the agents from a scenario, steps every robot's program
+//! once per tick in robot order, and collects what came of it.
+//!
+//! The runner is the only code that holds the simulation's [`TruthAccess`]: it uses ground truth to
+//! kill robots on schedule and to score the maps afterwards, and hands programs nothing but their
+//! agent and their robot's I/O handle. Everything is single-threaded and seeded, so a scenario and
+//! seed give bit-identical results on any machine and in any sweep, whatever its thread count.
+
+use serde::{Deserialize, Serialize};
+
+use mdl_core::log::MdlLog;
+use mdl_core::metrics::{coverage_gain_abs, MapMetrics};
+use mdl_core::paint::{PaintMode, Painter};
+use mdl_core::tdt::{Tdt, TdtKind};
+use mdl_core::{LocalMap, RobotSpec, TruthGrid};
+use mdl_sim::radio::RadioCounters;
+use mdl_sim::{RobotId, Sim, TruePose};
+
+use crate::agent::{AgentCounters, MappingAgent, Pose};
+use crate::programs::{Program, ProgramStatus};
+use crate::scenario::{Completion, Fault, Scenario, ScenarioError};
+
+/// What ended a mission.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// Every live robot's program finished.
+    Completed,
+    /// The time limit was reached first.
+    TimeLimit,
+    /// Every robot died.
+    AllRobotsDead,
+}
+
+/// One robot's share of a mission result.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RobotResult {
+    pub spec: RobotSpec,
+    pub raw: LocalMap,
+    pub corrected: LocalMap,
+    pub log: MdlLog,
+    pub metrics_raw: MapMetrics,
+    pub metrics_corrected: MapMetrics,
+    pub counters: AgentCounters,
+    /// Where the robot really ended (ground truth, for reports).
+    pub true_pose: TruePose,
+    /// Where it believed it ended, corrected.
+    pub believed_pose: Pose,
+    pub finished: bool,
+}
+
+impl RobotResult {
+    /// Cov(raw) − Cov(corrected): positive when correction improved the map (Eq. 36).
+    pub fn coverage_gain(&self) -> f64 {
+        coverage_gain_abs(
+            self.metrics_raw.paper_coverage,
+            self.metrics_corrected.paper_coverage,
+        )
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MissionResult {
+    pub end: EndReason,
+    pub ticks: u64,
+    pub seed: u64,
+    pub tdt: String,
+    pub truth: TruthGrid,
+    pub robots: Vec<RobotResult>,
+    pub radio: RadioCounters,
+}
+
+impl MissionResult {
+    /// Re-corrects every robot's log with another TDT (the same raw record), repaints and rescores
+    /// the corrected maps. The raw maps do not change.
+    pub fn recorrect(&mut self, tdt: &TdtKind) -> Result<(), ScenarioError> {
+        for r in &mut self.robots {
+            let painter = Painter::new(&r.spec).expect("specs were validated with the scenario");
+            r.log.reapply(tdt).map_err(|e| ScenarioError::Invalid {
+                field: "tdt".into(),
+                value: tdt.name().to_string(),
+                why: e.to_string(),
+            })?;
+            painter.paint_log(&r.log, PaintMode::Corrected, &mut r.corrected);
+            r.metrics_corrected =
+                MapMetrics::compute(r.corrected.view(), &self.truth).expect("same grid");
+        }
+        self.tdt = tdt.name().to_string();
+        Ok(())
+    }
+}
+
+/// Runs a scenario to its end.
+pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
+    scenario.validate()?;
+    let tdt = scenario.tdt_kind()?;
+    let grid = scenario.grid()?;
+    let (mut sim, truth_access) = Sim::new(scenario.sim_config())?;
+    let mut agents: Vec<MappingAgent> = scenario
+        .robots
+        .iter()
+        .map(|r| {
+            MappingAgent::new(
+                r.robot_spec(),
+                Pose {
+                    x: r.start.x,
+                    y: r.start.y,
+                    heading: r.start.heading_deg.to_radians(),
+                },
+                grid,
+                tdt.clone(),
+            )
+            .expect("robot specs are validated with the scenario")
+        })
+        .collect();
+    let mut programs: Vec<Box<dyn Program>> = (0..agents.len())
+        .map(|i| scenario.program.build(scenario.seed, i as u32))
+        .collect();
+    let mut finished = vec![false; agents.len()];
+    let mut dead = vec![false; agents.len()];
+    let end = loop {
+        let tick = sim.tick();
+        for f in &scenario.faults {
+            let Fault::Kill { robot, at } = *f;
+            if at == tick && !dead[robot as usize] {
+                sim.kill(RobotId(robot), &truth_access);
+                dead[robot as usize] = true;
+            }
+        }
+        if dead.iter().all(|&d| d) {
+            break EndReason::AllRobotsDead;
+        }
+        if tick >= scenario.time_limit {
+            break EndReason::TimeLimit;
+        }
+        for i in 0..agents.len() {
+            if dead[i] || finished[i] {
+                continue;
+            }
+            let mut io = sim.io(RobotId(i as u32));
+            if programs[i].step(&mut agents[i], &mut io) == ProgramStatus::Done {
+                finished[i] = true;
+            }
+        }
+        let all_done = match scenario.completion {
+            Completion::Program => (0..agents.len()).all(|i| dead[i] || finished[i]),
+        };
+        if all_done {
+            break EndReason::Completed;
+        }
+        sim.advance();
+    };
+    let truth = sim
+        .truth_grid(grid, &truth_access)
+        .map_err(ScenarioError::Sim)?;
+    let robots = agents
+        .into_iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let score = |m: &LocalMap| MapMetrics::compute(m.view(), &truth).expect("same grid");
+            RobotResult {
+                metrics_raw: score(a.raw_map()),
+                metrics_corrected: score(a.corrected_map()),
+                counters: a.counters(),
+                true_pose: sim.true_pose(RobotId(i as u32), &truth_access),
+                believed_pose: a.pose(),
+                finished: finished[i],
+                spec: a.spec().clone(),
+                raw: a.raw_map().clone(),
+                corrected: a.corrected_map().clone(),
+                log: a.log().clone(),
+            }
+        })
+        .collect();
+    Ok(MissionResult {
+        end,
+        ticks: sim.tick(),
+        seed: scenario.seed,
+        tdt: scenario.tdt.clone(),
+        truth,
+        robots,
+        radio: sim.radio_counters(),
+    })
+}

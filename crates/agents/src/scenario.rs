@@ -1,0 +1,351 @@
+//! Scenarios: everything a mission needs, as one TOML file or built in code. The format is
+//! documented key by key in `docs/scenarios.md`; unknown keys are errors, with the nearest valid key
+//! suggested.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use mdl_core::tdt::{TdtError, TdtKind};
+use mdl_core::{GridSpec, RobotSpec};
+use mdl_sim::errors::ErrorModel;
+use mdl_sim::radio::RadioConfig;
+use mdl_sim::world::{PaperShape, WorldSpec};
+use mdl_sim::{RobotDef, SimConfig, StartPose, WaypointConfig};
+
+use crate::programs::{ProgramName, ProgramSpec};
+
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ScenarioError {
+    #[error("{0}")]
+    Parse(String),
+    #[error("{field} is {value}: {why}")]
+    Invalid {
+        field: String,
+        value: String,
+        why: String,
+    },
+    #[error("{0}")]
+    Sim(#[from] mdl_sim::SimError),
+}
+
+/// A ring robot described by its few numbers (the dissertation's robot by default).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Body {
+    pub radius: f64,
+    pub sonars: usize,
+    pub beam_width_deg: f64,
+    pub max_range: f64,
+}
+
+impl Default for Body {
+    fn default() -> Self {
+        Body {
+            radius: 5.0,
+            sonars: 8,
+            beam_width_deg: 30.0,
+            max_range: 30.0,
+        }
+    }
+}
+
+/// One robot of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotEntry {
+    #[serde(default)]
+    pub body: Body,
+    /// A full robot spec (several configurations, lasers, …); replaces `body` when given.
+    #[serde(default)]
+    pub spec: Option<RobotSpec>,
+    pub start: StartPose,
+    #[serde(default = "one")]
+    pub speed: f64,
+    #[serde(default)]
+    pub waypoints: u32,
+    #[serde(default)]
+    pub errors: Option<ErrorModel>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl RobotEntry {
+    pub fn paper(x: f64, y: f64, heading_deg: f64) -> Self {
+        RobotEntry {
+            body: Body::default(),
+            spec: None,
+            start: StartPose { x, y, heading_deg },
+            speed: 1.0,
+            waypoints: 0,
+            errors: None,
+        }
+    }
+
+    pub fn robot_spec(&self) -> RobotSpec {
+        self.spec.clone().unwrap_or_else(|| {
+            RobotSpec::ring_robot(
+                self.body.radius,
+                self.body.sonars,
+                self.body.beam_width_deg.to_radians(),
+                self.body.max_range,
+            )
+        })
+    }
+}
+
+/// The local maps' grid: it covers the world at `cells_per_unit` cells per world unit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MapConfig {
+    pub cells_per_unit: f64,
+}
+
+impl Default for MapConfig {
+    fn default() -> Self {
+        MapConfig {
+            cells_per_unit: 1.0,
+        }
+    }
+}
+
+/// When the mission ends, besides its time limit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Completion {
+    /// When every live robot's program says it is done.
+    #[default]
+    Program,
+}
+
+/// Things that go wrong on purpose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Fault {
+    /// Robot `robot` dies at tick `at`.
+    Kill { robot: u32, at: u64 },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    #[serde(default)]
+    pub name: String,
+    #[serde(default)]
+    pub seed: u64,
+    /// Ticks after which the mission stops whatever else happens.
+    #[serde(default = "default_time_limit")]
+    pub time_limit: u64,
+    /// Name of the TDT engine: linear, linear-positions, stepped, scaled-stepped, log.
+    #[serde(default = "default_tdt")]
+    pub tdt: String,
+    pub world: WorldSpec,
+    pub robots: Vec<RobotEntry>,
+    pub program: ProgramSpec,
+    #[serde(default)]
+    pub errors: ErrorModel,
+    #[serde(default)]
+    pub radio: RadioConfig,
+    #[serde(default)]
+    pub waypoints: WaypointConfig,
+    #[serde(default)]
+    pub map: MapConfig,
+    #[serde(default)]
+    pub completion: Completion,
+    #[serde(default)]
+    pub faults: Vec<Fault>,
+}
+
+fn default_time_limit() -> u64 {
+    5000
+}
+fn default_tdt() -> String {
+    "linear".into()
+}
+
+/// The candidate closest to `bad` by edit distance, if it is close enough to be a likely typo.
+fn nearest<'a>(bad: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    candidates
+        .into_iter()
+        .map(|c| (strsim::levenshtein(bad, c), c))
+        .min()
+        .filter(|(d, _)| *d <= bad.len().max(2) / 2 + 1)
+        .map(|(_, c)| c)
+}
+
+/// Appends "did you mean …" to serde's "unknown field/variant `x`, expected one of `a`, `b`".
+fn suggest(message: &str) -> String {
+    let ticked = |s: &str| -> Vec<String> {
+        s.split('`')
+            .skip(1)
+            .step_by(2)
+            .map(str::to_string)
+            .collect()
+    };
+    let Some(pos) = message.find("unknown ") else {
+        return message.to_string();
+    };
+    let rest = &message[pos..];
+    let (Some(bad), Some(exp)) = (ticked(rest).into_iter().next(), rest.find("expected")) else {
+        return message.to_string();
+    };
+    let candidates = ticked(&rest[exp..]);
+    match nearest(&bad, candidates.iter().map(String::as_str)) {
+        Some(b) => format!("{} — did you mean `{b}`?", message.trim_end()),
+        None => message.to_string(),
+    }
+}
+
+impl Scenario {
+    /// Parses and validates a scenario file's text.
+    pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
+        let s: Scenario = toml::from_str(text)
+            .map_err(|e| ScenarioError::Parse(suggest(&e.to_string()).trim_end().to_string()))?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("scenarios serialise")
+    }
+
+    pub fn tdt_kind(&self) -> Result<TdtKind, ScenarioError> {
+        TdtKind::from_name(&self.tdt).map_err(|_: TdtError| ScenarioError::Invalid {
+            field: "tdt".into(),
+            value: format!("`{}`", self.tdt),
+            why: format!(
+                "not a TDT; valid names are {}{}",
+                TdtKind::NAMES.join(", "),
+                nearest(&self.tdt, TdtKind::NAMES)
+                    .map_or(String::new(), |n| format!(" — did you mean `{n}`?"))
+            ),
+        })
+    }
+
+    /// The local maps' grid.
+    pub fn grid(&self) -> Result<GridSpec, ScenarioError> {
+        let c = self.map.cells_per_unit;
+        if !(c.is_finite() && c > 0.0) {
+            return Err(ScenarioError::Invalid {
+                field: "map.cells_per_unit".into(),
+                value: c.to_string(),
+                why: "must be a finite number > 0".into(),
+            });
+        }
+        let cells = |side: f64| (side * c).ceil().min(u32::MAX as f64) as u32;
+        GridSpec::new(
+            cells(self.world.width),
+            cells(self.world.height),
+            1.0 / c,
+            0.0,
+            0.0,
+        )
+        .map_err(|e| ScenarioError::Invalid {
+            field: "map.cells_per_unit".into(),
+            value: c.to_string(),
+            why: e.to_string(),
+        })
+    }
+
+    /// The simulator's part of the scenario.
+    pub fn sim_config(&self) -> SimConfig {
+        SimConfig {
+            world: self.world.clone(),
+            robots: self
+                .robots
+                .iter()
+                .map(|r| RobotDef {
+                    spec: r.robot_spec(),
+                    start: r.start,
+                    speed: r.speed,
+                    waypoints: r.waypoints,
+                    errors: r.errors.clone(),
+                })
+                .collect(),
+            errors: self.errors.clone(),
+            radio: self.radio.clone(),
+            waypoints: self.waypoints.clone(),
+            seed: self.seed,
+        }
+    }
+
+    /// Checks everything a mission would trip over, naming the key.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        self.tdt_kind()?;
+        self.grid()?;
+        if self.time_limit == 0 {
+            return Err(ScenarioError::Invalid {
+                field: "time_limit".into(),
+                value: "0".into(),
+                why: "must be at least 1 tick".into(),
+            });
+        }
+        for (i, f) in self.faults.iter().enumerate() {
+            let Fault::Kill { robot, .. } = f;
+            if *robot as usize >= self.robots.len() {
+                return Err(ScenarioError::Invalid {
+                    field: format!("faults[{i}].robot"),
+                    value: robot.to_string(),
+                    why: format!("there are only {} robots", self.robots.len()),
+                });
+            }
+        }
+        for (i, r) in self.robots.iter().enumerate() {
+            let b = &r.body;
+            for (name, v, ok) in [
+                ("radius", b.radius, b.radius > 0.0),
+                (
+                    "beam_width_deg",
+                    b.beam_width_deg,
+                    b.beam_width_deg > 0.0 && b.beam_width_deg < 180.0,
+                ),
+                ("max_range", b.max_range, b.max_range > 0.0),
+            ] {
+                if !(v.is_finite() && ok) {
+                    return Err(ScenarioError::Invalid {
+                        field: format!("robots[{i}].body.{name}"),
+                        value: v.to_string(),
+                        why: "out of range (radius and max_range > 0, beam width in (0, 180))"
+                            .into(),
+                    });
+                }
+            }
+        }
+        // The simulator checks the world, robots, errors, radio and waypoints.
+        mdl_sim::Sim::new(self.sim_config())?;
+        Ok(())
+    }
+
+    /// Experiment one (§5.2.1): one paper robot tracing one object in the 100 × 100 world, with a
+    /// waypoint at its start (the origin) and a second one across the object.
+    pub fn paper_experiment_one(
+        shape: PaperShape,
+        pos_rot_error: f64,
+        movement_error: f64,
+        tdt: &str,
+        seed: u64,
+    ) -> Scenario {
+        let world = WorldSpec::paper_single(shape);
+        let start = [50.0, 15.0];
+        Scenario {
+            name: format!("experiment one, {shape:?}"),
+            seed,
+            time_limit: 5000,
+            tdt: tdt.into(),
+            world,
+            robots: vec![RobotEntry::paper(start[0], start[1], 90.0)],
+            program: ProgramSpec::new(ProgramName::Trace),
+            errors: ErrorModel::paper(pos_rot_error, movement_error),
+            radio: RadioConfig::default(),
+            waypoints: WaypointConfig {
+                origin: Some(start),
+                placed: vec![[50.0, 80.0]],
+                ..WaypointConfig::default()
+            },
+            map: MapConfig::default(),
+            completion: Completion::Program,
+            faults: vec![],
+        }
+    }
+}
