@@ -30,9 +30,9 @@ pub struct TraceParams {
     pub min_loop: f64,
     /// How close to the start (by the navigation pose) ends the loop.
     pub close_radius: f64,
-    /// The origin waypoint answering from this close (measured range) also ends the loop: a
-    /// physical sign of being back, immune to drift.
-    pub close_waypoint_range: f64,
+    /// The origin waypoint answering from within this much of its range at the loop start also
+    /// ends the loop: a physical sign of being back, immune to drift.
+    pub close_waypoint_margin: f64,
     /// Steering gain on the stand-off error, degrees per world unit.
     pub gain_deg: f64,
     /// Largest single steering turn, degrees.
@@ -46,10 +46,10 @@ impl Default for TraceParams {
         TraceParams {
             standoff: 4.0,
             step: 4.0,
-            fix_range: 12.0,
+            fix_range: 15.0,
             min_loop: 60.0,
             close_radius: 6.0,
-            close_waypoint_range: 18.0,
+            close_waypoint_margin: 4.0,
             gain_deg: 8.0,
             max_turn_deg: 35.0,
             approach_heading_deg: 90.0,
@@ -82,6 +82,8 @@ pub struct Trace {
     last_fix_waypoint: Option<u32>,
     /// The waypoint of the first fix, at the start.
     origin_waypoint: Option<u32>,
+    /// Its measured range where following began.
+    origin_range_at_loop_start: Option<f64>,
 }
 
 impl Trace {
@@ -94,6 +96,7 @@ impl Trace {
             travelled: 0.0,
             last_fix_waypoint: None,
             origin_waypoint: None,
+            origin_range_at_loop_start: None,
         }
     }
 
@@ -181,6 +184,10 @@ impl Trace {
     fn begin_following(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) {
         agent.rotate_by(shell, -std::f64::consts::FRAC_PI_2);
         self.loop_start = Some(agent.pose());
+        self.origin_range_at_loop_start = agent
+            .query_waypoint(shell)
+            .filter(|(_, a)| Some(a.waypoint) == self.origin_waypoint)
+            .map(|(_, a)| a.range);
         self.travelled = 0.0;
         self.phase = Phase::Follow;
     }
@@ -239,9 +246,10 @@ impl Program for Trace {
                 let ranges = agent.sonar(shell);
                 let seen = self.registry_point(agent, shell, false);
                 if let Some((w, range, fixed)) = seen {
-                    if Some(w) == self.origin_waypoint
-                        && self.travelled > self.p.min_loop
-                        && range <= self.p.close_waypoint_range
+                    let close = self
+                        .origin_range_at_loop_start
+                        .is_some_and(|r0| range <= r0 + self.p.close_waypoint_margin);
+                    if Some(w) == self.origin_waypoint && self.travelled > self.p.min_loop && close
                     {
                         if !fixed {
                             self.fix_now(agent);

@@ -1,0 +1,128 @@
+//! Missions end to end: determinism, the trace completing on every shape, the map it makes, and
+//! correction helping where the dissertation says it should (statistics over fixed seed ranges).
+
+use mdl_agents::{run, EndReason, Scenario};
+use mdl_core::tdt::TdtKind;
+use mdl_sim::world::PaperShape;
+
+/// The full error set of the dissertation: position/rotation 2/2, movement 0.25.
+fn full(shape: PaperShape, seed: u64) -> Scenario {
+    Scenario::paper_experiment_one(shape, 2.0, 0.25, "linear", seed)
+}
+
+#[test]
+fn same_scenario_and_seed_give_bit_identical_logs_and_maps() {
+    let a = run(&full(PaperShape::Potato, 11)).unwrap();
+    let b = run(&full(PaperShape::Potato, 11)).unwrap();
+    let json = |r: &mdl_agents::MissionResult| serde_json::to_string(r).unwrap();
+    assert_eq!(json(&a), json(&b));
+    // Missions on other threads, several at once, give the same bits too.
+    let threaded: Vec<String> = std::thread::scope(|s| {
+        let handles: Vec<_> = (10..14)
+            .map(|seed| s.spawn(move || json(&run(&full(PaperShape::Potato, seed)).unwrap())))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(threaded[1], json(&a));
+    // And the seed matters.
+    assert_ne!(threaded[0], threaded[1]);
+}
+
+#[test]
+fn trace_completes_on_every_shape_for_20_seeds_under_the_full_error_set() {
+    for shape in PaperShape::ALL {
+        for seed in 0..20 {
+            let r = run(&full(shape, seed)).unwrap();
+            assert_eq!(r.end, EndReason::Completed, "{shape:?} seed {seed}");
+            let robot = &r.robots[0];
+            // It went round: fixes at the start, on the way and back at the origin.
+            assert!(
+                robot.counters.fixes >= 2,
+                "{shape:?} seed {seed}: {:?}",
+                robot.counters
+            );
+            // And came back near where it started (the origin waypoint is at (50, 15)).
+            let p = robot.true_pose;
+            assert!(
+                (p.x - 50.0).hypot(p.y - 15.0) < 15.0,
+                "{shape:?} seed {seed}: ended at {p:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn without_error_the_raw_map_matches_the_truth_within_tolerance() {
+    // Tolerance: sonar arcs are 30° wide, so some arc cells always fall in free space beside the
+    // surface; at least 85 % of known cells are right, and mapped obstacle cells lie on average
+    // within 3 units (3 cells) of the true obstacle.
+    for shape in PaperShape::ALL {
+        let r = run(&Scenario::paper_experiment_one(
+            shape, 0.0, 0.0, "linear", 0,
+        ))
+        .unwrap();
+        assert_eq!(r.end, EndReason::Completed);
+        let m = &r.robots[0].metrics_raw;
+        assert!(m.known_accuracy.unwrap() >= 0.85, "{shape:?}: {m:?}");
+        assert!(m.mean_obstacle_distance.unwrap() <= 3.0, "{shape:?}: {m:?}");
+        // It mapped the object's surroundings, not just a corner.
+        assert!(m.known_cells > 5000, "{shape:?}: {m:?}");
+    }
+}
+
+/// Mean and standard error.
+fn mean_se(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+const SEEDS: std::ops::Range<u64> = 100..130; // 30 seeds, a fixed range
+
+#[test]
+fn correction_improves_maps_under_the_full_error_set_and_scaled_stepped_keeps_up() {
+    for shape in PaperShape::ALL {
+        let (mut linear, mut scaled) = (Vec::new(), Vec::new());
+        for seed in SEEDS {
+            let mut r = run(&full(shape, seed)).unwrap();
+            linear.push(r.robots[0].coverage_gain());
+            // The same raw record, re-corrected with the other engine.
+            r.recorrect(&TdtKind::ScaledStepped).unwrap();
+            scaled.push(r.robots[0].coverage_gain());
+        }
+        let (m, se) = mean_se(&linear);
+        // Positive with a margin of three standard errors.
+        assert!(
+            m - 3.0 * se > 0.0,
+            "{shape:?}: linear gain {m:.1} ± {se:.1}"
+        );
+        let (ms, ses) = mean_se(&scaled);
+        assert!(
+            ms - 3.0 * ses > 0.0,
+            "{shape:?}: scaled gain {ms:.1} ± {ses:.1}"
+        );
+        // The dissertation finds scaled-stepped ahead of linear (Table 13). Here the two agree to
+        // within 3 % of the gain on every shape; on the rectangle linear is slightly ahead (see
+        // the README). The test holds the 3 % bound.
+        assert!(ms >= 0.97 * m, "{shape:?}: scaled {ms:.1} vs linear {m:.1}");
+    }
+}
+
+#[test]
+fn bad_scenarios_name_the_key() {
+    let mut s = full(PaperShape::Rectangle, 0);
+    s.tdt = "cubic".into();
+    let e = run(&s).unwrap_err().to_string();
+    assert!(e.contains("tdt") && e.contains("cubic"), "{e}");
+    let mut s = full(PaperShape::Rectangle, 0);
+    s.waypoints.origin = Some([150.0, 10.0]);
+    assert!(run(&s)
+        .unwrap_err()
+        .to_string()
+        .contains("waypoints.origin"));
+    let mut s = full(PaperShape::Rectangle, 0);
+    s.robots[0].start.x = 50.0;
+    s.robots[0].start.y = 50.0;
+    assert!(run(&s).unwrap_err().to_string().contains("robots[0]"));
+}
