@@ -18,4 +18,4 @@ unit:
 	cargo test --workspace
 
 bench:
-	cargo bench --bench painter --bench fusion --bench sim
+	cargo bench --bench painter --bench fusion --bench sim --bench mission

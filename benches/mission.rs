@@ -1,0 +1,31 @@
+//! Whole missions: one experiment-one mission (the paper robot tracing the rectangle under the full
+//! error set: simulation, recording, painting raw and corrected maps, scoring) per iteration.
+//!
+//! `cargo bench --bench mission`
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use mdl_agents::{run, Scenario};
+use mdl_sim::world::PaperShape;
+
+fn bench_mission(c: &mut Criterion) {
+    let mut group = c.benchmark_group("mission");
+    group.sample_size(20);
+    group.measurement_time(std::time::Duration::from_secs(5));
+    group.throughput(Throughput::Elements(1));
+    let mut seed = 0;
+    for shape in [PaperShape::Rectangle, PaperShape::Potato] {
+        group.bench_function(format!("experiment_one/{shape:?}"), |b| {
+            b.iter(|| {
+                seed += 1;
+                let s = Scenario::paper_experiment_one(shape, 2.0, 0.25, "linear", seed);
+                black_box(run(&s).unwrap())
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_mission);
+criterion_main!(benches);
