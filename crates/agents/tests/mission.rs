@@ -126,3 +126,21 @@ fn bad_scenarios_name_the_key() {
     s.robots[0].start.y = 50.0;
     assert!(run(&s).unwrap_err().to_string().contains("robots[0]"));
 }
+
+#[test]
+fn without_waypoints_the_trace_closes_its_loop_and_uses_the_geometric_fix() {
+    for shape in [PaperShape::Rectangle, PaperShape::Ellipse] {
+        let mut s = Scenario::paper_experiment_one(shape, 0.0, 0.05, "linear", 4);
+        s.waypoints.origin = None;
+        s.waypoints.placed.clear();
+        let r = run(&s).unwrap();
+        assert_eq!(r.end, EndReason::Completed, "{shape:?}");
+        let robot = &r.robots[0];
+        // The only fix is §4.9's return-to-start reasoning; it corrects along the approach axis
+        // (north), never across it.
+        let fixes = robot.log.applied_fixes();
+        assert_eq!(fixes.len(), 1, "{shape:?}: {fixes:?}");
+        assert!(fixes[0].delta.dx.abs() < 1e-9, "{fixes:?}");
+        assert!(fixes[0].delta.dy.abs() > 0.0);
+    }
+}
