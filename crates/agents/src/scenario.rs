@@ -164,15 +164,23 @@ fn default_tdt() -> String {
     "linear".into()
 }
 
-/// The candidate closest to `bad` by edit distance, if it is close enough to be a likely typo.
+/// The candidate closest to `bad` by edit distance, if it is close enough to be a likely typo. On a
+/// tie a candidate that `bad` is missing letters of wins (`sped` → `speed`, not `spec`).
 fn nearest<'a>(bad: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let not_a_shortening = |c: &str| {
+        let mut rest = c.chars();
+        !bad.chars().all(|b| rest.any(|x| x == b))
+    };
     candidates
         .into_iter()
-        .map(|c| (strsim::levenshtein(bad, c), c))
+        .map(|c| (strsim::levenshtein(bad, c), not_a_shortening(c), c))
         .min()
-        .filter(|(d, _)| *d <= bad.len().max(2) / 2 + 1)
-        .map(|(_, c)| c)
+        .filter(|(d, _, _)| *d <= bad.len().max(2) / 2 + 1)
+        .map(|(_, _, c)| c)
 }
+
+/// Every field of every obstacle shape: the keys serde lists for a flattened obstacle table.
+const SHAPE_FIELDS: [&str; 7] = ["width", "height", "points", "rx", "ry", "radius", "dent"];
 
 /// Appends "did you mean …" to serde's "unknown field/variant `x`, expected one of `a`, `b`".
 fn suggest(message: &str) -> String {
@@ -183,14 +191,31 @@ fn suggest(message: &str) -> String {
             .map(str::to_string)
             .collect()
     };
-    let Some(pos) = message.find("unknown ") else {
+    // The last "unknown": toml quotes the offending source line before serde's message.
+    let Some(pos) = message.rfind("unknown ") else {
         return message.to_string();
     };
     let rest = &message[pos..];
     let (Some(bad), Some(exp)) = (ticked(rest).into_iter().next(), rest.find("expected")) else {
         return message.to_string();
     };
-    let candidates = ticked(&rest[exp..]);
+    let mut candidates = ticked(&rest[exp..]);
+    // An obstacle's shape is flattened into it, so for a key the shape does not know serde lists
+    // only the shape's fields; add the obstacle's own keys (the quoted line tells which table).
+    if !candidates.is_empty()
+        && candidates
+            .iter()
+            .all(|c| SHAPE_FIELDS.contains(&c.as_str()))
+    {
+        let own: &[&str] = if message.contains("moving") {
+            &["shape", "path", "looped"]
+        } else if message.contains("obstacles") {
+            &["shape", "x", "y", "rotation_deg"]
+        } else {
+            &["shape", "x", "y", "rotation_deg", "path", "looped"]
+        };
+        candidates.extend(own.iter().map(|c| c.to_string()));
+    }
     match nearest(&bad, candidates.iter().map(String::as_str)) {
         Some(b) => format!("{} — did you mean `{b}`?", message.trim_end()),
         None => message.to_string(),
