@@ -312,7 +312,10 @@ impl Scenario {
                 return Err(ScenarioError::Invalid {
                     field: format!("faults[{i}].robot"),
                     value: robot.to_string(),
-                    why: format!("there are only {} robots", self.robots.len()),
+                    why: format!(
+                        "the scenario has {} robot(s), numbered from 0",
+                        self.robots.len()
+                    ),
                 });
             }
         }
@@ -337,6 +340,7 @@ impl Scenario {
                 }
             }
         }
+        self.program.validate()?;
         // The simulator checks the world, robots, errors, radio and waypoints.
         mdl_sim::Sim::new(self.sim_config())?;
         Ok(())

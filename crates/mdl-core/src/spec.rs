@@ -9,6 +9,7 @@ use crate::statement::ConfigId;
 
 /// A sonar transducer: where it sits on the body and how it sees.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SonarMount {
     /// Offset from the body centre in the robot frame (+x ahead, +y left), world units.
     pub offset_x: f64,
@@ -23,6 +24,7 @@ pub struct SonarMount {
 
 /// A laser range finder: a single ray.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LaserMount {
     pub offset_x: f64,
     pub offset_y: f64,
@@ -33,6 +35,7 @@ pub struct LaserMount {
 /// The contact (bump) sensor at the front of the body; on a hit it paints a patch `width` wide and
 /// `depth` deep directly ahead of the body.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ContactMount {
     pub width: f64,
     pub depth: f64,
@@ -40,6 +43,7 @@ pub struct ContactMount {
 
 /// One configuration of the robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ConfigSpec {
     /// Body radius in this configuration, world units.
     pub radius: f64,
@@ -58,6 +62,7 @@ pub struct ConfigSpec {
 /// Everything the painter needs about one robot. Configuration `ConfigId(i)` is `configs[i]`; a
 /// statement whose configuration is ∅ uses configuration 0.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     pub configs: Vec<ConfigSpec>,
 }

@@ -176,7 +176,7 @@ impl Default for ErrorModel {
 /// A field of an [`ErrorModel`] that cannot be used.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ErrorModelError {
-    #[error("error_model.{field} is {value}: {why}")]
+    #[error("{field} is {value}: {why}")]
     Invalid {
         field: &'static str,
         value: f64,
@@ -604,39 +604,39 @@ mod tests {
         m.movement_error = -0.1;
         assert_eq!(
             message(&m),
-            "error_model.movement_error is -0.1: must be finite and >= 0"
+            "movement_error is -0.1: must be finite and >= 0"
         );
         let mut m = ErrorModel::none();
         m.position_error = f64::NAN;
-        assert!(message(&m).starts_with("error_model.position_error is NaN"));
+        assert!(message(&m).starts_with("position_error is NaN"));
         let mut m = ErrorModel::none();
         m.rotation_error_deg = f64::INFINITY;
-        assert!(message(&m).starts_with("error_model.rotation_error_deg is inf"));
+        assert!(message(&m).starts_with("rotation_error_deg is inf"));
 
         for (base, prefix) in [
             (
                 BaseDistribution::Gaussian { mean: 0.5, sd: 0.0 },
-                "error_model.base.sd is 0",
+                "base.sd is 0",
             ),
             (
                 BaseDistribution::Gaussian { mean: 0.5, sd: 3.0 },
-                "error_model.base.sd is 3",
+                "base.sd is 3",
             ),
             (
                 BaseDistribution::Gaussian { mean: 1.0, sd: 0.2 },
-                "error_model.base.mean is 1",
+                "base.mean is 1",
             ),
             (
                 BaseDistribution::Gaussian { mean: 0.0, sd: 0.2 },
-                "error_model.base.mean is 0",
+                "base.mean is 0",
             ),
             (
                 BaseDistribution::Exponential { rate: 0.0 },
-                "error_model.base.rate is 0",
+                "base.rate is 0",
             ),
             (
                 BaseDistribution::Exponential { rate: -2.0 },
-                "error_model.base.rate is -2",
+                "base.rate is -2",
             ),
         ] {
             let m = ErrorModel {

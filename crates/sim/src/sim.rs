@@ -115,7 +115,7 @@ pub struct SimConfig {
 
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SimError {
-    #[error(transparent)]
+    #[error("world.{0}")]
     World(#[from] WorldError),
     #[error("robots[{robot}].spec: {source}")]
     Spec {
@@ -123,7 +123,7 @@ pub enum SimError {
         #[source]
         source: SpecError,
     },
-    #[error("{field}: {source}")]
+    #[error("{field}.{source}")]
     Errors {
         field: String,
         #[source]

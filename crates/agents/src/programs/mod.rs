@@ -55,6 +55,48 @@ impl ProgramSpec {
         }
     }
 
+    /// Every parameter of the named program must be a finite number > 0.
+    pub fn validate(&self) -> Result<(), crate::ScenarioError> {
+        let t = &self.trace;
+        let w = &self.wander;
+        let params: Vec<(&str, f64)> = match self.name {
+            ProgramName::Trace => vec![
+                ("program.trace.standoff", t.standoff),
+                ("program.trace.step", t.step),
+                ("program.trace.fix_range", t.fix_range),
+                ("program.trace.min_loop", t.min_loop),
+                ("program.trace.close_radius", t.close_radius),
+                (
+                    "program.trace.close_waypoint_margin",
+                    t.close_waypoint_margin,
+                ),
+                ("program.trace.gain_deg", t.gain_deg),
+                ("program.trace.max_turn_deg", t.max_turn_deg),
+            ],
+            ProgramName::Wander | ProgramName::AttractedWander => vec![
+                ("program.wander.step", w.step),
+                ("program.wander.clearance", w.clearance),
+            ],
+        };
+        for (field, v) in params {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(crate::ScenarioError::Invalid {
+                    field: field.into(),
+                    value: v.to_string(),
+                    why: "must be a finite number > 0".into(),
+                });
+            }
+        }
+        if !t.approach_heading_deg.is_finite() {
+            return Err(crate::ScenarioError::Invalid {
+                field: "program.trace.approach_heading_deg".into(),
+                value: t.approach_heading_deg.to_string(),
+                why: "must be a finite number".into(),
+            });
+        }
+        Ok(())
+    }
+
     pub fn build(&self, seed: u64, robot: u32) -> Box<dyn Program> {
         match self.name {
             ProgramName::Trace => Box::new(trace::Trace::new(self.trace.clone())),
