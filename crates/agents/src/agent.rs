@@ -7,12 +7,18 @@
 //! navigates by is the dead-reckoned pose plus the correction in force since the last fix, so
 //! navigation continues from the corrected pose while the raw record stays raw.
 
+use std::collections::BTreeMap;
+
+use mdl_core::fusion::{AgentId, Fusion};
 use mdl_core::log::{AppliedFix, FixedPose, LogError, MdlLog};
+use mdl_core::message::{decode, encode, MapHeader, DEFAULT_TILE_SIZE};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::TdtKind;
 use mdl_core::{
-    ActionReaction, GridSpec, LocalMap, Mds, Position, RobotSpec, SpecError, Time, WaypointAnswer,
+    ActionReaction, GlobalMap, GridSpec, LocalMap, Mds, Position, RobotSpec, SpecError, Time,
+    WaypointAnswer,
 };
+use mdl_sim::radio::Destination;
 use mdl_sim::{Command, Reading};
 
 use crate::shell::RobotShell;
@@ -35,9 +41,31 @@ pub struct AgentCounters {
     pub bumps: u64,
     pub waypoint_queries: u64,
     pub fixes: u64,
+    /// Local maps broadcast.
+    pub maps_sent: u64,
+    /// Local maps received and used.
+    pub maps_received: u64,
+    /// Tiles of received maps dropped as damaged (their previous content was kept).
+    pub tiles_dropped: u64,
+    /// Messages that could not be read at all (damaged header).
+    pub messages_unreadable: u64,
+}
+
+/// What an agent knows of its team (§3.2.4, Fig. 24): the newest local map received from each
+/// other robot, and the global map fused from those and its own. Nothing here ever flows back into
+/// the agent's local maps.
+struct Team {
+    received: BTreeMap<u32, (u32, LocalMap)>,
+    fusion: Fusion,
+    global: GlobalMap,
+    last_best: GlobalMap,
+    /// Version counter of the maps this agent sends.
+    version: u32,
 }
 
 pub struct MappingAgent {
+    id: u32,
+    team: Team,
     spec: RobotSpec,
     painter: Painter,
     log: MdlLog,
@@ -50,8 +78,10 @@ pub struct MappingAgent {
 }
 
 impl MappingAgent {
-    /// An agent that believes it starts at `start` (the start pose is assumed accurate, §4.9).
+    /// Robot `id`'s agent, which believes it starts at `start` (the start pose is assumed
+    /// accurate, §4.9).
     pub fn new(
+        id: u32,
         spec: RobotSpec,
         start: Pose,
         grid: GridSpec,
@@ -59,7 +89,16 @@ impl MappingAgent {
     ) -> Result<Self, SpecError> {
         let painter = Painter::new(&spec)?;
         let raw = LocalMap::new(grid).expect("grid validated by the scenario");
+        let global = GlobalMap::new(grid).expect("grid validated by the scenario");
         Ok(MappingAgent {
+            id,
+            team: Team {
+                received: BTreeMap::new(),
+                fusion: Fusion::new(),
+                last_best: global.clone(),
+                global,
+                version: 0,
+            },
             corrected: raw.clone(),
             raw,
             spec,
@@ -69,6 +108,96 @@ impl MappingAgent {
             tdt,
             counters: AgentCounters::default(),
         })
+    }
+
+    pub fn id(&self) -> u32 {
+        self.id
+    }
+
+    /// The fused global map (Eq. 16): for navigation and completion only.
+    pub fn global_map(&self) -> &GlobalMap {
+        &self.team.global
+    }
+
+    /// The global map with the most known cells seen so far (§5.3.2's "last, best" map).
+    pub fn last_best_map(&self) -> &GlobalMap {
+        &self.team.last_best
+    }
+
+    /// Robots whose maps this agent has received.
+    pub fn heard_from(&self) -> Vec<u32> {
+        self.team.received.keys().copied().collect()
+    }
+
+    /// Broadcasts the corrected local map as a tiled map message (§4.8, Table 6 line 51).
+    pub fn share(&mut self, shell: &mut dyn RobotShell) {
+        self.team.version += 1;
+        let header = MapHeader {
+            robot: self.id,
+            version: self.team.version,
+            time: shell.clock(),
+            spec: *self.corrected.spec(),
+            tile_size: DEFAULT_TILE_SIZE,
+        };
+        if let Ok(bytes) = encode(&self.corrected, &header) {
+            shell.send(Destination::Broadcast, bytes);
+            self.counters.maps_sent += 1;
+        }
+    }
+
+    /// Reads every delivered map message, keeping the newest map of each robot; a damaged tile
+    /// keeps that robot's previous content there.
+    pub fn listen(&mut self, shell: &mut dyn RobotShell) {
+        for m in shell.receive() {
+            let Ok(decoded) = decode(&m.payload) else {
+                self.counters.messages_unreadable += 1;
+                continue;
+            };
+            let from = decoded.header.robot;
+            if from == self.id || decoded.header.spec != *self.corrected.spec() {
+                continue;
+            }
+            let version = decoded.header.version;
+            if self
+                .team
+                .received
+                .get(&from)
+                .is_some_and(|(v, _)| *v >= version)
+            {
+                continue;
+            }
+            self.counters.tiles_dropped += decoded.dropped_tiles.len() as u64;
+            let map = match self.team.received.get(&from) {
+                Some((_, previous)) => decoded.patched_with(previous),
+                None => decoded.map,
+            };
+            self.team.received.insert(from, (version, map));
+            self.counters.maps_received += 1;
+        }
+    }
+
+    /// Fuses the own corrected local map with every received one into the global map (Γ).
+    pub fn fuse(&mut self) {
+        let mut maps: Vec<(AgentId, &LocalMap)> = vec![(AgentId(self.id), &self.corrected)];
+        maps.extend(
+            self.team
+                .received
+                .iter()
+                .map(|(&r, (_, m))| (AgentId(r), m)),
+        );
+        self.team
+            .fusion
+            .fuse_into(&maps, &mut self.team.global)
+            .expect("every map is on the agent's own grid");
+        if self.team.global.known_cells() >= self.team.last_best.known_cells() {
+            self.team.last_best.clone_from(&self.team.global);
+        }
+    }
+
+    /// Stops using robot `robot`'s data (a robot declared defective); takes effect at the next
+    /// fusion.
+    pub fn exclude(&mut self, robot: u32) {
+        self.team.fusion = std::mem::take(&mut self.team.fusion).exclude(AgentId(robot));
     }
 
     pub fn spec(&self) -> &RobotSpec {

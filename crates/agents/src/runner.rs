@@ -12,7 +12,7 @@ use mdl_core::log::MdlLog;
 use mdl_core::metrics::{coverage_gain_abs, MapMetrics};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::{Tdt, TdtKind};
-use mdl_core::{LocalMap, RobotSpec, TruthGrid};
+use mdl_core::{GlobalMap, LocalMap, RobotSpec, TruthGrid};
 use mdl_sim::radio::RadioCounters;
 use mdl_sim::{RobotId, Sim, TruePose};
 
@@ -36,6 +36,10 @@ pub enum EndReason {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RobotResult {
     pub spec: RobotSpec,
+    /// This robot's fused global map and its last, best one.
+    pub global: GlobalMap,
+    pub last_best: GlobalMap,
+    pub metrics_global: MapMetrics,
     pub raw: LocalMap,
     pub corrected: LocalMap,
     pub log: MdlLog,
@@ -99,8 +103,10 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
     let mut agents: Vec<MappingAgent> = scenario
         .robots
         .iter()
-        .map(|r| {
+        .enumerate()
+        .map(|(i, r)| {
             MappingAgent::new(
+                i as u32,
                 r.robot_spec(),
                 Pose {
                     x: r.start.x,
@@ -118,13 +124,19 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         .collect();
     let mut finished = vec![false; agents.len()];
     let mut dead = vec![false; agents.len()];
+    let period = scenario.team.exchange_period;
     let end = loop {
         let tick = sim.tick();
         for f in &scenario.faults {
-            let Fault::Kill { robot, at } = *f;
-            if at == tick && !dead[robot as usize] {
-                sim.kill(RobotId(robot), &truth_access);
-                dead[robot as usize] = true;
+            match *f {
+                Fault::Kill { robot, at } if at == tick && !dead[robot as usize] => {
+                    sim.kill(RobotId(robot), &truth_access);
+                    dead[robot as usize] = true;
+                }
+                Fault::Exclude { robot, at } if at == tick => {
+                    agents.iter_mut().for_each(|a| a.exclude(robot));
+                }
+                _ => {}
             }
         }
         if dead.iter().all(|&d| d) {
@@ -141,6 +153,12 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
             if programs[i].step(&mut agents[i], &mut io) == ProgramStatus::Done {
                 finished[i] = true;
             }
+            if period > 0 && tick % period == 0 {
+                // Table 6, lines 51–52: read what arrived, fuse, broadcast.
+                agents[i].listen(&mut io);
+                agents[i].fuse();
+                agents[i].share(&mut io);
+            }
         }
         let all_done = match scenario.completion {
             Completion::Program => (0..agents.len()).all(|i| dead[i] || finished[i]),
@@ -150,6 +168,23 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         }
         sim.advance();
     };
+    if period > 0 {
+        // A last round so every live robot's global map holds every live robot's final map.
+        for (i, a) in agents.iter_mut().enumerate() {
+            if !dead[i] {
+                a.share(&mut sim.io(RobotId(i as u32)));
+            }
+        }
+        for _ in 0..scenario.radio.latency_ticks {
+            sim.advance();
+        }
+        for (i, a) in agents.iter_mut().enumerate() {
+            if !dead[i] {
+                a.listen(&mut sim.io(RobotId(i as u32)));
+                a.fuse();
+            }
+        }
+    }
     let truth = sim
         .truth_grid(grid, &truth_access)
         .map_err(ScenarioError::Sim)?;
@@ -159,6 +194,10 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         .map(|(i, a)| {
             let score = |m: &LocalMap| MapMetrics::compute(m.view(), &truth).expect("same grid");
             RobotResult {
+                global: a.global_map().clone(),
+                last_best: a.last_best_map().clone(),
+                metrics_global: MapMetrics::compute(a.global_map().view(), &truth)
+                    .expect("same grid"),
                 metrics_raw: score(a.raw_map()),
                 metrics_corrected: score(a.corrected_map()),
                 counters: a.counters(),

@@ -125,6 +125,32 @@ pub enum Completion {
 pub enum Fault {
     /// Robot `robot` dies at tick `at`.
     Kill { robot: u32, at: u64 },
+    /// Robot `robot` is declared defective at tick `at`: every robot drops its data from the
+    /// global map at the next fusion.
+    Exclude { robot: u32, at: u64 },
+}
+
+impl Fault {
+    pub fn robot(&self) -> u32 {
+        match *self {
+            Fault::Kill { robot, .. } | Fault::Exclude { robot, .. } => robot,
+        }
+    }
+}
+
+/// Map exchange between robots (§3.2.4, §4.8).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TeamConfig {
+    /// Every this many ticks each robot reads its messages, fuses its global map and broadcasts
+    /// its local map; 0 turns the exchange off.
+    pub exchange_period: u64,
+}
+
+impl Default for TeamConfig {
+    fn default() -> Self {
+        TeamConfig { exchange_period: 1 }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -155,6 +181,8 @@ pub struct Scenario {
     pub completion: Completion,
     #[serde(default)]
     pub faults: Vec<Fault>,
+    #[serde(default)]
+    pub team: TeamConfig,
 }
 
 fn default_time_limit() -> u64 {
@@ -307,7 +335,7 @@ impl Scenario {
             });
         }
         for (i, f) in self.faults.iter().enumerate() {
-            let Fault::Kill { robot, .. } = f;
+            let robot = &f.robot();
             if *robot as usize >= self.robots.len() {
                 return Err(ScenarioError::Invalid {
                     field: format!("faults[{i}].robot"),
@@ -375,6 +403,7 @@ impl Scenario {
             map: MapConfig::default(),
             completion: Completion::Program,
             faults: vec![],
+            team: TeamConfig::default(),
         }
     }
 }

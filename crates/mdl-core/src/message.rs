@@ -80,6 +80,36 @@ pub struct DecodedMap {
     pub dropped_tiles: Vec<u32>,
 }
 
+impl DecodedMap {
+    /// The received map with every dropped tile filled from `previous` (the last map received from
+    /// the same robot), so a corrupted tile leaves stale data instead of a hole (§4.8). `previous`
+    /// must be on the same grid; otherwise the received map is returned as it is.
+    pub fn patched_with(mut self, previous: &LocalMap) -> LocalMap {
+        if previous.spec() != self.map.spec() {
+            return self.map;
+        }
+        let Ok(tiling) = Tiling::new(&self.header.spec, self.header.tile_size) else {
+            return self.map;
+        };
+        let width = self.header.spec.width as usize;
+        let (_, occupancy, known, labels) = self.map.bands_mut();
+        for &t in &self.dropped_tiles {
+            if t >= tiling.count {
+                continue;
+            }
+            let (x0, y0, w, h) = tiling.rect(t);
+            for y in y0..y0 + h {
+                let row = y as usize * width;
+                let cells = row + x0 as usize..row + (x0 + w) as usize;
+                occupancy[cells.clone()].copy_from_slice(&previous.occupancy()[cells.clone()]);
+                known[cells.clone()].copy_from_slice(&previous.known()[cells.clone()]);
+                labels[cells.clone()].copy_from_slice(&previous.labels()[cells]);
+            }
+        }
+        self.map
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum MessageError {
     #[error("not a map message: bad magic bytes \"{}\" (expected \"MDLM\")", .found.escape_ascii())]
