@@ -363,6 +363,15 @@ impl MappingAgent {
         answer.map(|a| (i, a))
     }
 
+    /// Drops a waypoint here; returns its id, or `None` when the robot carries none.
+    pub fn deploy_waypoint(&mut self, shell: &mut dyn RobotShell) -> Option<u32> {
+        let (_, reading) = self.run(shell, Command::DeployWaypoint);
+        match reading {
+            Reading::Deployed { waypoint } => Some(waypoint),
+            _ => None,
+        }
+    }
+
     /// Where a waypoint's answer puts the robot, reading the bearing against the heading it
     /// navigates by.
     pub fn position_from(&self, answer: &WaypointAnswer) -> FixedPose {
