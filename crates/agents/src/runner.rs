@@ -30,6 +30,8 @@ pub enum EndReason {
     TimeLimit,
     /// Every robot died.
     AllRobotsDead,
+    /// A global map reached the scenario's coverage cut-off.
+    CoverageReached,
 }
 
 /// One robot's share of a mission result.
@@ -94,6 +96,23 @@ impl MissionResult {
     }
 }
 
+/// Fraction of the truly free cells a map knows (for the coverage cut-off).
+pub fn free_known_fraction(map: &GlobalMap, truth: &TruthGrid) -> f64 {
+    let (free, known) = truth
+        .occupied
+        .iter()
+        .zip(&map.known)
+        .filter(|(t, _)| **t == 0)
+        .fold((0usize, 0usize), |(f, k), (_, &kn)| {
+            (f + 1, k + kn as usize)
+        });
+    if free == 0 {
+        1.0
+    } else {
+        known as f64 / free as f64
+    }
+}
+
 /// Runs a scenario to its end.
 pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
     scenario.validate()?;
@@ -125,6 +144,10 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
     let mut finished = vec![false; agents.len()];
     let mut dead = vec![false; agents.len()];
     let period = scenario.team.exchange_period;
+    // The coverage cut-off scores against the world as it starts (moving obstacles aside).
+    let static_truth = sim
+        .truth_grid(grid, &truth_access)
+        .map_err(ScenarioError::Sim)?;
     let end = loop {
         let tick = sim.tick();
         for f in &scenario.faults {
@@ -160,11 +183,16 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
                 agents[i].share(&mut io);
             }
         }
-        let all_done = match scenario.completion {
-            Completion::Program => (0..agents.len()).all(|i| dead[i] || finished[i]),
-        };
-        if all_done {
+        if (0..agents.len()).all(|i| dead[i] || finished[i]) {
             break EndReason::Completed;
+        }
+        if let Completion::Coverage { free_known } = scenario.completion {
+            let reached = (0..agents.len())
+                .filter(|&i| !dead[i])
+                .any(|i| free_known_fraction(agents[i].global_map(), &static_truth) >= free_known);
+            if reached {
+                break EndReason::CoverageReached;
+            }
         }
         sim.advance();
     };

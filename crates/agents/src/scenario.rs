@@ -114,9 +114,13 @@ impl Default for MapConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Completion {
-    /// When every live robot's program says it is done.
+    /// When every live robot's program says it is done (for space-fill: no reachable unknown
+    /// region left, or its attempt bound reached — a test that needs no ground truth).
     #[default]
     Program,
+    /// The dissertation's cut-off (§5.3.2), which needs ground truth: when some live robot's
+    /// global map knows at least `free_known` of the truly free cells.
+    Coverage { free_known: f64 },
 }
 
 /// Things that go wrong on purpose.
@@ -333,6 +337,15 @@ impl Scenario {
                 value: "0".into(),
                 why: "must be at least 1 tick".into(),
             });
+        }
+        if let Completion::Coverage { free_known } = self.completion {
+            if !(free_known.is_finite() && free_known > 0.0 && free_known <= 1.0) {
+                return Err(ScenarioError::Invalid {
+                    field: "completion.free_known".into(),
+                    value: free_known.to_string(),
+                    why: "must be a fraction in (0, 1]".into(),
+                });
+            }
         }
         for (i, f) in self.faults.iter().enumerate() {
             let robot = &f.robot();

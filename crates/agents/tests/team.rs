@@ -125,3 +125,25 @@ fn the_others_carry_on_when_a_robot_dies() {
     assert!(!only_dead.is_empty());
     assert!(only_dead.iter().all(|&c| survivors_global.known[c] == 1));
 }
+
+#[test]
+fn the_coverage_cut_off_ends_the_mission_once_the_team_has_mapped_enough() {
+    let mut s = team(6);
+    s.time_limit = 2000;
+    s.completion = mdl_agents::scenario::Completion::Coverage { free_known: 0.5 };
+    let r = run(&s).unwrap();
+    assert_eq!(r.end, EndReason::CoverageReached);
+    assert!(r.ticks < 2000);
+    let best = r
+        .robots
+        .iter()
+        .map(|x| mdl_agents::runner::free_known_fraction(&x.global, &r.truth))
+        .fold(0.0, f64::max);
+    assert!(best >= 0.5, "{best}");
+    // A bad cut-off is refused, naming the key.
+    s.completion = mdl_agents::scenario::Completion::Coverage { free_known: 1.5 };
+    assert!(run(&s)
+        .unwrap_err()
+        .to_string()
+        .contains("completion.free_known"));
+}
