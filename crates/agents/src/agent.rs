@@ -41,6 +41,8 @@ pub struct AgentCounters {
     pub bumps: u64,
     pub waypoint_queries: u64,
     pub fixes: u64,
+    /// Waypoints dropped.
+    pub deployed: u64,
     /// Local maps broadcast.
     pub maps_sent: u64,
     /// Local maps received and used.
@@ -367,7 +369,10 @@ impl MappingAgent {
     pub fn deploy_waypoint(&mut self, shell: &mut dyn RobotShell) -> Option<u32> {
         let (_, reading) = self.run(shell, Command::DeployWaypoint);
         match reading {
-            Reading::Deployed { waypoint } => Some(waypoint),
+            Reading::Deployed { waypoint } => {
+                self.counters.deployed += 1;
+                Some(waypoint)
+            }
             _ => None,
         }
     }

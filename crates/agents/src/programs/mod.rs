@@ -1,6 +1,7 @@
 //! Robot programs: deterministic state machines the mission runner steps, one iteration per call.
 //! A program sees the world only through its [`MappingAgent`] and [`RobotShell`]: perceived values.
 
+pub mod spacefill;
 pub mod trace;
 pub mod wander;
 
@@ -32,6 +33,8 @@ pub enum ProgramName {
     Wander,
     /// UROSYS algorithm 2: like wander, but turn towards unmapped space.
     AttractedWander,
+    /// Multi-agent space-fill (Table 6) with waypoint deployment (§5.2.2).
+    SpaceFill,
 }
 
 /// A scenario's `[program]` table: which program, and each program's parameters in its own
@@ -44,6 +47,8 @@ pub struct ProgramSpec {
     pub trace: trace::TraceParams,
     #[serde(default)]
     pub wander: wander::WanderParams,
+    #[serde(default)]
+    pub space_fill: spacefill::SpaceFillParams,
 }
 
 impl ProgramSpec {
@@ -52,6 +57,7 @@ impl ProgramSpec {
             name,
             trace: Default::default(),
             wander: Default::default(),
+            space_fill: Default::default(),
         }
     }
 
@@ -77,6 +83,10 @@ impl ProgramSpec {
                 ("program.wander.step", w.step),
                 ("program.wander.clearance", w.clearance),
             ],
+            ProgramName::SpaceFill => {
+                self.space_fill.validate()?;
+                vec![]
+            }
         };
         for (field, v) in params {
             if !(v.is_finite() && v > 0.0) {
@@ -106,6 +116,11 @@ impl ProgramSpec {
             ProgramName::AttractedWander => {
                 Box::new(wander::Wander::new(self.wander.clone(), true, seed, robot))
             }
+            ProgramName::SpaceFill => Box::new(spacefill::SpaceFill::new(
+                self.space_fill.clone(),
+                seed,
+                robot,
+            )),
         }
     }
 }

@@ -1,0 +1,905 @@
+//! Multi-agent space-fill (Table 6, §5.2.2) with the modified Singh–Fujimura collision handling of
+//! §3.3.1.
+//!
+//! The program runs in three phases, one iteration per [`Program::step`]:
+//!
+//! 1. **Deployment** (§5.2.2): the robot fans out along its start heading (returning to it whenever
+//!    the sonars show the way open), turning away from what its front sonars show within a
+//!    clearance, and after every move asks for a waypoint. When a locked one answers from at least
+//!    [`SpaceFillParams::deploy_spacing`] away it drops a waypoint there (the simulator locks it by
+//!    ranging the one that answered, which is in range and in line of sight by construction). When
+//!    no waypoint answers any more it backs up to where one did and drops one there if that is at
+//!    least half the spacing from it: "just before visibility to an existing waypoint is lost".
+//!    Deployment ends when the robot carries no more waypoints (it learns that from a refused
+//!    drop) or after [`SpaceFillParams::deploy_moves`] iterations.
+//! 2. **Space-fill** (Table 6): registry point, sonar, move 4 radii (stopping short of an echo
+//!    ahead); a short move (a bump, or the front sonar showing something nearer than the move)
+//!    starts a boustrophedon turn: rotate −90° + 180°·toggle, move 3 radii (a shift of less than a
+//!    tenth of a radius "got nowhere" and counts as stuck), rotate the same way again and flip the
+//!    toggle. Stuck more than [`SpaceFillParams::stuck_limit`] times in a row is a dead end:
+//!    * **FindRegion** picks the frontier cell of the global map (an unknown cell entered from a
+//!      known-free one) nearest by path length: a Dijkstra search ([`pathfinding`]) over the
+//!      8-connected known-free cells that lie at least a robot radius from every known occupied
+//!      cell and from the map's edge (the world's bounds). Unknown cells are goals only, never a
+//!      way through. Two readings keep the search from trusting the sonar brush too far: a thin
+//!      occupied line with known free space on both sides is read as echo smear, not an obstacle
+//!      ([`SpaceFillParams::smear_reach`]), and within two radii of the start any known cell may be
+//!      crossed at a cost, so a robot against something (or believing it is) can leave.
+//!    * **MoveTo** shortcuts the cell path into straight segments (line of sight over passable
+//!      cells, at most [`SpaceFillParams::segment_max`] long) and drives one per iteration:
+//!      registry point, sonar, rotate towards the segment's end, move its length. It succeeds when
+//!      the goal cell becomes known, and fails on a bump into scenery or when its iteration budget
+//!      runs out; a failed goal is never chosen again.
+//!
+//!    No reachable frontier left is completion; so are [`SpaceFillParams::max_attempts`] failed
+//!    FindRegion/MoveTo rounds in a row.
+//! 3. **Collisions** (§3.3.1, modified Singh–Fujimura): no intended moves are broadcast. A move
+//!    that bumps into something where the global map says the space just beyond the front half of
+//!    the body is known free (so not mapped scenery: likely another robot) backs off a random
+//!    0.5–1.5 radii, waits a random 0–3 iterations and then tries again; after
+//!    [`SpaceFillParams::max_backoffs`] such back-offs in a row the obstacle is treated as
+//!    scenery.
+//!
+//! Besides Table 6's deadlock test, space-fill also looks for a new region when
+//! [`SpaceFillParams::idle_limit`] iterations in a row added nothing to the global map, so a sweep
+//! over space another robot has already mapped does not go on for ever.
+//!
+//! Singh and Fujimura's **tunnel queue** (CheckForTunnels, EnQueue; §3.3) is *not implemented*:
+//! the team is homogeneous here, so a passage too narrow for one robot is too narrow for all.
+//!
+//! Everything the program decides is from perceived values: the corrected pose
+//! ([`MappingAgent::pose`]), sonar ranges, encoder counts, waypoint answers and the global map.
+//! Random choices come from the robot's own `Program` stream.
+
+use serde::{Deserialize, Serialize};
+
+use mdl_core::grid::{MapView, OCCUPIED_THRESHOLD};
+use mdl_core::WaypointAnswer;
+use mdl_sim::rng::{Stream, StreamRng};
+
+use super::{Program, ProgramStatus};
+use crate::agent::MappingAgent;
+use crate::shell::RobotShell;
+
+/// Parameters of the space-fill, world units unless a name says radii.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SpaceFillParams {
+    /// Drop a waypoint once the nearest locked waypoint answers from at least this far.
+    pub deploy_spacing: f64,
+    /// Iterations of the deployment phase at most; 0 skips it.
+    pub deploy_moves: u32,
+    /// Length of one deployment move.
+    pub deploy_step: f64,
+    /// While deploying, turn away from anything the front sonars show this close.
+    pub deploy_clearance: f64,
+    /// A waypoint this close (by its measured range) is used as a registry point.
+    pub fix_range: f64,
+    /// Space-fill move ahead, in robot radii (Table 6: 4).
+    pub fill_step_radii: f64,
+    /// Space-fill sideways shift of the boustrophedon, in robot radii (Table 6: 3).
+    pub fill_shift_radii: f64,
+    /// Stop short of an echo ahead by this gap.
+    pub gap: f64,
+    /// Stuck more often than this in a row is a dead end (Table 6: `Stuck > 1`).
+    pub stuck_limit: u32,
+    /// This many space-fill iterations in a row without a new known cell in the global map also
+    /// end the sweep; 0 turns this off (Table 6's deadlock test alone).
+    pub idle_limit: u32,
+    /// FindRegion/MoveTo failing this many times in a row ends the program.
+    pub max_attempts: u32,
+    /// Longest straight segment of a MoveTo path.
+    pub segment_max: f64,
+    /// Back-offs in a row before a bump counts as scenery.
+    pub max_backoffs: u32,
+    /// For planning, a known occupied cell with known free cells this close on both sides along
+    /// two or more of the four grid axes (a thin line in open space) is read as sonar smear, not
+    /// an obstacle; 0 reads every occupied cell as one.
+    pub smear_reach: f64,
+}
+
+impl Default for SpaceFillParams {
+    fn default() -> Self {
+        SpaceFillParams {
+            deploy_spacing: 18.0,
+            deploy_moves: 30,
+            deploy_step: 8.0,
+            deploy_clearance: 5.0,
+            fix_range: 15.0,
+            fill_step_radii: 4.0,
+            fill_shift_radii: 3.0,
+            gap: 1.0,
+            stuck_limit: 1,
+            idle_limit: 8,
+            max_attempts: 5,
+            segment_max: 20.0,
+            max_backoffs: 3,
+            smear_reach: 3.0,
+        }
+    }
+}
+
+impl SpaceFillParams {
+    /// Every length must be a finite number > 0, `max_attempts` at least 1 and `smear_reach` a
+    /// finite number ≥ 0; the error names the scenario key.
+    pub fn validate(&self) -> Result<(), crate::ScenarioError> {
+        let invalid = |field: &str, value: f64, why: &str| crate::ScenarioError::Invalid {
+            field: format!("program.space_fill.{field}"),
+            value: value.to_string(),
+            why: why.into(),
+        };
+        for (field, v) in [
+            ("deploy_spacing", self.deploy_spacing),
+            ("deploy_step", self.deploy_step),
+            ("deploy_clearance", self.deploy_clearance),
+            ("fix_range", self.fix_range),
+            ("fill_step_radii", self.fill_step_radii),
+            ("fill_shift_radii", self.fill_shift_radii),
+            ("gap", self.gap),
+            ("segment_max", self.segment_max),
+            ("max_attempts", self.max_attempts as f64),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(field, v, "must be a finite number > 0"));
+            }
+        }
+        if !(self.smear_reach.is_finite() && self.smear_reach >= 0.0) {
+            return Err(invalid(
+                "smear_reach",
+                self.smear_reach,
+                "must be a finite number >= 0",
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Phase {
+    Deploy,
+    Fill,
+    /// Driving to a frontier cell along straight segments (world points, next first).
+    MoveTo {
+        goal: (u32, u32),
+        segments: Vec<(f64, f64)>,
+        /// Iterations left before the move is given up.
+        budget: u32,
+    },
+    Done,
+}
+
+pub struct SpaceFill {
+    p: SpaceFillParams,
+    phase: Phase,
+    rng: StreamRng,
+    /// Deployment iterations so far.
+    deploy_iterations: u32,
+    /// A waypoint has answered during deployment.
+    seen_waypoint: bool,
+    /// The heading the robot fans out along: its heading at the start.
+    fan_heading: Option<f64>,
+    toggle: bool,
+    stuck: u32,
+    /// Space-fill iterations in a row without a new known cell.
+    idle: u32,
+    known_before: usize,
+    /// Failed FindRegion/MoveTo rounds in a row.
+    attempts: u32,
+    /// Frontier cells a MoveTo failed to reveal: never chosen again.
+    failed_goals: Vec<(u32, u32)>,
+    backoffs: u32,
+    /// Iterations still to wait after a back-off.
+    wait: u32,
+    last_fix_waypoint: Option<u32>,
+}
+
+/// Index of the sonar nearest to `deg` degrees off the robot's heading, in a ring of `n`.
+fn sonar_at(n: usize, deg: f64) -> usize {
+    ((deg / 360.0 * n as f64).round() as isize).rem_euclid(n as isize) as usize
+}
+
+/// `a` wrapped into (−π, π].
+fn wrap(a: f64) -> f64 {
+    let w = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    if w <= -std::f64::consts::PI {
+        w + std::f64::consts::TAU
+    } else {
+        w
+    }
+}
+
+/// The map the program plans on: the global map, or the robot's own corrected map while the
+/// global one is still empty (no exchange yet, or exchange turned off).
+fn planning_map(agent: &MappingAgent) -> MapView<'_> {
+    let g = agent.global_map();
+    if g.known_cells() > 0 {
+        g.view()
+    } else {
+        agent.corrected_map().view()
+    }
+}
+
+fn known_cells(view: &MapView<'_>) -> usize {
+    view.known.iter().map(|&k| k as usize).sum()
+}
+
+/// Whether cell `c` is known in the planning map, or already in the robot's own corrected map
+/// (which is current; the global map is fused after the step).
+fn goal_known(agent: &MappingAgent, c: (u32, u32)) -> bool {
+    let view = planning_map(agent);
+    let own = agent.corrected_map().view();
+    let i = view.spec.index(c.0, c.1);
+    view.known[i] == 1 || own.known[i] == 1
+}
+
+/// Whether the cell at world point (x, y) is known free in `view`.
+fn known_free_at(view: &MapView<'_>, x: f64, y: f64) -> bool {
+    view.spec.cell_of(x, y).is_some_and(|(ix, iy)| {
+        let i = view.spec.index(ix, iy);
+        view.known[i] == 1 && view.occupancy[i] < OCCUPIED_THRESHOLD
+    })
+}
+
+/// The planning grid: the known-free cells of a map inflated by the robot radius.
+///
+/// A cell is *blocked* when its centre lies within the robot radius of a known occupied cell (one
+/// that is not sonar smear, see [`SpaceFillParams::smear_reach`]) or of the map's edge (the world's
+/// bounds, outside which everything is occupied). Paths run over known-free cells that are not
+/// blocked, and end on an unknown cell that is not blocked (a frontier cell), entered from such a
+/// cell. Near the start (within two radii) any known cell may be crossed, at a cost, so a robot
+/// that stopped against something — or believes it did — can leave.
+struct Planner<'a> {
+    view: MapView<'a>,
+    blocked: Vec<bool>,
+    start: (u32, u32),
+    /// Squared radius of the start zone, in cells².
+    zone2: f64,
+}
+
+/// Step costs: straight, diagonal; and the factors for crossing blocked known-free and occupied
+/// cells in the start zone.
+const STRAIGHT: u32 = 10;
+const DIAGONAL: u32 = 14;
+const ZONE_BLOCKED: u32 = 3;
+const ZONE_OCCUPIED: u32 = 10;
+
+impl<'a> Planner<'a> {
+    fn new(view: MapView<'a>, radius: f64, smear_reach: f64, from: (f64, f64)) -> Self {
+        let spec = *view.spec;
+        let res = spec.resolution;
+        let (w, h) = (spec.width as i64, spec.height as i64);
+        // A believed pose off the grid plans from the nearest cell on it.
+        let clamp = |v: f64, lo: f64, cells: i64| {
+            (((v - lo) / res).floor() as i64).clamp(0, cells - 1) as u32
+        };
+        let start = (
+            clamp(from.0, spec.origin_x, w),
+            clamp(from.1, spec.origin_y, h),
+        );
+        let free = |x: i64, y: i64| {
+            x >= 0 && y >= 0 && x < w && y < h && {
+                let i = spec.index(x as u32, y as u32);
+                view.known[i] == 1 && view.occupancy[i] < OCCUPIED_THRESHOLD
+            }
+        };
+        let smear = (smear_reach / res).ceil() as i64;
+        // An echo arc is painted across the beam's whole width, so it leaves thin occupied lines
+        // in open space; such a cell has known free space on both sides across the line and
+        // along both diagonals. A real edge has free space on one side only (an object's inside
+        // is never seen), and the tip of a convex corner on one diagonal at most.
+        let smeared = |ix: i64, iy: i64| {
+            [(1, 0), (0, 1), (1, 1), (1, -1)]
+                .iter()
+                .filter(|&&(ax, ay)| {
+                    (1..=smear).any(|k| free(ix + k * ax, iy + k * ay))
+                        && (1..=smear).any(|k| free(ix - k * ax, iy - k * ay))
+                })
+                .count()
+                >= 2
+        };
+        let rc = radius / res;
+        let reach = rc.ceil() as i64;
+        let r2 = rc * rc;
+        let mut blocked = vec![false; spec.cells()];
+        for iy in 0..h {
+            for ix in 0..w {
+                // The bounds: the centre is within the radius of the map's edge.
+                let edge = (ix.min(w - 1 - ix).min(iy).min(h - 1 - iy) as f64) + 0.5;
+                if edge < rc {
+                    blocked[spec.index(ix as u32, iy as u32)] = true;
+                }
+                let i = spec.index(ix as u32, iy as u32);
+                if view.known[i] == 0
+                    || view.occupancy[i] < OCCUPIED_THRESHOLD
+                    || (smear > 0 && smeared(ix, iy))
+                {
+                    continue;
+                }
+                for dy in -reach..=reach {
+                    for dx in -reach..=reach {
+                        let (x, y) = (ix + dx, iy + dy);
+                        if x >= 0 && y >= 0 && x < w && y < h && ((dx * dx + dy * dy) as f64) < r2 {
+                            blocked[spec.index(x as u32, y as u32)] = true;
+                        }
+                    }
+                }
+            }
+        }
+        Planner {
+            view,
+            blocked,
+            start,
+            zone2: 4.0 * r2,
+        }
+    }
+
+    fn in_zone(&self, c: (u32, u32)) -> bool {
+        let (dx, dy) = (
+            c.0 as f64 - self.start.0 as f64,
+            c.1 as f64 - self.start.1 as f64,
+        );
+        dx * dx + dy * dy <= self.zone2
+    }
+
+    /// The factor on the cost of entering `c`, or `None` where a path may not run through it.
+    fn through(&self, c: (u32, u32)) -> Option<u32> {
+        let i = self.view.spec.index(c.0, c.1);
+        let known = self.view.known[i] == 1;
+        let occupied = self.view.occupancy[i] >= OCCUPIED_THRESHOLD;
+        if c == self.start || (known && !occupied && !self.blocked[i]) {
+            Some(1)
+        } else if known && self.in_zone(c) {
+            Some(if occupied {
+                ZONE_OCCUPIED
+            } else {
+                ZONE_BLOCKED
+            })
+        } else {
+            None
+        }
+    }
+
+    /// A frontier cell: unknown, and the robot's body fits on it.
+    fn frontier(&self, c: (u32, u32)) -> bool {
+        let i = self.view.spec.index(c.0, c.1);
+        self.view.known[i] == 0 && !self.blocked[i] && c != self.start
+    }
+
+    fn neighbours(&self, c: (u32, u32)) -> Vec<((u32, u32), u32)> {
+        if self.through(c).is_none() {
+            // A frontier cell is a goal, never a way through.
+            return Vec::new();
+        }
+        let spec = self.view.spec;
+        let (w, h) = (spec.width as i64, spec.height as i64);
+        let enter = |x: i64, y: i64| -> Option<u32> {
+            if x < 0 || y < 0 || x >= w || y >= h {
+                return None;
+            }
+            let n = (x as u32, y as u32);
+            self.through(n).or_else(|| self.frontier(n).then_some(1))
+        };
+        let (cx, cy) = (c.0 as i64, c.1 as i64);
+        let mut out = Vec::with_capacity(8);
+        for (dx, dy) in [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (1, -1),
+            (-1, 1),
+            (-1, -1),
+        ] {
+            let Some(k) = enter(cx + dx, cy + dy) else {
+                continue;
+            };
+            let n = ((cx + dx) as u32, (cy + dy) as u32);
+            if dx != 0 && dy != 0 {
+                // No squeezing diagonally between two closed cells.
+                if enter(cx + dx, cy).is_none() || enter(cx, cy + dy).is_none() {
+                    continue;
+                }
+                out.push((n, k * DIAGONAL));
+            } else {
+                out.push((n, k * STRAIGHT));
+            }
+        }
+        out
+    }
+
+    /// The frontier cell nearest by path length and the cell path to it, skipping cells near
+    /// `excluded` ones.
+    fn nearest_frontier(&self, excluded: &[(u32, u32)]) -> Option<Vec<(u32, u32)>> {
+        let near_failed = |c: &(u32, u32)| {
+            excluded.iter().any(|f| {
+                (f.0 as i64 - c.0 as i64).abs() <= 2 && (f.1 as i64 - c.1 as i64).abs() <= 2
+            })
+        };
+        pathfinding::prelude::dijkstra(
+            &self.start,
+            |&c| self.neighbours(c),
+            |c| self.frontier(*c) && !near_failed(c),
+        )
+        .map(|(path, _)| path)
+    }
+
+    /// Whether the straight line from `a` to `b` (world points) crosses only cells a path may run
+    /// through, or the goal cell `goal`.
+    fn line_clear(&self, a: (f64, f64), b: (f64, f64), goal: (u32, u32)) -> bool {
+        let spec = self.view.spec;
+        let len = (b.0 - a.0).hypot(b.1 - a.1);
+        let n = (len / (0.25 * spec.resolution)).ceil().max(1.0) as usize;
+        (1..=n).all(|k| {
+            let t = k as f64 / n as f64;
+            spec.cell_of(a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1))
+                .is_some_and(|c| c == goal || self.through(c).is_some())
+        })
+    }
+
+    /// The cell path as straight segments from `from`: each segment reaches the furthest path
+    /// cell in line of sight, at most `max_len` long.
+    fn segments(&self, from: (f64, f64), path: &[(u32, u32)], max_len: f64) -> Vec<(f64, f64)> {
+        let spec = self.view.spec;
+        let goal = *path.last().expect("a path has its goal");
+        let centres: Vec<(f64, f64)> = path.iter().map(|&(x, y)| spec.cell_center(x, y)).collect();
+        let mut out = Vec::new();
+        let mut here = from;
+        let mut i = 0;
+        while i + 1 < centres.len() {
+            let mut best = i + 1;
+            for (j, &c) in centres.iter().enumerate().skip(i + 1) {
+                if (c.0 - here.0).hypot(c.1 - here.1) > max_len {
+                    break;
+                }
+                if self.line_clear(here, c, goal) {
+                    best = j;
+                }
+            }
+            here = centres[best];
+            out.push(here);
+            i = best;
+        }
+        out
+    }
+}
+
+impl SpaceFill {
+    pub fn new(p: SpaceFillParams, seed: u64, robot: u32) -> Self {
+        let phase = if p.deploy_moves > 0 {
+            Phase::Deploy
+        } else {
+            Phase::Fill
+        };
+        SpaceFill {
+            p,
+            phase,
+            rng: StreamRng::new(seed, robot, Stream::Program),
+            deploy_iterations: 0,
+            seen_waypoint: false,
+            fan_heading: None,
+            toggle: false,
+            stuck: 0,
+            idle: 0,
+            known_before: 0,
+            attempts: 0,
+            failed_goals: Vec::new(),
+            backoffs: 0,
+            wait: 0,
+            last_fix_waypoint: None,
+        }
+    }
+
+    /// FindRegistryPoint (Table 6, lines 2–12): a close waypoint other than the last one used
+    /// fixes the position. Returns the answer, if any.
+    fn registry_point(
+        &mut self,
+        agent: &mut MappingAgent,
+        shell: &mut dyn RobotShell,
+    ) -> Option<WaypointAnswer> {
+        let (at, answer) = agent.query_waypoint(shell)?;
+        if answer.range <= self.p.fix_range && self.last_fix_waypoint != Some(answer.waypoint) {
+            let fixed = agent.position_from(&answer);
+            if agent.apply_fix(at, fixed).is_ok() {
+                self.last_fix_waypoint = Some(answer.waypoint);
+            }
+        }
+        Some(answer)
+    }
+
+    /// After a bump: if the space just ahead (across the front of the body, ±60°) is known free
+    /// in the global map, the obstacle is
+    /// probably another robot: back off a random distance and wait a random number of iterations
+    /// (§3.3.1). Returns whether it backed off.
+    fn maybe_back_off(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) -> bool {
+        if self.backoffs >= self.p.max_backoffs {
+            return false;
+        }
+        let radius = agent.spec().configs[0].radius;
+        let pose = agent.pose();
+        let view = agent.global_map().view();
+        let ahead = radius + view.spec.resolution;
+        // Just beyond the front half of the body, where it could have touched something.
+        let clear = (-4..=4).all(|k| {
+            let a = pose.heading + (k as f64 * 15.0).to_radians();
+            known_free_at(&view, pose.x + ahead * a.cos(), pose.y + ahead * a.sin())
+        });
+        if !clear {
+            return false;
+        }
+        let back = radius * (0.5 + self.rng.next_f64());
+        agent.move_by(shell, -back);
+        self.wait = ((self.rng.next_f64() * 4.0) as u32).min(3);
+        self.backoffs += 1;
+        true
+    }
+
+    /// Range of the sonar nearest `deg` off the heading; no echo reads as infinitely far.
+    fn range_at(ranges: &[Option<f64>], deg: f64) -> f64 {
+        if ranges.is_empty() {
+            return f64::INFINITY;
+        }
+        ranges[sonar_at(ranges.len(), deg)].unwrap_or(f64::INFINITY)
+    }
+
+    /// How far the way `deg` off the heading looks open: the sonar there, and the ones 45° either
+    /// side of it (which see what the body's flank would run into) a little further.
+    fn open_towards(ranges: &[Option<f64>], deg: f64) -> f64 {
+        Self::range_at(ranges, deg)
+            .min(Self::range_at(ranges, deg + 45.0) + 1.0)
+            .min(Self::range_at(ranges, deg - 45.0) + 1.0)
+    }
+
+    /// +1 when the left looks freer than the right, −1 otherwise.
+    fn freer_side(ranges: &[Option<f64>]) -> f64 {
+        let left = Self::range_at(ranges, 45.0).min(Self::range_at(ranges, 90.0));
+        let right = Self::range_at(ranges, -45.0).min(Self::range_at(ranges, -90.0));
+        if left >= right {
+            1.0
+        } else {
+            -1.0
+        }
+    }
+
+    /// One deployment iteration (§5.2.2).
+    fn deploy_step(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) {
+        self.deploy_iterations += 1;
+        if self.deploy_iterations >= self.p.deploy_moves {
+            self.phase = Phase::Fill;
+        }
+        let mut ranges = agent.sonar(shell);
+        // Back to the fan-out heading whenever the way there is open.
+        let heading = agent.pose().heading;
+        let fan = *self.fan_heading.get_or_insert(heading);
+        let back = wrap(fan - heading);
+        if back.abs() > 1f64.to_radians()
+            && Self::open_towards(&ranges, back.to_degrees())
+                >= self.p.deploy_clearance + self.p.deploy_step
+        {
+            agent.rotate_by(shell, back);
+            ranges = agent.sonar(shell);
+        }
+        let front = Self::open_towards(&ranges, 0.0);
+        let side = Self::freer_side(&ranges);
+        if front < self.p.deploy_clearance {
+            agent.rotate_by(shell, side * std::f64::consts::FRAC_PI_4);
+            return;
+        }
+        let d = self
+            .p
+            .deploy_step
+            .min(Self::range_at(&ranges, 0.0) - self.p.gap);
+        if d <= 0.0 {
+            agent.rotate_by(shell, side * std::f64::consts::FRAC_PI_4);
+            return;
+        }
+        let (reported, bumped) = agent.move_by(shell, d);
+        if bumped && !self.maybe_back_off(agent, shell) {
+            agent.rotate_by(shell, side * std::f64::consts::FRAC_PI_2);
+        } else if !bumped {
+            self.backoffs = 0;
+        }
+        match self.registry_point(agent, shell) {
+            Some(a) => {
+                self.seen_waypoint = true;
+                if a.range >= self.p.deploy_spacing {
+                    self.drop_waypoint(agent, shell);
+                }
+            }
+            None if self.seen_waypoint && reported > 0.0 => {
+                // Visibility lost: back to where a waypoint answered, drop one there if it is not
+                // too close to that one, and head another way.
+                agent.move_by(shell, -reported);
+                if self
+                    .registry_point(agent, shell)
+                    .is_some_and(|a| a.range >= 0.5 * self.p.deploy_spacing)
+                {
+                    self.drop_waypoint(agent, shell);
+                }
+                agent.rotate_by(shell, side * std::f64::consts::FRAC_PI_2);
+            }
+            None => {}
+        }
+    }
+
+    fn drop_waypoint(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) {
+        if agent.deploy_waypoint(shell).is_none() {
+            // It carries none (any more).
+            self.phase = Phase::Fill;
+        }
+    }
+
+    /// One space-fill iteration (Table 6, lines 2–49).
+    fn fill_step(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) -> ProgramStatus {
+        let radius = agent.spec().configs[0].radius;
+        self.registry_point(agent, shell);
+        let ranges = agent.sonar(shell);
+        let step = self.p.fill_step_radii * radius;
+        let front = Self::range_at(&ranges, 0.0);
+        let planned = step.min(front - self.p.gap).max(0.0);
+        let (reported, bumped) = if planned > 0.0 {
+            agent.move_by(shell, planned)
+        } else {
+            (0.0, false)
+        };
+        if bumped && self.maybe_back_off(agent, shell) {
+            return ProgramStatus::Running;
+        }
+        if !bumped {
+            self.backoffs = 0;
+        }
+        if bumped || reported < step - 1e-9 {
+            // Lines 21–38: the boustrophedon turn.
+            let turn = if self.toggle { 90f64 } else { -90f64 }.to_radians();
+            agent.rotate_by(shell, turn);
+            let (shifted, _) = agent.move_by(shell, self.p.fill_shift_radii * radius);
+            if shifted.abs() < 0.1 * radius {
+                self.stuck += 1;
+            } else {
+                self.stuck = 0;
+            }
+            agent.rotate_by(shell, turn);
+            self.toggle = !self.toggle;
+        }
+        let known = known_cells(&planning_map(agent));
+        if known > self.known_before {
+            self.idle = 0;
+        } else {
+            self.idle += 1;
+        }
+        self.known_before = known;
+        let idle = self.p.idle_limit > 0 && self.idle >= self.p.idle_limit;
+        if self.stuck > self.p.stuck_limit || idle {
+            // Lines 40–49: a dead end; find a new region to map.
+            self.stuck = 0;
+            self.idle = 0;
+            return self.find_region(agent);
+        }
+        ProgramStatus::Running
+    }
+
+    /// FindRegion: plans a path to the nearest reachable frontier cell and starts MoveTo; with
+    /// none left the map is complete.
+    fn find_region(&mut self, agent: &MappingAgent) -> ProgramStatus {
+        let radius = agent.spec().configs[0].radius;
+        let pose = agent.pose();
+        let view = planning_map(agent);
+        let planner = Planner::new(view, radius, self.p.smear_reach, (pose.x, pose.y));
+        let planned = planner.nearest_frontier(&self.failed_goals).map(|path| {
+            let segments = planner.segments((pose.x, pose.y), &path, self.p.segment_max);
+            (*path.last().expect("a path has its goal"), segments)
+        });
+        match planned {
+            Some((goal, mut segments)) => {
+                segments.reverse();
+                let budget = 3 * segments.len() as u32 + 4;
+                self.phase = Phase::MoveTo {
+                    goal,
+                    segments,
+                    budget,
+                };
+                ProgramStatus::Running
+            }
+            None => {
+                self.phase = Phase::Done;
+                ProgramStatus::Done
+            }
+        }
+    }
+
+    /// Ends a MoveTo: success when the goal became known, otherwise one more failed attempt.
+    fn finish_move_to(&mut self, agent: &MappingAgent, goal: (u32, u32)) -> ProgramStatus {
+        let view = planning_map(agent);
+        if goal_known(agent, goal) {
+            self.attempts = 0;
+        } else {
+            self.attempts += 1;
+            self.failed_goals.push(goal);
+        }
+        self.stuck = 0;
+        self.idle = 0;
+        self.known_before = known_cells(&view);
+        if self.attempts >= self.p.max_attempts {
+            self.phase = Phase::Done;
+            ProgramStatus::Done
+        } else {
+            self.phase = Phase::Fill;
+            ProgramStatus::Running
+        }
+    }
+
+    /// One MoveTo segment: registry point, scan, turn towards the next point and drive to it.
+    fn move_to_step(
+        &mut self,
+        agent: &mut MappingAgent,
+        shell: &mut dyn RobotShell,
+    ) -> ProgramStatus {
+        let Phase::MoveTo {
+            goal,
+            mut segments,
+            budget,
+        } = std::mem::replace(&mut self.phase, Phase::Fill)
+        else {
+            unreachable!("only called in MoveTo");
+        };
+        self.registry_point(agent, shell);
+        agent.sonar(shell);
+        if goal_known(agent, goal) || budget == 0 {
+            return self.finish_move_to(agent, goal);
+        }
+        let Some(&target) = segments.last() else {
+            return self.finish_move_to(agent, goal);
+        };
+        let pose = agent.pose();
+        let (dx, dy) = (target.0 - pose.x, target.1 - pose.y);
+        let dist = dx.hypot(dy);
+        let mut bumped = false;
+        if dist > 1e-6 {
+            let turn = wrap(dy.atan2(dx) - pose.heading);
+            if turn.abs() > 1e-6 {
+                agent.rotate_by(shell, turn);
+            }
+            bumped = agent.move_by(shell, dist).1;
+        }
+        if bumped {
+            if !self.maybe_back_off(agent, shell) {
+                // Something unmapped or mis-mapped is in the way (the contact is on the map now):
+                // get clear of it and give up this region.
+                agent.move_by(shell, -0.5 * agent.spec().configs[0].radius);
+                agent.sonar(shell);
+                return self.finish_move_to(agent, goal);
+            }
+        } else {
+            self.backoffs = 0;
+            segments.pop();
+        }
+        self.phase = Phase::MoveTo {
+            goal,
+            segments,
+            budget: budget - 1,
+        };
+        ProgramStatus::Running
+    }
+}
+
+impl Program for SpaceFill {
+    fn name(&self) -> &'static str {
+        "space_fill"
+    }
+
+    fn step(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) -> ProgramStatus {
+        if agent
+            .spec()
+            .configs
+            .first()
+            .is_none_or(|c| c.sonars.is_empty())
+        {
+            self.phase = Phase::Done;
+        }
+        if self.wait > 0 && self.phase != Phase::Done {
+            // Random back-off delay (§3.3.1).
+            self.wait -= 1;
+            return ProgramStatus::Running;
+        }
+        match self.phase {
+            Phase::Deploy => {
+                self.deploy_step(agent, shell);
+                ProgramStatus::Running
+            }
+            Phase::Fill => self.fill_step(agent, shell),
+            Phase::MoveTo { .. } => self.move_to_step(agent, shell),
+            Phase::Done => ProgramStatus::Done,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mdl_core::{GlobalMap, GridSpec};
+
+    /// A 40 × 40 map, known free left of x = 30 and unknown from there on.
+    fn open_map() -> GlobalMap {
+        let spec = GridSpec::new(40, 40, 1.0, 0.0, 0.0).unwrap();
+        let mut m = GlobalMap::new(spec).unwrap();
+        for iy in 0..40 {
+            for ix in 0..30 {
+                m.known[spec.index(ix, iy)] = 1;
+            }
+        }
+        m
+    }
+
+    fn set_occupied(m: &mut GlobalMap, ix: u32, iy: u32) {
+        let i = m.spec.index(ix, iy);
+        m.known[i] = 1;
+        m.occupancy[i] = 255;
+    }
+
+    fn frontier(m: &GlobalMap, smear: f64) -> Option<Vec<(u32, u32)>> {
+        Planner::new(m.view(), 5.0, smear, (5.5, 20.5)).nearest_frontier(&[])
+    }
+
+    #[test]
+    fn the_nearest_frontier_is_found_through_open_space() {
+        let path = frontier(&open_map(), 3.0).expect("a frontier");
+        assert_eq!(path.first(), Some(&(5, 20)));
+        assert_eq!(path.last(), Some(&(30, 20)));
+        assert_eq!(path.len(), 26);
+    }
+
+    #[test]
+    fn a_thin_echo_line_in_open_space_is_smear_but_a_solid_edge_is_not() {
+        let mut m = open_map();
+        for iy in 0..40 {
+            set_occupied(&mut m, 15, iy);
+        }
+        assert!(frontier(&m, 3.0).is_some());
+        assert!(frontier(&m, 0.0).is_none());
+        // The same line with the object's unseen inside behind it.
+        for iy in 0..40 {
+            for ix in 16..19 {
+                let i = m.spec.index(ix, iy);
+                m.known[i] = 0;
+            }
+            set_occupied(&mut m, 19, iy);
+        }
+        assert!(frontier(&m, 3.0).is_none());
+    }
+
+    #[test]
+    fn a_gap_narrower_than_the_robot_is_closed_and_a_wide_one_open() {
+        let wall = |gap: std::ops::Range<u32>| {
+            let mut m = open_map();
+            for iy in (0..40).filter(|y| !gap.contains(y)) {
+                set_occupied(&mut m, 15, iy);
+                set_occupied(&mut m, 19, iy);
+                for ix in 16..19 {
+                    m.known[m.spec.index(ix, iy)] = 0;
+                }
+            }
+            m
+        };
+        assert!(frontier(&wall(18..24), 3.0).is_none());
+        let path = frontier(&wall(12..28), 3.0).expect("through the gap");
+        assert!(path.iter().all(|&(_, y)| (15..25).contains(&y)));
+    }
+
+    #[test]
+    fn segments_shortcut_the_cell_path_within_the_length_limit() {
+        let m = open_map();
+        let p = Planner::new(m.view(), 5.0, 3.0, (5.5, 20.5));
+        let path = p.nearest_frontier(&[]).unwrap();
+        let segs = p.segments((5.5, 20.5), &path, 20.0);
+        assert_eq!(segs, vec![(25.5, 20.5), (30.5, 20.5)]);
+    }
+
+    #[test]
+    fn wrap_keeps_angles_in_the_half_open_circle() {
+        use std::f64::consts::PI;
+        assert!((wrap(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap(-PI) - PI).abs() < 1e-12);
+        assert!((wrap(-0.5) + 0.5).abs() < 1e-12);
+        assert!((wrap(2.0 * PI + 0.25) - 0.25).abs() < 1e-12);
+    }
+}

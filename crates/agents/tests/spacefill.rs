@@ -1,0 +1,163 @@
+//! The multi-agent space-fill (Table 6, §5.2.2): it completes by finding no reachable frontier,
+//! knows most of the free space, deploys its waypoints and corrects at them, and is deterministic.
+
+use mdl_agents::programs::{ProgramName, ProgramSpec};
+use mdl_agents::scenario::RobotEntry;
+use mdl_agents::{run, EndReason, MissionResult, Scenario, ScenarioError};
+use mdl_core::ActionReaction;
+use mdl_sim::world::{PaperShape, WorldSpec};
+
+/// A space-fill mission in the three-object world with the given error set (`pos_rot`, `movement`
+/// as in `ErrorModel::paper`), the origin waypoint at the first robot's start.
+fn fill(robots: Vec<RobotEntry>, pos_rot: f64, movement: f64, seed: u64) -> Scenario {
+    let mut s =
+        Scenario::paper_experiment_one(PaperShape::Rectangle, pos_rot, movement, "linear", seed);
+    s.name = "space fill".into();
+    s.world = WorldSpec::paper_three_objects();
+    s.waypoints.origin = Some([robots[0].start.x, robots[0].start.y]);
+    s.waypoints.placed.clear();
+    s.robots = robots;
+    s.program = ProgramSpec::new(ProgramName::SpaceFill);
+    s.time_limit = 3000;
+    s
+}
+
+/// Two robots in opposite corners, two waypoints each, the full error set.
+fn pair(seed: u64) -> Scenario {
+    let mut a = RobotEntry::paper(15.0, 15.0, 0.0);
+    let mut b = RobotEntry::paper(85.0, 15.0, 90.0);
+    a.waypoints = 2;
+    b.waypoints = 2;
+    fill(vec![a, b], 2.0, 0.25, seed)
+}
+
+/// Fraction of the truly free cells that the global map of any of `robots` knows.
+fn free_known(r: &MissionResult, robots: &[usize]) -> f64 {
+    let free: Vec<usize> = (0..r.truth.occupied.len())
+        .filter(|&i| r.truth.occupied[i] < 128)
+        .collect();
+    let known = free
+        .iter()
+        .filter(|&&i| robots.iter().any(|&k| r.robots[k].global.known[i] == 1))
+        .count();
+    known as f64 / free.len() as f64
+}
+
+#[test]
+fn one_robot_without_error_fills_the_three_object_world_and_completes() {
+    for seed in 1..=3 {
+        let r = run(&fill(
+            vec![RobotEntry::paper(15.0, 15.0, 0.0)],
+            0.0,
+            0.0,
+            seed,
+        ))
+        .unwrap();
+        // Completed: the program found no reachable frontier left (or gave up), not the clock.
+        assert_eq!(r.end, EndReason::Completed, "seed {seed}");
+        assert!(r.robots[0].finished);
+        let c = r.robots[0].counters;
+        // It carries no waypoint: the one refused drop ended its deployment.
+        assert_eq!(c.deployed, 0);
+        let known = free_known(&r, &[0]);
+        assert!(
+            known >= 0.8,
+            "seed {seed}: {known:.3} of free cells known, {c:?}"
+        );
+        // Without error the map is mostly right where it is known (echo arcs painted across the
+        // whole beam width are the rest).
+        let accuracy = r.robots[0].metrics_global.known_accuracy.unwrap();
+        assert!(accuracy > 0.85, "seed {seed}: accuracy {accuracy:.3}");
+    }
+}
+
+#[test]
+fn two_robots_with_the_full_error_set_complete_and_know_most_free_space() {
+    for seed in 1..=3 {
+        let r = run(&pair(seed)).unwrap();
+        assert_eq!(r.end, EndReason::Completed, "seed {seed}");
+        assert!(r.ticks < 3000);
+        let known = free_known(&r, &[0, 1]);
+        assert!(known >= 0.7, "seed {seed}: {known:.3} of free cells known");
+        // The team shared its maps.
+        for robot in &r.robots {
+            assert!(robot.counters.maps_received > 10, "{:?}", robot.counters);
+        }
+    }
+}
+
+#[test]
+fn robots_deploy_their_waypoints_and_fix_at_them() {
+    for seed in 1..=3 {
+        // Both start in sight of the origin and fan out different ways.
+        let mut a = RobotEntry::paper(15.0, 15.0, 0.0);
+        let mut b = RobotEntry::paper(15.0, 35.0, 90.0);
+        a.waypoints = 2;
+        b.waypoints = 2;
+        let mut s = fill(vec![a, b], 2.0, 0.25, seed);
+        s.waypoints.origin = Some([15.0, 25.0]);
+        let r = run(&s).unwrap();
+        assert_eq!(r.end, EndReason::Completed, "seed {seed}");
+        for (i, robot) in r.robots.iter().enumerate() {
+            let c = robot.counters;
+            assert_eq!(c.deployed, 2, "seed {seed}, robot {i}: {c:?}");
+            assert!(c.fixes >= 2, "seed {seed}, robot {i}: {c:?}");
+        }
+        // The deployed waypoints (ids from 1; the origin is 0) locked and answered.
+        let deployed_answers = r
+            .robots
+            .iter()
+            .flat_map(|robot| robot.log.statements())
+            .filter(|m| {
+                matches!(
+                    &m.action_reaction,
+                    Some(ActionReaction::WaypointFix { answer: Some(a) }) if a.waypoint >= 1
+                )
+            })
+            .count();
+        assert!(deployed_answers > 0, "seed {seed}");
+    }
+}
+
+#[test]
+fn the_same_scenario_gives_the_same_result() {
+    let a = run(&pair(7)).unwrap();
+    let b = run(&pair(7)).unwrap();
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap()
+    );
+    // And the program's own stream matters: another seed gives another mission.
+    let c = run(&pair(8)).unwrap();
+    assert_ne!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&c).unwrap()
+    );
+}
+
+#[test]
+fn space_fill_parameters_are_named_checked_and_round_trip() {
+    let s = pair(1);
+    let text = s.to_toml_string();
+    assert!(text.contains("name = \"space_fill\""), "{text}");
+    assert!(text.contains("[program.space_fill]"), "{text}");
+    assert_eq!(Scenario::from_toml_str(&text).unwrap(), s);
+
+    let mut bad = s.clone();
+    bad.program.space_fill.deploy_spacing = 0.0;
+    match bad.validate() {
+        Err(ScenarioError::Invalid { field, .. }) => {
+            assert_eq!(field, "program.space_fill.deploy_spacing")
+        }
+        other => panic!("{other:?}"),
+    }
+    let mut bad = s.clone();
+    bad.program.space_fill.smear_reach = f64::NAN;
+    assert!(matches!(
+        bad.validate(),
+        Err(ScenarioError::Invalid { field, .. }) if field == "program.space_fill.smear_reach"
+    ));
+    let typo = text.replace("deploy_spacing", "deploy_spaceing");
+    let e = Scenario::from_toml_str(&typo).unwrap_err().to_string();
+    assert!(e.contains("did you mean `deploy_spacing`"), "{e}");
+}
