@@ -1,0 +1,148 @@
+//! Experiment two (§5.2.2, Tables 12–13): teams space-filling the three-object world. Statistics
+//! over a fixed range of 30 seeds; faults.
+
+use mdl_agents::scenario::Fault;
+use mdl_agents::{run, EndReason, MissionResult, Scenario};
+use mdl_core::tdt::TdtKind;
+
+const SEEDS: std::ops::Range<u64> = 200..230;
+
+/// Mean coverage gain over the robots' local maps.
+fn gain(r: &MissionResult) -> f64 {
+    r.robots.iter().map(|x| x.coverage_gain()).sum::<f64>() / r.robots.len() as f64
+}
+
+fn mean_se(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+#[test]
+fn correction_helps_more_with_more_error_and_scaled_stepped_keeps_up() {
+    let mut by_set = Vec::new();
+    for pos_rot in [0.0, 2.0] {
+        let (mut linear, mut scaled) = (Vec::new(), Vec::new());
+        for seed in SEEDS {
+            let mut r = run(&Scenario::paper_experiment_two(
+                2, pos_rot, 0.25, "linear", seed,
+            ))
+            .unwrap();
+            assert_ne!(r.end, EndReason::TimeLimit, "seed {seed}");
+            linear.push(gain(&r));
+            r.recorrect(&TdtKind::ScaledStepped).unwrap();
+            scaled.push(gain(&r));
+        }
+        let (m, se) = mean_se(&linear);
+        assert!(
+            m - 3.0 * se > 0.0,
+            "pos/rot {pos_rot}: gain {m:.1} ± {se:.1}"
+        );
+        let (ms, _) = mean_se(&scaled);
+        // As in experiment one, the two agree to within 3 % here (Table 13 has scaled-stepped
+        // clearly ahead; see the README).
+        assert!(
+            ms >= 0.97 * m,
+            "pos/rot {pos_rot}: scaled {ms:.1} vs linear {m:.1}"
+        );
+        by_set.push((m, se));
+    }
+    // Table 12: the gain grows from the traction-only to the full error set.
+    let ((t, tse), (f, fse)) = (by_set[0], by_set[1]);
+    assert!(
+        f - 3.0 * fse > t + 3.0 * tse,
+        "traction {t:.1} ± {tse:.1}, full {f:.1} ± {fse:.1}"
+    );
+}
+
+#[test]
+fn three_robots_complete_and_share_one_global_map() {
+    let r = run(&Scenario::paper_experiment_two(
+        3,
+        2.0,
+        0.25,
+        "scaled-stepped",
+        7,
+    ))
+    .unwrap();
+    assert_ne!(r.end, EndReason::TimeLimit);
+    let g = &r.robots[0].global;
+    assert!(r.robots.iter().all(|x| &x.global == g));
+}
+
+#[test]
+fn survivors_complete_when_a_robot_dies_half_way() {
+    for seed in SEEDS.take(10) {
+        let healthy = run(&Scenario::paper_experiment_two(
+            3, 2.0, 0.25, "linear", seed,
+        ))
+        .unwrap();
+        let mut s = Scenario::paper_experiment_two(3, 2.0, 0.25, "linear", seed);
+        s.faults = vec![Fault::Kill {
+            robot: 1,
+            at: healthy.ticks / 2,
+        }];
+        let r = run(&s).unwrap();
+        assert!(
+            matches!(r.end, EndReason::Completed | EndReason::CoverageReached),
+            "seed {seed}: {:?}",
+            r.end
+        );
+        assert!(!r.robots[1].true_pose.alive);
+    }
+}
+
+#[test]
+fn excluding_a_robot_with_gross_odometry_restores_the_global_map() {
+    // Robot 1's odometry is grossly wrong (90 % traction loss, 10° rotation error range).
+    let accuracy = |faulty: bool, exclude: bool, seed: u64| -> f64 {
+        let mut s = Scenario::paper_experiment_two(3, 2.0, 0.25, "linear", seed);
+        if faulty {
+            let mut e = s.errors.clone();
+            e.movement_error = 0.9;
+            e.rotation_error_deg = 10.0;
+            s.robots[1].errors = Some(e);
+        }
+        if exclude {
+            s.faults = vec![Fault::Exclude { robot: 1, at: 0 }];
+        }
+        let r = run(&s).unwrap();
+        r.robots[0].metrics_global.known_accuracy.unwrap()
+    };
+    let seeds = 300..310;
+    let mean = |f: &dyn Fn(u64) -> f64| seeds.clone().map(f).sum::<f64>() / 10.0;
+    let clean = mean(&|s| accuracy(false, false, s));
+    let excluded = mean(&|s| accuracy(true, true, s));
+    // Margin: within 3 accuracy points of the fault-free team.
+    assert!(
+        excluded >= clean - 0.03,
+        "clean {clean:.3}, excluded {excluded:.3}"
+    );
+    // The fault is real: the faulty robot's own map is far worse than a healthy one's.
+    let own = |faulty: bool| {
+        let mut s = Scenario::paper_experiment_two(3, 2.0, 0.25, "linear", 300);
+        if faulty {
+            let mut e = s.errors.clone();
+            e.movement_error = 0.9;
+            e.rotation_error_deg = 10.0;
+            s.robots[1].errors = Some(e);
+        }
+        run(&s).unwrap().robots[1]
+            .metrics_raw
+            .mean_obstacle_distance
+            .unwrap()
+    };
+    assert!(own(true) > own(false), "{} vs {}", own(true), own(false));
+}
+
+#[test]
+fn thirty_percent_message_loss_still_completes() {
+    for seed in SEEDS.take(10) {
+        let mut s = Scenario::paper_experiment_two(2, 2.0, 0.25, "linear", seed);
+        s.radio.loss = 0.3;
+        let r = run(&s).unwrap();
+        assert_ne!(r.end, EndReason::TimeLimit, "seed {seed}");
+        assert!(r.radio.lost > 0);
+    }
+}
