@@ -68,6 +68,20 @@ fn exp1_files_equal_paper_experiment_one() {
     }
 }
 
+#[test]
+fn exp2_and_heterogeneous_files_equal_their_presets() {
+    for n in [2usize, 3] {
+        for (label, pos_rot) in [("traction", 0.0), ("full", 2.0)] {
+            let file = format!("exp2-{n}robots-{label}.toml");
+            let path = repo_path("scenarios/paper").join(&file);
+            let expected = Scenario::paper_experiment_two(n, pos_rot, 0.25, "linear", 0);
+            assert_eq!(parse_file(&path), expected, "{file}");
+        }
+    }
+    let path = repo_path("scenarios/paper").join("heterogeneous-gap.toml");
+    assert_eq!(parse_file(&path), Scenario::heterogeneous_gap(0));
+}
+
 /// The first ```toml block of a markdown text.
 fn first_toml_block(markdown: &str) -> &str {
     let start = markdown
