@@ -1,5 +1,6 @@
-//! Whole missions: one experiment-one mission (the paper robot tracing the rectangle under the full
-//! error set: simulation, recording, painting raw and corrected maps, scoring) per iteration.
+//! Whole missions per iteration: experiment one (the paper robot tracing the rectangle or the potato)
+//! and experiment two (2 or 3 robots space-filling the three-object world, exchanging maps), all
+//! under the full error set: simulation, recording, painting, fusion, scoring.
 //!
 //! `cargo bench --bench mission`
 
@@ -20,6 +21,15 @@ fn bench_mission(c: &mut Criterion) {
             b.iter(|| {
                 seed += 1;
                 let s = Scenario::paper_experiment_one(shape, 2.0, 0.25, "linear", seed);
+                black_box(run(&s).unwrap())
+            })
+        });
+    }
+    for robots in [2usize, 3] {
+        group.bench_function(format!("experiment_two/{robots}_robots"), |b| {
+            b.iter(|| {
+                seed += 1;
+                let s = Scenario::paper_experiment_two(robots, 2.0, 0.25, "linear", seed);
                 black_box(run(&s).unwrap())
             })
         });
