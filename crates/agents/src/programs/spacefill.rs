@@ -264,7 +264,16 @@ const ZONE_BLOCKED: u32 = 3;
 const ZONE_OCCUPIED: u32 = 10;
 
 impl<'a> Planner<'a> {
-    fn new(view: MapView<'a>, radius: f64, smear_reach: f64, from: (f64, f64)) -> Self {
+    /// `own` is the robot's own corrected map: what it has itself seen free is free for planning,
+    /// whatever others' echoes left in the global map (a narrow gap another robot's sonar smeared
+    /// shut stays open to the robot that looked through it).
+    fn new(
+        view: MapView<'a>,
+        own: Option<MapView<'_>>,
+        radius: f64,
+        smear_reach: f64,
+        from: (f64, f64),
+    ) -> Self {
         let spec = *view.spec;
         let res = spec.resolution;
         let (w, h) = (spec.width as i64, spec.height as i64);
@@ -309,8 +318,11 @@ impl<'a> Planner<'a> {
                     blocked[spec.index(ix as u32, iy as u32)] = true;
                 }
                 let i = spec.index(ix as u32, iy as u32);
+                let own_free =
+                    own.is_some_and(|o| o.known[i] == 1 && o.occupancy[i] < OCCUPIED_THRESHOLD);
                 if view.known[i] == 0
                     || view.occupancy[i] < OCCUPIED_THRESHOLD
+                    || own_free
                     || (smear > 0 && smeared(ix, iy))
                 {
                     continue;
@@ -684,7 +696,8 @@ impl SpaceFill {
         let radius = agent.spec().configs[0].radius;
         let pose = agent.pose();
         let view = planning_map(agent);
-        let planner = Planner::new(view, radius, self.p.smear_reach, (pose.x, pose.y));
+        let own = Some(agent.corrected_map().view());
+        let planner = Planner::new(view, own, radius, self.p.smear_reach, (pose.x, pose.y));
         let planned = planner.nearest_frontier(&self.failed_goals).map(|path| {
             let segments = planner.segments((pose.x, pose.y), &path, self.p.segment_max);
             (*path.last().expect("a path has its goal"), segments)
@@ -837,7 +850,7 @@ mod tests {
     }
 
     fn frontier(m: &GlobalMap, smear: f64) -> Option<Vec<(u32, u32)>> {
-        Planner::new(m.view(), 5.0, smear, (5.5, 20.5)).nearest_frontier(&[])
+        Planner::new(m.view(), None, 5.0, smear, (5.5, 20.5)).nearest_frontier(&[])
     }
 
     #[test]
@@ -888,7 +901,7 @@ mod tests {
     #[test]
     fn segments_shortcut_the_cell_path_within_the_length_limit() {
         let m = open_map();
-        let p = Planner::new(m.view(), 5.0, 3.0, (5.5, 20.5));
+        let p = Planner::new(m.view(), None, 5.0, 3.0, (5.5, 20.5));
         let path = p.nearest_frontier(&[]).unwrap();
         let segs = p.segments((5.5, 20.5), &path, 20.0);
         assert_eq!(segs, vec![(25.5, 20.5), (30.5, 20.5)]);
