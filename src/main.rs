@@ -3,6 +3,7 @@
 
 mod paint_example;
 mod render;
+mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -27,6 +28,35 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Reproduce the dissertation's experiments (Tables 9–13) on the built-in scenarios and print
+    /// our numbers beside its own; write every run as CSV and JSON.
+    Sweep {
+        /// Seeds per cell (0..N).
+        #[arg(long, default_value_t = 30)]
+        seeds: u64,
+        /// Worker threads (default: every core). The numbers do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Directory for runs.csv, runs.json and tables.txt.
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Run one mission from a shipped preset or a scenario file and print its summary.
+    Run {
+        /// A preset name (see `mdlsim presets`) or a path to a scenario TOML file.
+        scenario: String,
+        /// Override the scenario's seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Print the result's summary as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the shipped scenario presets.
+    Presets,
     /// Replay the rectangle journey of §4.9 with a known drift; write the raw map, the corrected
     /// map and both over the truth as PNG, and print how much the correction helped.
     PaintExample {
@@ -55,8 +85,154 @@ fn main() -> ExitCode {
     }
 }
 
+/// The shipped scenarios, by name.
+const PRESETS: [(&str, &str); 9] = [
+    (
+        "exp1-rectangle",
+        include_str!("../scenarios/paper/exp1-rectangle.toml"),
+    ),
+    (
+        "exp1-ellipse",
+        include_str!("../scenarios/paper/exp1-ellipse.toml"),
+    ),
+    (
+        "exp1-triangle",
+        include_str!("../scenarios/paper/exp1-triangle.toml"),
+    ),
+    (
+        "exp1-potato",
+        include_str!("../scenarios/paper/exp1-potato.toml"),
+    ),
+    (
+        "exp2-2robots-traction",
+        include_str!("../scenarios/paper/exp2-2robots-traction.toml"),
+    ),
+    (
+        "exp2-2robots-full",
+        include_str!("../scenarios/paper/exp2-2robots-full.toml"),
+    ),
+    (
+        "exp2-3robots-traction",
+        include_str!("../scenarios/paper/exp2-3robots-traction.toml"),
+    ),
+    (
+        "exp2-3robots-full",
+        include_str!("../scenarios/paper/exp2-3robots-full.toml"),
+    ),
+    (
+        "heterogeneous-gap",
+        include_str!("../scenarios/paper/heterogeneous-gap.toml"),
+    ),
+];
+
+fn load_scenario(name: &str) -> Result<mdl_agents::Scenario> {
+    let text = match PRESETS.iter().find(|(n, _)| *n == name) {
+        Some((_, text)) => text.to_string(),
+        None if std::path::Path::new(name).exists() => std::fs::read_to_string(name)
+            .with_context(|| format!("cannot read scenario file {name}"))?,
+        None => bail!(
+            "`{name}` is neither a preset ({}) nor a scenario file",
+            PRESETS.map(|(n, _)| n).join(", ")
+        ),
+    };
+    mdl_agents::Scenario::from_toml_str(&text).with_context(|| format!("scenario {name}"))
+}
+
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Sweep {
+            seeds,
+            threads,
+            out,
+            quiet,
+        } => {
+            if seeds == 0 {
+                bail!("--seeds must be at least 1, got 0");
+            }
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let threads = threads.unwrap_or(cores);
+            if threads == 0 {
+                bail!("--threads must be at least 1, got 0");
+            }
+            let started = std::time::Instant::now();
+            let rows = sweep::run_sweep(seeds, threads, !quiet)?;
+            let tables = sweep::report(&rows, seeds);
+            println!("{tables}");
+            sweep::write_outputs(&out, &rows, &tables)?;
+            println!(
+                "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",
+                rows.len() / 3,
+                started.elapsed().as_secs_f64(),
+                out.join("runs.csv").display()
+            );
+            Ok(())
+        }
+        Command::Run {
+            scenario,
+            seed,
+            json,
+        } => {
+            let mut s = load_scenario(&scenario)?;
+            if let Some(seed) = seed {
+                s.seed = seed;
+            }
+            let r = mdl_agents::run(&s)?;
+            let robots: Vec<serde_json::Value> = r
+                .robots
+                .iter()
+                .enumerate()
+                .map(|(i, x)| {
+                    serde_json::json!({
+                        "robot": i,
+                        "raw": x.metrics_raw,
+                        "corrected": x.metrics_corrected,
+                        "global": x.metrics_global,
+                        "coverage_gain": x.coverage_gain(),
+                        "counters": x.counters,
+                    })
+                })
+                .collect();
+            if json {
+                let summary = serde_json::json!({
+                    "scenario": s.name,
+                    "seed": r.seed,
+                    "tdt": r.tdt,
+                    "end": r.end,
+                    "ticks": r.ticks,
+                    "radio": r.radio,
+                    "robots": robots,
+                });
+                println!("{summary}");
+            } else {
+                println!(
+                    "{}: seed {}, TDT {}, ended {:?} after {} ticks",
+                    s.name, r.seed, r.tdt, r.end, r.ticks
+                );
+                println!(
+                    "{:<6} {:>12} {:>12} {:>8} {:>8} {:>7} {:>6}",
+                    "robot", "Cov raw", "Cov corr.", "gain", "moves", "scans", "fixes"
+                );
+                for (i, x) in r.robots.iter().enumerate() {
+                    println!(
+                        "{:<6} {:>12.1} {:>12.1} {:>8.1} {:>8} {:>7} {:>6}",
+                        i,
+                        x.metrics_raw.paper_coverage,
+                        x.metrics_corrected.paper_coverage,
+                        x.coverage_gain(),
+                        x.counters.moves,
+                        x.counters.scans,
+                        x.counters.fixes
+                    );
+                }
+            }
+            Ok(())
+        }
+        Command::Presets => {
+            for (name, _) in PRESETS {
+                println!("{name}");
+            }
+            Ok(())
+        }
         Command::PaintExample {
             out,
             drift,
