@@ -1,6 +1,8 @@
 //! `mdlsim`, the command line: thin wiring of argument parsing, reports and pictures over the
 //! library crates. Nothing here is needed to use the library.
 
+mod export;
+mod overrides;
 mod paint_example;
 mod render;
 mod sweep;
@@ -43,6 +45,11 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Override a scenario key (dotted TOML path, e.g. `radio.loss=0.1`) in every built-in
+        /// scenario before it runs; repeatable. The runs.csv columns keep the cell's nominal
+        /// settings.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Run one mission from a shipped preset or a scenario file and print its summary.
     Run {
@@ -54,6 +61,32 @@ enum Command {
         /// Print the result's summary as one JSON object.
         #[arg(long)]
         json: bool,
+        /// Override a scenario key by its dotted TOML path, e.g. `errors.movement_error=0.2`,
+        /// `robots.0.start.x=12`, `waypoints.origin=[50,8]`; repeatable, applied in order.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Write PNGs of the truth, every robot's raw and corrected local map, robot 0's global
+        /// map and its coverage map into this directory.
+        #[arg(long, value_name = "DIR")]
+        png: Option<PathBuf>,
+    },
+    /// Run one mission and write one of its maps as a ROS map_server map (PGM + YAML) and as PNG.
+    Export {
+        /// A preset name (see `mdlsim presets`) or a path to a scenario TOML file.
+        scenario: String,
+        /// Which map: the corrected local map, the raw local map, the fused global map, or the
+        /// global map's agreement with the truth.
+        #[arg(long, value_enum)]
+        map: export::MapKind,
+        /// Whose map (robots are numbered from 0).
+        #[arg(long, default_value_t = 0)]
+        robot: usize,
+        /// Directory for <map>-<robot>.pgm, .yaml and .png (created if missing).
+        #[arg(long, default_value = "out/export")]
+        out: PathBuf,
+        /// Override a scenario key by its dotted TOML path; repeatable (as for `run`).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// List the shipped scenario presets.
     Presets,
@@ -76,13 +109,54 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_error(e),
+    };
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
     }
+}
+
+/// Help and version go to stdout as clap prints them; a usage error becomes one line (clap's
+/// message and its tip, if any) on stderr, exit code 2.
+fn clap_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        let _ = e.print();
+        return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+            ExitCode::from(2)
+        } else {
+            ExitCode::SUCCESS
+        };
+    }
+    let text = e.render().to_string();
+    let line = text
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ");
+    let line = line.trim_start_matches("error: ");
+    eprintln!("error: {line} (see `mdlsim --help`)");
+    ExitCode::from(2)
+}
+
+/// A scenario by name or path, with `--set` overrides applied.
+fn load_with(name: &str, set: &[String]) -> Result<mdl_agents::Scenario> {
+    let overrides = overrides::parse_all(set)?;
+    let s = load_scenario(name)?;
+    overrides::apply(&s, &overrides)
 }
 
 /// The shipped scenarios, by name.
@@ -145,7 +219,9 @@ fn run(cli: Cli) -> Result<()> {
             threads,
             out,
             quiet,
+            set,
         } => {
+            let overrides = overrides::parse_all(&set)?;
             if seeds == 0 {
                 bail!("--seeds must be at least 1, got 0");
             }
@@ -155,7 +231,7 @@ fn run(cli: Cli) -> Result<()> {
                 bail!("--threads must be at least 1, got 0");
             }
             let started = std::time::Instant::now();
-            let rows = sweep::run_sweep(seeds, threads, !quiet)?;
+            let rows = sweep::run_sweep(seeds, threads, !quiet, &overrides)?;
             let tables = sweep::report(&rows, seeds);
             println!("{tables}");
             sweep::write_outputs(&out, &rows, &tables)?;
@@ -171,12 +247,17 @@ fn run(cli: Cli) -> Result<()> {
             scenario,
             seed,
             json,
+            set,
+            png,
         } => {
-            let mut s = load_scenario(&scenario)?;
+            let mut s = load_with(&scenario, &set)?;
             if let Some(seed) = seed {
                 s.seed = seed;
             }
             let r = mdl_agents::run(&s)?;
+            if let Some(dir) = &png {
+                write_run_pictures(dir, &r)?;
+            }
             let robots: Vec<serde_json::Value> = r
                 .robots
                 .iter()
@@ -225,8 +306,18 @@ fn run(cli: Cli) -> Result<()> {
                     );
                 }
             }
+            if let Some(dir) = &png {
+                eprintln!("wrote pictures into {}", dir.display());
+            }
             Ok(())
         }
+        Command::Export {
+            scenario,
+            map,
+            robot,
+            out,
+            set,
+        } => export_command(&scenario, map, robot, &out, &set),
         Command::Presets => {
             for (name, _) in PRESETS {
                 println!("{name}");
@@ -240,6 +331,87 @@ fn run(cli: Cli) -> Result<()> {
             tdt,
         } => paint_example_command(out, drift, cells, &tdt),
     }
+}
+
+/// `run --png`: the truth, every robot's raw and corrected local map, robot 0's global map and its
+/// coverage map (Fig. 46), each cell a k × k block with k = max(1, 400 / the map's longer side).
+fn write_run_pictures(dir: &std::path::Path, r: &mdl_agents::MissionResult) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let spec = &r.truth.spec;
+    let k = (400 / spec.width.max(spec.height).max(1) as usize).max(1);
+    render::truth_picture(&r.truth)
+        .scaled(k)
+        .write_png(&dir.join("truth.png"))?;
+    for (i, x) in r.robots.iter().enumerate() {
+        render::map_picture(x.raw.view())
+            .scaled(k)
+            .write_png(&dir.join(format!("robot{i}-raw.png")))?;
+        render::map_picture(x.corrected.view())
+            .scaled(k)
+            .write_png(&dir.join(format!("robot{i}-corrected.png")))?;
+    }
+    if let Some(x) = r.robots.first() {
+        render::map_picture(x.global.view())
+            .scaled(k)
+            .write_png(&dir.join("robot0-global.png"))?;
+        render::coverage_picture(x.global.view(), &r.truth)
+            .scaled(k)
+            .write_png(&dir.join("coverage.png"))?;
+    }
+    Ok(())
+}
+
+fn export_command(
+    scenario: &str,
+    map: export::MapKind,
+    robot: usize,
+    out: &std::path::Path,
+    set: &[String],
+) -> Result<()> {
+    let s = load_with(scenario, set)?;
+    if robot >= s.robots.len() {
+        bail!(
+            "--robot {robot}: scenario {scenario} has {} robot(s), numbered from 0",
+            s.robots.len()
+        );
+    }
+    let r = mdl_agents::run(&s)?;
+    let x = &r.robots[robot];
+    let (view, picture, cells) = match map {
+        export::MapKind::Local => (
+            x.corrected.view(),
+            render::map_picture(x.corrected.view()),
+            export::trinary_cells(x.corrected.view()),
+        ),
+        export::MapKind::LocalRaw => (
+            x.raw.view(),
+            render::map_picture(x.raw.view()),
+            export::trinary_cells(x.raw.view()),
+        ),
+        export::MapKind::Global => (
+            x.global.view(),
+            render::map_picture(x.global.view()),
+            export::trinary_cells(x.global.view()),
+        ),
+        export::MapKind::Coverage => (
+            x.global.view(),
+            render::coverage_picture(x.global.view(), &r.truth),
+            export::coverage_cells(x.global.view(), &r.truth),
+        ),
+    };
+    let stem = format!("{}-{robot}", map.name());
+    let [pgm, yaml, png] = export::write_map(out, &stem, view.spec, &cells, &picture)?;
+    println!(
+        "{}: seed {}, ended {:?} after {} ticks; wrote {}, {} and {}",
+        s.name,
+        r.seed,
+        r.end,
+        r.ticks,
+        pgm.display(),
+        yaml.display(),
+        png.display()
+    );
+    Ok(())
 }
 
 fn paint_example_command(out: PathBuf, drift: f64, cells: u32, tdt: &str) -> Result<()> {

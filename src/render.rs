@@ -127,3 +127,44 @@ pub fn overlay_picture(map: MapView<'_>, truth: &TruthGrid) -> Picture {
         }
     })
 }
+
+/// Coverage picture (dissertation Fig. 46): the map agrees with the truth.
+pub const AGREE: Rgb = [0, 0, 0];
+/// Coverage picture: the map disagrees with the truth.
+pub const DISAGREE: Rgb = [144, 238, 144];
+/// Coverage picture: the map does not know the cell.
+pub const COVERAGE_UNKNOWN: Rgb = [64, 64, 64];
+
+/// Whether a map agrees with the truth at cell `i`: `None` where the map does not know it, else
+/// whether "known with b1 ≥ 128" (occupied) matches the truth's occupancy.
+pub fn agreement(map: MapView<'_>, truth: &TruthGrid, i: usize) -> Option<bool> {
+    (map.known[i] != 0).then(|| {
+        let mapped = map.occupancy[i] >= mdl_core::grid::OCCUPIED_THRESHOLD;
+        mapped == (truth.occupied[i] == OCCUPIED)
+    })
+}
+
+/// The coverage map of the dissertation's Fig. 46: agreement with the truth dark (black),
+/// disagreement bright (light green), unknown cells dark grey.
+pub fn coverage_picture(map: MapView<'_>, truth: &TruthGrid) -> Picture {
+    Picture::from_cells(
+        map.spec.width as usize,
+        map.spec.height as usize,
+        |i| match agreement(map, truth, i) {
+            Some(true) => AGREE,
+            Some(false) => DISAGREE,
+            None => COVERAGE_UNKNOWN,
+        },
+    )
+}
+
+/// The truth: black occupied, white free.
+pub fn truth_picture(truth: &TruthGrid) -> Picture {
+    Picture::from_cells(truth.spec.width as usize, truth.spec.height as usize, |i| {
+        if truth.occupied[i] == OCCUPIED {
+            [0, 0, 0]
+        } else {
+            FREE
+        }
+    })
+}

@@ -19,6 +19,8 @@ use mdl_core::tdt::TdtKind;
 use mdl_sim::world::PaperShape;
 use serde::Serialize;
 
+use crate::overrides::{apply, Override};
+
 /// The dissertation's numbers, transcribed (Tables 9–13).
 const PAPER_TABLES: &str = include_str!("../data/paper-tables.csv");
 
@@ -158,11 +160,22 @@ fn rows_of(cell: &Cell, seed: u64, mut result: MissionResult) -> Result<Vec<RunR
 }
 
 /// Runs every cell for seeds `0..seeds` on `threads` threads.
-pub fn run_sweep(seeds: u64, threads: usize, progress: bool) -> Result<Vec<RunRow>> {
+///
+/// `overrides` (`--set`) are applied to every scenario before it runs; they are checked on the
+/// first scenario before any thread starts.
+pub fn run_sweep(
+    seeds: u64,
+    threads: usize,
+    progress: bool,
+    overrides: &[Override],
+) -> Result<Vec<RunRow>> {
     let jobs: Vec<(Cell, u64)> = cells()
         .into_iter()
         .flat_map(|c| (0..seeds).map(move |s| (c, s)))
         .collect();
+    if let Some(&(cell, seed)) = jobs.first() {
+        apply(&cell.scenario(seed), overrides)?;
+    }
     let bar = if progress {
         ProgressBar::new(jobs.len() as u64)
     } else {
@@ -184,8 +197,8 @@ pub fn run_sweep(seeds: u64, threads: usize, progress: bool) -> Result<Vec<RunRo
                 let Some(&(cell, seed)) = jobs.get(k) else {
                     break;
                 };
-                let rows = run(&cell.scenario(seed))
-                    .map_err(anyhow::Error::from)
+                let rows = apply(&cell.scenario(seed), overrides)
+                    .and_then(|s| run(&s).map_err(anyhow::Error::from))
                     .and_then(|r| rows_of(&cell, seed, r));
                 results.lock().expect("no thread panics holding it")[k] = Some(rows);
                 bar.inc(1);

@@ -1,0 +1,189 @@
+//! End to end: `--set` overrides on `run`, `run --png` pictures, and one-line errors for every
+//! kind of bad input.
+
+use std::path::Path;
+use std::process::Command;
+
+fn mdlsim(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_mdlsim"))
+        .args(args)
+        .output()
+        .expect("mdlsim runs")
+}
+
+fn run_json(args: &[&str]) -> serde_json::Value {
+    let out = mdlsim(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// Fails with exit code != 0 and one line on stderr containing every needle, no panic.
+fn fails_with(args: &[&str], needles: &[&str]) -> String {
+    let out = mdlsim(args);
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "{args:?} succeeded");
+    for n in needles {
+        assert!(stderr.contains(n), "{args:?}: no `{n}` in {stderr}");
+    }
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: {stderr}");
+    stderr
+}
+
+#[test]
+fn set_seed_changes_the_seed_and_the_results() {
+    let a = run_json(&["run", "exp1-potato", "--json"]);
+    let b = run_json(&["run", "exp1-potato", "--json", "--set", "seed=5"]);
+    assert_eq!(a["seed"], 0);
+    assert_eq!(b["seed"], 5);
+    assert_ne!(a["robots"][0]["raw"], b["robots"][0]["raw"]);
+    let c = run_json(&[
+        "run",
+        "exp1-potato",
+        "--json",
+        "--set",
+        "tdt=stepped",
+        "--set",
+        "errors.movement_error=0.15",
+    ]);
+    assert_eq!(c["tdt"], "stepped");
+    assert_ne!(a["robots"][0]["raw"], c["robots"][0]["raw"]);
+}
+
+#[test]
+fn bad_overrides_fail_naming_the_argument() {
+    fails_with(
+        &["run", "exp1-potato", "--set", "errors.nope=1"],
+        &["--set `errors.nope=1`", "nope", "did you mean"],
+    );
+    fails_with(
+        &["run", "exp1-potato", "--set", "robots.0.start.x=500"],
+        &["robots.0.start.x=500", "robots[0]"],
+    );
+    fails_with(
+        &["run", "exp1-potato", "--set", "tdt=cubic"],
+        &["tdt=cubic", "cubic"],
+    );
+    fails_with(&["run", "exp1-potato", "--set", "seed"], &["key=value"]);
+    fails_with(
+        &["sweep", "--seeds", "1", "--quiet", "--set", "radio.nope=1"],
+        &["radio.nope=1", "nope"],
+    );
+    fails_with(
+        &[
+            "export",
+            "exp1-potato",
+            "--map",
+            "local",
+            "--set",
+            "robots.3.start.x=5",
+        ],
+        &["robots.3.start.x=5", "index 3"],
+    );
+}
+
+#[test]
+fn bad_commands_and_files_fail_with_one_line() {
+    fails_with(&["no-such-command"], &["no-such-command"]);
+    fails_with(
+        &["run", "no-such-preset"],
+        &["no-such-preset", "exp1-potato"],
+    );
+    fails_with(&["run"], &["<SCENARIO>"]);
+    fails_with(&["run", "exp1-potato", "--seed", "x"], &["--seed"]);
+    let dir = std::env::temp_dir().join(format!("mdlsim-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "seed = 1\n").unwrap();
+    let out = mdlsim(&["run", bad.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(stderr.contains("bad.toml"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    // A directory exists but is not a readable file.
+    fails_with(
+        &["run", dir.to_str().unwrap()],
+        &["cannot read scenario file"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    (info.width, info.height, buf)
+}
+
+#[test]
+fn run_png_writes_every_picture_and_a_clean_run_covers_dark() {
+    let dir = std::env::temp_dir().join(format!("mdlsim-cli-png-{}", std::process::id()));
+    let out = mdlsim(&[
+        "run",
+        "exp2-2robots-full",
+        "--set",
+        "errors.position_error=0",
+        "--set",
+        "errors.rotation_error_deg=0",
+        "--set",
+        "errors.movement_error=0",
+        "--json",
+        "--png",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // 100 × 100 cells at 4 pixels per cell.
+    for name in [
+        "truth.png",
+        "robot0-raw.png",
+        "robot0-corrected.png",
+        "robot1-raw.png",
+        "robot1-corrected.png",
+        "robot0-global.png",
+        "coverage.png",
+    ] {
+        let (w, h, _) = decode(&dir.join(name));
+        assert_eq!((w, h), (400, 400), "{name}");
+    }
+    let (_, _, px) = decode(&dir.join("coverage.png"));
+    let (mut agree, mut disagree) = (0usize, 0usize);
+    for p in px.chunks(3) {
+        match p {
+            [0, 0, 0] => agree += 1,
+            [144, 238, 144] => disagree += 1,
+            _ => {}
+        }
+    }
+    let known = (agree + disagree) as f64;
+    assert!(
+        known > 0.5 * (400.0 * 400.0),
+        "the team knows {known} pixels"
+    );
+    // Mostly dark: agreement (black) and unknown (dark grey) dominate.
+    assert!(
+        (disagree as f64) < 0.25 * known,
+        "a zero-error run disagrees with the truth on {disagree} of {known} known pixels"
+    );
+    // The picture's agreement is the global map's known-cell accuracy.
+    let accuracy = v["robots"][0]["global"]["known_accuracy"].as_f64().unwrap();
+    assert!(
+        (agree as f64 / known - accuracy).abs() < 1e-9,
+        "picture {} vs known_accuracy {accuracy}",
+        agree as f64 / known
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
