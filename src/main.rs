@@ -4,6 +4,7 @@
 mod export;
 mod overrides;
 mod paint_example;
+mod record;
 mod render;
 mod sweep;
 
@@ -69,6 +70,11 @@ enum Command {
         /// map and its coverage map into this directory.
         #[arg(long, value_name = "DIR")]
         png: Option<PathBuf>,
+        /// Write the mission as an MCAP recording (JSON channels: every robot's statements,
+        /// perceived poses, fixes, final true pose and map snapshots as foxglove.Grid; the truth;
+        /// the radio counters). One tick is one second of log time.
+        #[arg(long, value_name = "FILE.mcap")]
+        record: Option<PathBuf>,
     },
     /// Run one mission and write one of its maps as a ROS map_server map (PGM + YAML) and as PNG.
     Export {
@@ -249,6 +255,7 @@ fn run(cli: Cli) -> Result<()> {
             json,
             set,
             png,
+            record,
         } => {
             let mut s = load_with(&scenario, &set)?;
             if let Some(seed) = seed {
@@ -257,6 +264,9 @@ fn run(cli: Cli) -> Result<()> {
             let r = mdl_agents::run(&s)?;
             if let Some(dir) = &png {
                 write_run_pictures(dir, &r)?;
+            }
+            if let Some(file) = &record {
+                record::write_recording(file, &r)?;
             }
             let robots: Vec<serde_json::Value> = r
                 .robots
@@ -308,6 +318,9 @@ fn run(cli: Cli) -> Result<()> {
             }
             if let Some(dir) = &png {
                 eprintln!("wrote pictures into {}", dir.display());
+            }
+            if let Some(file) = &record {
+                eprintln!("wrote recording {}", file.display());
             }
             Ok(())
         }

@@ -1,0 +1,347 @@
+//! `run --record FILE.mcap`: one mission as an MCAP recording for Foxglove and the `mcap` tools.
+//!
+//! Every channel carries JSON messages (message encoding `json`) described by a small JSON Schema
+//! (schema encoding `jsonschema`). Time: **one tick is one second of mission clock**, so a message's
+//! log time (and publish time, the same) is its tick × 10⁹ ns, counted from the mission's start
+//! (not the Unix epoch).
+//!
+//! | topic | messages |
+//! |---|---|
+//! | `/robot<i>/statements` | every statement of robot i's log, with its index and the pose correction painting applies to it |
+//! | `/robot<i>/pose/perceived` | the pose recorded in each statement that has a location (x, y, theta) |
+//! | `/robot<i>/fixes` | each applied fix, at the tick of the statement it was taken at |
+//! | `/robot<i>/pose/true` | one message at the last tick: the runner keeps only the final true pose, not the true trajectory |
+//! | `/robot<i>/map/local_corrected`, `/robot<i>/map/global` | one `foxglove.Grid` snapshot at the last tick |
+//! | `/truth` | the ground truth as one `foxglove.Grid` at the last tick |
+//! | `/radio/counters` | one message at the last tick with the radio's totals |
+//!
+//! Grids have two UINT8 fields interleaved per cell (cell stride 2): `occupancy` (band b1, 0 free …
+//! 255 occupied) and `known` (band b2, 0 or 1; the truth is known everywhere). Rows run along +y
+//! from the grid's lower-left corner, which is the grid pose, in frame `map`.
+
+use std::collections::BTreeMap;
+use std::io::BufWriter;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use base64::Engine as _;
+use mdl_agents::MissionResult;
+use mdl_core::GridSpec;
+use serde_json::{json, Value};
+
+/// Nanoseconds of one tick of mission clock (1 tick = 1 s).
+pub const NS_PER_TICK: u64 = 1_000_000_000;
+
+/// Log time of a tick.
+pub fn tick_ns(tick: u64) -> u64 {
+    tick.saturating_mul(NS_PER_TICK)
+}
+
+const NUM: &str = r#"{"type": "number"}"#;
+
+fn schema_statement() -> Value {
+    json!({
+        "title": "mdlsim.Statement",
+        "description": "One Map Description Statement (Eq. 19) of a robot's log",
+        "type": "object",
+        "properties": {
+            "index": {"type": "integer", "minimum": 0, "description": "Position in the log"},
+            "tick": {"type": "integer", "minimum": 0},
+            "statement": {"type": "object", "description": "The statement: time, position, action_reaction, brush, corfac"},
+            "effective_pose_correction": pose_correction_schema(),
+        },
+        "required": ["index", "tick", "statement", "effective_pose_correction"],
+    })
+}
+
+fn pose_correction_schema() -> Value {
+    let n: Value = serde_json::from_str(NUM).expect("valid JSON");
+    json!({
+        "type": "object",
+        "properties": {"dx": n, "dy": n, "dtheta": n},
+    })
+}
+
+fn schema_perceived() -> Value {
+    json!({
+        "title": "mdlsim.PerceivedPose",
+        "description": "The pose a statement records (the robot's belief, uncorrected)",
+        "type": "object",
+        "properties": {
+            "index": {"type": "integer", "minimum": 0},
+            "x": {"type": "number"},
+            "y": {"type": "number"},
+            "theta": {"type": ["number", "null"], "description": "Radians, counter-clockwise from +x; null when not recorded"},
+        },
+        "required": ["index", "x", "y"],
+    })
+}
+
+fn schema_fix() -> Value {
+    json!({
+        "title": "mdlsim.AppliedFix",
+        "description": "A fix applied to the log: the registry point and the correction it caused",
+        "type": "object",
+        "properties": {
+            "fix": {"type": "integer", "minimum": 0, "description": "Order of the fix"},
+            "at": {"type": "integer", "minimum": 0, "description": "Statement index of the registry point"},
+            "fixed": {"type": "object", "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "rotation": {"type": "number"}}},
+            "delta": pose_correction_schema(),
+            "total": pose_correction_schema(),
+            "block_start": {"type": "integer", "minimum": 0},
+        },
+        "required": ["fix", "at", "fixed", "delta", "total", "block_start"],
+    })
+}
+
+fn schema_true_pose() -> Value {
+    json!({
+        "title": "mdlsim.TruePose",
+        "description": "Where the robot really was (ground truth); only the final pose is recorded",
+        "type": "object",
+        "properties": {
+            "x": {"type": "number"},
+            "y": {"type": "number"},
+            "heading": {"type": "number", "description": "Radians, unwrapped"},
+            "config": {"type": "integer"},
+            "alive": {"type": "boolean"},
+        },
+    })
+}
+
+fn schema_radio() -> Value {
+    let n = json!({"type": "integer", "minimum": 0});
+    json!({
+        "title": "mdlsim.RadioCounters",
+        "description": "The radio's totals over the mission",
+        "type": "object",
+        "properties": {
+            "sent": n, "delivered": n, "lost": n, "corrupted": n, "out_of_range": n,
+        },
+    })
+}
+
+/// The JSON Schema of `foxglove.Grid` (as the foxglove/schemas repository publishes it, trimmed of
+/// descriptions).
+fn schema_grid() -> Value {
+    let n: Value = serde_json::from_str(NUM).expect("valid JSON");
+    let uint = json!({"type": "integer", "minimum": 0});
+    let numeric_types: Vec<Value> = [
+        "UNKNOWN", "UINT8", "INT8", "UINT16", "INT16", "UINT32", "INT32", "FLOAT32", "FLOAT64",
+    ]
+    .iter()
+    .enumerate()
+    .map(|(i, t)| json!({"title": t, "const": i}))
+    .collect();
+    json!({
+        "title": "foxglove.Grid",
+        "description": "A 2D grid of data",
+        "$comment": "Generated by https://github.com/foxglove/schemas",
+        "type": "object",
+        "properties": {
+            "timestamp": {
+                "type": "object", "title": "time",
+                "properties": {
+                    "sec": {"type": "integer", "minimum": 0},
+                    "nsec": {"type": "integer", "minimum": 0, "maximum": 999_999_999},
+                },
+            },
+            "frame_id": {"type": "string"},
+            "pose": {
+                "title": "foxglove.Pose", "type": "object",
+                "properties": {
+                    "position": {"title": "foxglove.Vector3", "type": "object",
+                        "properties": {"x": n, "y": n, "z": n}},
+                    "orientation": {"title": "foxglove.Quaternion", "type": "object",
+                        "properties": {"x": n, "y": n, "z": n, "w": n}},
+                },
+            },
+            "column_count": uint,
+            "cell_size": {"title": "foxglove.Vector2", "type": "object",
+                "properties": {"x": n, "y": n}},
+            "row_stride": uint,
+            "cell_stride": uint,
+            "fields": {
+                "type": "array",
+                "items": {
+                    "title": "foxglove.PackedElementField", "type": "object",
+                    "properties": {
+                        "name": {"type": "string"},
+                        "offset": uint,
+                        "type": {"title": "foxglove.NumericType", "oneOf": numeric_types},
+                    },
+                },
+            },
+            "data": {"type": "string", "contentEncoding": "base64"},
+        },
+    })
+}
+
+/// A `foxglove.Grid` message of one map: b1 and b2 interleaved, row 0 at the bottom.
+fn grid_message(spec: &GridSpec, occupancy: &[u8], known: Option<&[u8]>, tick: u64) -> Value {
+    let mut data = Vec::with_capacity(occupancy.len() * 2);
+    for (i, &o) in occupancy.iter().enumerate() {
+        data.push(o);
+        data.push(known.map_or(1, |k| k[i]));
+    }
+    json!({
+        "timestamp": {"sec": tick, "nsec": 0},
+        "frame_id": "map",
+        "pose": {
+            "position": {"x": spec.origin_x, "y": spec.origin_y, "z": 0.0},
+            "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0},
+        },
+        "column_count": spec.width,
+        "cell_size": {"x": spec.resolution, "y": spec.resolution},
+        "row_stride": spec.width as u64 * 2,
+        "cell_stride": 2,
+        "fields": [
+            {"name": "occupancy", "offset": 0, "type": 1},
+            {"name": "known", "offset": 1, "type": 1},
+        ],
+        "data": base64::engine::general_purpose::STANDARD.encode(&data),
+    })
+}
+
+/// One message waiting to be written: channel id, tick, JSON body.
+struct Pending {
+    channel: u16,
+    tick: u64,
+    body: Value,
+}
+
+struct Recorder<W: std::io::Write + std::io::Seek> {
+    writer: mcap::Writer<W>,
+    pending: Vec<Pending>,
+}
+
+impl<W: std::io::Write + std::io::Seek> Recorder<W> {
+    fn channel(&mut self, topic: &str, schema: &Value) -> Result<u16> {
+        let name = schema["title"].as_str().expect("every schema has a title");
+        let schema_id = self.writer.add_schema(
+            name,
+            "jsonschema",
+            serde_json::to_string(schema)?.as_bytes(),
+        )?;
+        Ok(self
+            .writer
+            .add_channel(schema_id, topic, "json", &BTreeMap::new())?)
+    }
+
+    fn push(&mut self, channel: u16, tick: u64, body: Value) {
+        self.pending.push(Pending {
+            channel,
+            tick,
+            body,
+        });
+    }
+
+    /// Writes every pending message in tick order (stable, so equal ticks keep the order they
+    /// were pushed in), with per-channel sequence numbers from 0.
+    fn finish(mut self) -> Result<()> {
+        self.pending.sort_by_key(|p| p.tick);
+        let mut sequence: BTreeMap<u16, u32> = BTreeMap::new();
+        for p in &self.pending {
+            let seq = sequence.entry(p.channel).or_insert(0);
+            let t = tick_ns(p.tick);
+            self.writer.write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: p.channel,
+                    sequence: *seq,
+                    log_time: t,
+                    publish_time: t,
+                },
+                serde_json::to_string(&p.body)?.as_bytes(),
+            )?;
+            *seq += 1;
+        }
+        self.writer.finish()?;
+        Ok(())
+    }
+}
+
+/// Writes the mission as an MCAP file at `path`.
+pub fn write_recording(path: &Path, r: &MissionResult) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let file =
+        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    let writer = mcap::WriteOptions::new()
+        .library(concat!("mdlsim ", env!("CARGO_PKG_VERSION")))
+        .create(BufWriter::new(file))
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    let mut rec = Recorder {
+        writer,
+        pending: Vec::new(),
+    };
+    let end = r.ticks;
+    let grid = schema_grid();
+    for (i, x) in r.robots.iter().enumerate() {
+        let statements = rec.channel(&format!("/robot{i}/statements"), &schema_statement())?;
+        let perceived = rec.channel(&format!("/robot{i}/pose/perceived"), &schema_perceived())?;
+        let fixes = rec.channel(&format!("/robot{i}/fixes"), &schema_fix())?;
+        let true_pose = rec.channel(&format!("/robot{i}/pose/true"), &schema_true_pose())?;
+        let corrected = rec.channel(&format!("/robot{i}/map/local_corrected"), &grid)?;
+        let global = rec.channel(&format!("/robot{i}/map/global"), &grid)?;
+        let log = &x.log;
+        for (k, m) in log.statements().iter().enumerate() {
+            let tick = m.time.0;
+            rec.push(
+                statements,
+                tick,
+                json!({
+                    "index": k,
+                    "tick": tick,
+                    "statement": m,
+                    "effective_pose_correction": log.effective_pose_correction(k),
+                }),
+            );
+            if let Some(loc) = m.position.location {
+                rec.push(
+                    perceived,
+                    tick,
+                    json!({"index": k, "x": loc.x, "y": loc.y, "theta": m.position.rotation}),
+                );
+            }
+        }
+        for (n, f) in log.applied_fixes().iter().enumerate() {
+            let tick = log.get(f.point.at).map_or(end, |m| m.time.0);
+            rec.push(
+                fixes,
+                tick,
+                json!({
+                    "fix": n,
+                    "at": f.point.at,
+                    "fixed": f.point.fixed,
+                    "delta": f.delta,
+                    "total": f.total,
+                    "block_start": f.block_start,
+                }),
+            );
+        }
+        rec.push(true_pose, end, serde_json::to_value(x.true_pose)?);
+        let v = x.corrected.view();
+        rec.push(
+            corrected,
+            end,
+            grid_message(v.spec, v.occupancy, Some(v.known), end),
+        );
+        let v = x.global.view();
+        rec.push(
+            global,
+            end,
+            grid_message(v.spec, v.occupancy, Some(v.known), end),
+        );
+    }
+    let truth = rec.channel("/truth", &grid)?;
+    rec.push(
+        truth,
+        end,
+        grid_message(&r.truth.spec, &r.truth.occupied, None, end),
+    );
+    let radio = rec.channel("/radio/counters", &schema_radio())?;
+    rec.push(radio, end, serde_json::to_value(r.radio)?);
+    rec.finish()
+        .with_context(|| format!("cannot write {}", path.display()))
+}

@@ -1,0 +1,243 @@
+//! End to end: `mdlsim run --record` writes an MCAP file that the mcap crate reads back, with the
+//! expected channels, schemas and message counts, matching the same mission run through the
+//! library.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn potato() -> mdl_agents::MissionResult {
+    let text = include_str!("../scenarios/paper/exp1-potato.toml");
+    mdl_agents::run(&mdl_agents::Scenario::from_toml_str(text).unwrap()).unwrap()
+}
+
+fn temp_mcap(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mdlsim-record-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Per topic: schema name, message encoding, and each message's (log time, publish time, JSON).
+type Channels = BTreeMap<String, (String, String, Vec<(u64, u64, serde_json::Value)>)>;
+
+fn read_back(bytes: &[u8]) -> Channels {
+    let mut out = Channels::new();
+    for m in mcap::MessageStream::new(bytes).expect("valid MCAP") {
+        let m = m.expect("readable message");
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .expect("every channel has a schema");
+        assert_eq!(schema.encoding, "jsonschema", "{}", m.channel.topic);
+        let schema_json: serde_json::Value =
+            serde_json::from_slice(&schema.data).expect("schema is JSON");
+        assert_eq!(schema_json["title"], schema.name.as_str());
+        let body: serde_json::Value = serde_json::from_slice(&m.data).unwrap_or_else(|e| {
+            panic!("{}: message is not JSON: {e}", m.channel.topic);
+        });
+        let entry = out.entry(m.channel.topic.clone()).or_insert_with(|| {
+            (
+                schema.name.clone(),
+                m.channel.message_encoding.clone(),
+                Vec::new(),
+            )
+        });
+        entry.2.push((m.log_time, m.publish_time, body));
+    }
+    out
+}
+
+#[test]
+fn run_record_writes_mcap_matching_the_library_run() {
+    let path = temp_mcap("potato.mcap");
+    let out = Command::new(env!("CARGO_BIN_EXE_mdlsim"))
+        .args(["run", "exp1-potato", "--record"])
+        .arg(&path)
+        .output()
+        .expect("mdlsim runs");
+    assert!(
+        out.status.success(),
+        "mdlsim failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&path).expect("the recording was written");
+    let channels = read_back(&bytes);
+    let r = potato();
+    assert_eq!(r.robots.len(), 1, "exp1-potato has one robot");
+    let x = &r.robots[0];
+    let end_ns = r.ticks * 1_000_000_000;
+
+    let expected: BTreeMap<&str, (&str, usize)> = [
+        ("/robot0/statements", ("mdlsim.Statement", x.log.len())),
+        (
+            "/robot0/pose/perceived",
+            (
+                "mdlsim.PerceivedPose",
+                x.log
+                    .statements()
+                    .iter()
+                    .filter(|m| m.position.location.is_some())
+                    .count(),
+            ),
+        ),
+        (
+            "/robot0/fixes",
+            ("mdlsim.AppliedFix", x.log.applied_fixes().len()),
+        ),
+        ("/robot0/pose/true", ("mdlsim.TruePose", 1)),
+        ("/robot0/map/local_corrected", ("foxglove.Grid", 1)),
+        ("/robot0/map/global", ("foxglove.Grid", 1)),
+        ("/truth", ("foxglove.Grid", 1)),
+        ("/radio/counters", ("mdlsim.RadioCounters", 1)),
+    ]
+    .into_iter()
+    .collect();
+    assert_eq!(
+        channels.keys().map(String::as_str).collect::<Vec<_>>(),
+        expected.keys().copied().collect::<Vec<_>>(),
+        "topics"
+    );
+    for (topic, (schema, count)) in &expected {
+        let (got_schema, encoding, msgs) = &channels[*topic];
+        assert_eq!(got_schema, schema, "{topic}: schema name");
+        assert_eq!(encoding, "json", "{topic}: message encoding");
+        assert_eq!(msgs.len(), *count, "{topic}: message count");
+        for w in msgs.windows(2) {
+            assert!(w[0].0 <= w[1].0, "{topic}: log times go back");
+        }
+        for (log_time, publish_time, _) in msgs {
+            assert_eq!(log_time, publish_time, "{topic}");
+            assert!(*log_time <= end_ns, "{topic}: message after the end");
+        }
+    }
+    assert!(x.log.len() > 10 && !x.log.applied_fixes().is_empty());
+
+    // Statements: the right index, tick and correction, in order, each at its tick.
+    for (k, (log_time, _, body)) in channels["/robot0/statements"].2.iter().enumerate() {
+        let m = &x.log.statements()[k];
+        assert_eq!(body["index"], k as u64, "statement {k}");
+        assert_eq!(*log_time, m.time.0 * 1_000_000_000, "statement {k}");
+        assert_close(
+            &body["statement"],
+            &serde_json::to_value(m).unwrap(),
+            &format!("statement {k}"),
+        );
+        let c = x.log.effective_pose_correction(k);
+        assert_close(
+            &body["effective_pose_correction"],
+            &serde_json::to_value(c).unwrap(),
+            &format!("correction {k}"),
+        );
+    }
+    let fixes = &channels["/robot0/fixes"].2;
+    for (f, (_, _, body)) in x.log.applied_fixes().iter().zip(fixes) {
+        assert_eq!(body["at"], f.point.at as u64);
+        assert_close(
+            &body["total"],
+            &serde_json::to_value(f.total).unwrap(),
+            "fix total",
+        );
+    }
+
+    // Snapshots at the last tick; the truth grid decodes to the library's truth.
+    for topic in ["/robot0/pose/true", "/truth", "/radio/counters"] {
+        assert_eq!(channels[topic].2[0].0, end_ns, "{topic}");
+    }
+    assert_eq!(
+        channels["/radio/counters"].2[0].2,
+        serde_json::to_value(r.radio).unwrap()
+    );
+    let truth = &channels["/truth"].2[0].2;
+    let spec = &r.truth.spec;
+    assert_eq!(truth["frame_id"], "map");
+    assert_eq!(truth["column_count"], spec.width);
+    assert_eq!(truth["cell_stride"], 2);
+    assert_eq!(truth["row_stride"], spec.width * 2);
+    assert_eq!(truth["fields"][0]["name"], "occupancy");
+    assert_eq!(truth["fields"][1]["name"], "known");
+    let data = base64_decode(truth["data"].as_str().unwrap());
+    assert_eq!(data.len(), spec.cells() * 2);
+    let occupancy: Vec<u8> = data.iter().step_by(2).copied().collect();
+    assert_eq!(occupancy, r.truth.occupied);
+    let global = &channels["/robot0/map/global"].2[0].2;
+    let data = base64_decode(global["data"].as_str().unwrap());
+    let known: Vec<u8> = data.iter().skip(1).step_by(2).copied().collect();
+    assert_eq!(known, x.global.known);
+
+    let _ = std::fs::remove_file(&path);
+}
+
+/// JSON equality with numbers compared to 1e-12 relative: serde_json's default float parser may
+/// be one ulp off (it is not built with `float_roundtrip` here).
+fn assert_close(got: &serde_json::Value, want: &serde_json::Value, what: &str) {
+    use serde_json::Value;
+    match (got, want) {
+        (Value::Number(a), Value::Number(b)) => {
+            let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+            assert!(
+                (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0),
+                "{what}: {a} != {b}"
+            );
+        }
+        (Value::Array(a), Value::Array(b)) => {
+            assert_eq!(a.len(), b.len(), "{what}: array length");
+            for (a, b) in a.iter().zip(b) {
+                assert_close(a, b, what);
+            }
+        }
+        (Value::Object(a), Value::Object(b)) => {
+            assert_eq!(
+                a.keys().collect::<Vec<_>>(),
+                b.keys().collect::<Vec<_>>(),
+                "{what}: keys"
+            );
+            for (k, v) in a {
+                assert_close(v, &b[k], &format!("{what}.{k}"));
+            }
+        }
+        _ => assert_eq!(got, want, "{what}"),
+    }
+}
+
+/// Standard base64 with padding, independent of the encoder under test.
+fn base64_decode(s: &str) -> Vec<u8> {
+    let value = |c: u8| -> u32 {
+        match c {
+            b'A'..=b'Z' => (c - b'A') as u32,
+            b'a'..=b'z' => (c - b'a' + 26) as u32,
+            b'0'..=b'9' => (c - b'0' + 52) as u32,
+            b'+' => 62,
+            b'/' => 63,
+            _ => panic!("not base64: {c}"),
+        }
+    };
+    let bytes = s.as_bytes();
+    assert_eq!(bytes.len() % 4, 0);
+    let mut out = Vec::with_capacity(bytes.len() / 4 * 3);
+    for chunk in bytes.chunks(4) {
+        let pad = chunk.iter().filter(|&&c| c == b'=').count();
+        let n = chunk[..4 - pad]
+            .iter()
+            .fold(0u32, |acc, &c| (acc << 6) | value(c))
+            << (6 * pad);
+        let three = [(n >> 16) as u8, (n >> 8) as u8, n as u8];
+        out.extend_from_slice(&three[..3 - pad]);
+    }
+    out
+}
+
+#[test]
+fn run_record_to_an_unwritable_path_fails_with_one_line() {
+    let blocker = temp_mcap("not-a-dir");
+    std::fs::write(&blocker, b"x").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_mdlsim"))
+        .args(["run", "exp1-potato", "--record"])
+        .arg(blocker.join("x.mcap"))
+        .output()
+        .expect("mdlsim runs");
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.starts_with("error: "), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+}
