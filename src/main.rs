@@ -4,6 +4,7 @@
 mod export;
 mod overrides;
 mod paint_example;
+mod plots;
 mod render;
 mod sweep;
 
@@ -33,13 +34,17 @@ enum Command {
     /// Reproduce the dissertation's experiments (Tables 9–13) on the built-in scenarios and print
     /// our numbers beside its own; write every run as CSV and JSON.
     Sweep {
-        /// Seeds per cell (0..N).
-        #[arg(long, default_value_t = 30)]
-        seeds: u64,
+        /// Seeds per cell (0..N); default 30, or the grid file's `seeds`.
+        #[arg(long)]
+        seeds: Option<u64>,
         /// Worker threads (default: every core). The numbers do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
-        /// Directory for runs.csv, runs.json and tables.txt.
+        /// Run a user-defined grid instead: a TOML file naming a base scenario, seeds, axes of
+        /// scenario keys and values, and TDTs (see docs/cli.md). No plots are written for a grid.
+        #[arg(long, value_name = "FILE.toml")]
+        grid: Option<PathBuf>,
+        /// Directory for runs.csv, runs.json, tables.txt and the SVG plots (fig37–39, fig52–53).
         #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
         /// No progress bar.
@@ -217,12 +222,13 @@ fn run(cli: Cli) -> Result<()> {
         Command::Sweep {
             seeds,
             threads,
+            grid,
             out,
             quiet,
             set,
         } => {
             let overrides = overrides::parse_all(&set)?;
-            if seeds == 0 {
+            if seeds == Some(0) {
                 bail!("--seeds must be at least 1, got 0");
             }
             let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -231,10 +237,36 @@ fn run(cli: Cli) -> Result<()> {
                 bail!("--threads must be at least 1, got 0");
             }
             let started = std::time::Instant::now();
+            if let Some(file) = grid {
+                let name = file.display().to_string();
+                let text = std::fs::read_to_string(&file)
+                    .with_context(|| format!("cannot read grid file {name}"))?;
+                let g = sweep::GridFile::parse(&text, &name)?;
+                let base = match file.parent().map(|d| d.join(&g.base)) {
+                    Some(p) if !std::path::Path::new(&g.base).exists() && p.is_file() => {
+                        load_scenario(&p.display().to_string())?
+                    }
+                    _ => load_scenario(&g.base)?,
+                };
+                let seeds = seeds.or(g.seeds).unwrap_or(30);
+                let rows = sweep::run_grid(&g, &base, seeds, threads, !quiet, &overrides)?;
+                let tables = sweep::grid_report(&g, &rows, seeds);
+                println!("{tables}");
+                sweep::write_grid_outputs(&out, &g, &rows, &tables)?;
+                println!(
+                    "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",
+                    rows.len() / g.tdts.len().max(1),
+                    started.elapsed().as_secs_f64(),
+                    out.join("runs.csv").display()
+                );
+                return Ok(());
+            }
+            let seeds = seeds.unwrap_or(30);
             let rows = sweep::run_sweep(seeds, threads, !quiet, &overrides)?;
             let tables = sweep::report(&rows, seeds);
             println!("{tables}");
             sweep::write_outputs(&out, &rows, &tables)?;
+            plots::write_plots(&out, &rows, seeds)?;
             println!(
                 "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",
                 rows.len() / 3,

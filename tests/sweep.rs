@@ -87,3 +87,161 @@ fn bad_run_and_sweep_arguments_fail_with_one_clear_line() {
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
 }
+
+/// Series polylines of a plot (lines and legend samples; axes and ticks are black) and how many of
+/// them are dashed (the dissertation's).
+fn series_polylines(svg: &str) -> (usize, usize) {
+    let lines: Vec<&str> = svg
+        .split("<polyline")
+        .skip(1)
+        .map(|s| s.split("/>").next().unwrap_or(""))
+        .filter(|s| !s.contains("stroke=\"#000000\""))
+        .collect();
+    let dashed = lines
+        .iter()
+        .filter(|s| s.contains("stroke-dasharray"))
+        .count();
+    (lines.len(), dashed)
+}
+
+#[test]
+fn sweep_writes_the_five_svg_plots() {
+    let dir = std::env::temp_dir().join(format!("mdlsim-plots-{}", std::process::id()));
+    let out = mdlsim(&[
+        "sweep",
+        "--seeds",
+        "2",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Ours and the dissertation's per series, each drawn once and once in the legend.
+    for (file, series) in [
+        ("fig37-rectangle.svg", 2),
+        ("fig38-ellipse.svg", 2),
+        ("fig39-triangle.svg", 2),
+        ("fig52-exp2-error-sets.svg", 2),
+        ("fig53-exp2-tdts.svg", 3),
+    ] {
+        let svg = std::fs::read_to_string(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(svg.trim_start().starts_with("<svg"), "{file}");
+        assert!(svg.trim_end().ends_with("</svg>"), "{file}");
+        assert_eq!(svg.matches('<').count(), svg.matches('>').count(), "{file}");
+        let (lines, dashed) = series_polylines(&svg);
+        assert_eq!(lines, series * 2 * 2, "{file}");
+        assert_eq!(dashed, series * 2, "{file}");
+        // Error bars (95 % CI over 2 seeds) are drawn.
+        assert!(svg.matches("<line").count() > 10, "{file}");
+        assert!(svg.contains("dissertation"), "{file}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn grid_sweep_does_not_depend_on_the_thread_count() {
+    let base = std::env::temp_dir().join(format!("mdlsim-grid-{}", std::process::id()));
+    std::fs::create_dir_all(&base).unwrap();
+    let grid = base.join("grid.toml");
+    std::fs::write(
+        &grid,
+        "base = \"exp2-2robots-full\"\nseeds = 2\ntdts = [\"linear\", \"scaled-stepped\"]\n\n\
+         [[axis]]\nkey = \"errors.movement_error\"\nvalues = [0.15, 0.25]\n",
+    )
+    .unwrap();
+    let mut csvs = Vec::new();
+    for threads in ["1", "2"] {
+        let dir = base.join(threads);
+        let out = mdlsim(&[
+            "sweep",
+            "--grid",
+            grid.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+        assert!(
+            stdout.contains("errors.movement_error") && stdout.contains("scaled-stepped"),
+            "{stdout}"
+        );
+        let csv = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
+        let header = csv.lines().next().unwrap();
+        assert!(
+            header.starts_with("point,errors.movement_error,seed,tdt,"),
+            "{header}"
+        );
+        // 2 values × 2 seeds × 2 TDTs, plus the header.
+        assert_eq!(csv.lines().count(), 1 + 2 * 2 * 2, "{csv}");
+        assert!(csv.lines().nth(1).unwrap().starts_with("0,0.15,0,linear,"));
+        assert!(csv
+            .lines()
+            .last()
+            .unwrap()
+            .starts_with("1,0.25,1,scaled-stepped,"));
+        let json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("runs.json")).unwrap()).unwrap();
+        assert_eq!(json[0]["errors.movement_error"], 0.15);
+        csvs.push(csv);
+    }
+    assert!(
+        csvs[0] == csvs[1],
+        "grid runs differ between 1 and 2 threads"
+    );
+    std::fs::remove_dir_all(&base).ok();
+}
+
+#[test]
+fn grid_files_with_unknown_keys_fail_with_one_clear_line() {
+    let base = std::env::temp_dir().join(format!("mdlsim-badgrid-{}", std::process::id()));
+    std::fs::create_dir_all(&base).unwrap();
+    for (text, needles) in [
+        (
+            "base = \"exp2-2robots-full\"\nseeds = 2\naxes = []\n",
+            &["line 3", "unknown field `axes`"][..],
+        ),
+        (
+            "base = \"exp2-2robots-full\"\n[[axis]]\nkey = \"radio.loss\"\nvalues = [0.1]\nstep = 1\n",
+            &["line 5", "unknown field `step`"][..],
+        ),
+        (
+            "base = \"exp2-2robots-full\"\n[[axis]]\nkey = \"errors.movment_error\"\nvalues = [0.1]\n",
+            &["movment_error", "did you mean `movement_error`"][..],
+        ),
+        (
+            "base = \"exp2-2robots-full\"\ntdts = [\"cubic\"]\n",
+            &["`cubic` is not a TDT"][..],
+        ),
+    ] {
+        let grid = base.join("grid.toml");
+        std::fs::write(&grid, text).unwrap();
+        let out = mdlsim(&[
+            "sweep",
+            "--grid",
+            grid.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            base.join("out").to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{text}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(stderr.starts_with("error: "), "{stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        for n in needles {
+            assert!(stderr.contains(n), "{text}: {stderr}");
+        }
+    }
+    std::fs::remove_dir_all(&base).ok();
+}

@@ -1,0 +1,244 @@
+//! SVG plots of a sweep in the style of the dissertation's Figures 37–39 (experiment one, % improvement
+//! by shape) and 52–53 (experiment two, absolute gain by error set and by TDT): our means as solid
+//! lines with 95 % CI error bars, the dissertation's values as dashed lines.
+//!
+//! Only plotters' SVG backend is used: text is written as SVG `<text>`, so no font files are read.
+//! Plotters' SVG backend has no dash style, so the dissertation's series are drawn in colours of
+//! their own and given `stroke-dasharray` afterwards; every series (and its legend sample) is one
+//! `<polyline>`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Context, Result};
+use plotters::prelude::*;
+
+use crate::sweep::{mean_ci, paper_value, RunRow, MOVEMENT_LEVELS};
+
+/// Colours of our series; the dissertation's series use the same colour with the blue channel one
+/// lower, so they can be found in the SVG text and dashed.
+const OURS: [RGBColor; 3] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+];
+
+fn paper_colour(c: RGBColor) -> RGBColor {
+    RGBColor(c.0, c.1, c.2 - 1)
+}
+
+/// One line of a figure: our mean ± CI per movement error, and the dissertation's values.
+struct Series {
+    label: String,
+    ours: Vec<(f64, f64, f64)>,
+    paper: Vec<(f64, f64)>,
+}
+
+struct Figure {
+    file: &'static str,
+    title: String,
+    y_desc: &'static str,
+    series: Vec<Series>,
+}
+
+fn pos_rot_name(pos_rot: f64) -> &'static str {
+    if pos_rot == 0.0 {
+        "0/0"
+    } else {
+        "2/2"
+    }
+}
+
+fn figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
+    let series = |exp: u8,
+                  shape: &str,
+                  pos_rot: f64,
+                  tdt: &str,
+                  pct: bool,
+                  table: u8,
+                  label: String|
+     -> Series {
+        let mut ours = Vec::new();
+        let mut paper = Vec::new();
+        for m in MOVEMENT_LEVELS {
+            let v: Vec<f64> = rows
+                .iter()
+                .filter(|r| {
+                    r.experiment == exp
+                        && r.shape == shape
+                        && r.pos_rot_error == pos_rot
+                        && (r.movement_error - m).abs() < 1e-9
+                        && r.tdt == tdt
+                })
+                .map(|r| if pct { r.gain_pct } else { r.gain_abs })
+                .collect();
+            if !v.is_empty() {
+                let (mean, ci) = mean_ci(&v);
+                ours.push((m, mean, ci));
+            }
+            if let Some(p) = paper_value(table, shape, pos_rot, m, tdt) {
+                paper.push((m, p));
+            }
+        }
+        Series { label, ours, paper }
+    };
+    let mut figs = Vec::new();
+    for (file, table, shape, fig) in [
+        ("fig37-rectangle.svg", 9u8, "rectangle", 37),
+        ("fig38-ellipse.svg", 10, "ellipse", 38),
+        ("fig39-triangle.svg", 11, "triangle", 39),
+    ] {
+        figs.push(Figure {
+            file,
+            title: format!(
+                "Fig. {fig}: experiment one, {shape}, linear TDT ({seeds} seeds, 95 % CI)"
+            ),
+            y_desc: "mean % improvement of coverage",
+            series: [0.0, 2.0]
+                .into_iter()
+                .map(|pr| {
+                    series(
+                        1,
+                        shape,
+                        pr,
+                        "linear",
+                        true,
+                        table,
+                        format!("pos/rot {}", pos_rot_name(pr)),
+                    )
+                })
+                .collect(),
+        });
+    }
+    figs.push(Figure {
+        file: "fig52-exp2-error-sets.svg",
+        title: format!("Fig. 52: experiment two, 2 robots, linear TDT ({seeds} seeds, 95 % CI)"),
+        y_desc: "mean absolute coverage gain per local map",
+        series: [(0.0, "traction"), (2.0, "full set")]
+            .into_iter()
+            .map(|(pr, name)| series(2, "three-objects", pr, "linear", false, 12, name.into()))
+            .collect(),
+    });
+    figs.push(Figure {
+        file: "fig53-exp2-tdts.svg",
+        title: format!("Fig. 53: experiment two, 2 robots, full error set, by TDT ({seeds} seeds)"),
+        y_desc: "mean absolute coverage gain per local map",
+        series: ["linear", "stepped", "scaled-stepped"]
+            .into_iter()
+            .map(|tdt| {
+                let table = if tdt == "linear" { 12 } else { 13 };
+                series(2, "three-objects", 2.0, tdt, false, table, tdt.into())
+            })
+            .collect(),
+    });
+    figs
+}
+
+/// The y range covering every mean ± CI and every paper value, with a margin.
+fn y_range(fig: &Figure) -> (f64, f64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for s in &fig.series {
+        for &(_, m, ci) in &s.ours {
+            let ci = if ci.is_finite() { ci } else { 0.0 };
+            lo = lo.min(m - ci);
+            hi = hi.max(m + ci);
+        }
+        for &(_, p) in &s.paper {
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+    }
+    if !lo.is_finite() || !hi.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-6);
+    (lo - pad, hi + pad)
+}
+
+fn render(fig: &Figure) -> Result<String> {
+    let mut svg = String::new();
+    let err = |e: &dyn std::fmt::Display| anyhow!("plotting {}: {e}", fig.file);
+    {
+        let root = SVGBackend::with_string(&mut svg, (800, 520)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let (y0, y1) = y_range(fig);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&fig.title, ("sans-serif", 18))
+            .margin(14)
+            .x_label_area_size(44)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.14f64..0.26f64, y0..y1)
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("movement error")
+            .y_desc(fig.y_desc)
+            .x_labels(6)
+            .x_label_formatter(&|x| format!("{x:.3}"))
+            .y_label_formatter(&|y| format!("{y:.0}"))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(|e| err(&e))?;
+        for (s, &colour) in fig.series.iter().zip(OURS.iter()) {
+            let style = colour.stroke_width(2);
+            chart
+                .draw_series(LineSeries::new(
+                    s.ours.iter().map(|&(x, m, _)| (x, m)),
+                    style,
+                ))
+                .map_err(|e| err(&e))?
+                .label(format!("{}: ours", s.label))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+            chart
+                .draw_series(s.ours.iter().filter(|&&(_, _, ci)| ci.is_finite()).map(
+                    |&(x, m, ci)| {
+                        ErrorBar::new_vertical(x, m - ci, m, m + ci, colour.stroke_width(1), 8)
+                    },
+                ))
+                .map_err(|e| err(&e))?;
+            chart
+                .draw_series(
+                    s.ours
+                        .iter()
+                        .map(|&(x, m, _)| Circle::new((x, m), 3, colour.filled())),
+                )
+                .map_err(|e| err(&e))?;
+            if !s.paper.is_empty() {
+                let paper = paper_colour(colour).stroke_width(2);
+                chart
+                    .draw_series(LineSeries::new(s.paper.iter().copied(), paper))
+                    .map_err(|e| err(&e))?
+                    .label(format!("{}: dissertation", s.label))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], paper));
+            }
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    for c in OURS {
+        let p = paper_colour(c);
+        let needle = format!("stroke=\"#{:02X}{:02X}{:02X}\"", p.0, p.1, p.2);
+        svg = svg.replace(&needle, &format!("{needle} stroke-dasharray=\"8 5\""));
+    }
+    Ok(svg)
+}
+
+/// Writes the five figures into `dir` and returns their paths.
+pub fn write_plots(dir: &Path, rows: &[RunRow], seeds: u64) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut paths = Vec::new();
+    for fig in figures(rows, seeds) {
+        let path = dir.join(fig.file);
+        let svg = render(&fig)?;
+        std::fs::write(&path, svg).with_context(|| format!("cannot write {}", path.display()))?;
+        paths.push(path);
+    }
+    Ok(paths)
+}
