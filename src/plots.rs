@@ -216,7 +216,7 @@ fn render(fig: &Figure) -> Result<String> {
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.4))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(SeriesLabelPosition::UpperLeft)
             .label_font(("sans-serif", 13))
             .draw()
             .map_err(|e| err(&e))?;
