@@ -11,21 +11,13 @@ use mdl_sim::errors::ErrorModel;
 use mdl_sim::world::WorldSpec;
 use mdl_sim::{Command, RobotDef, RobotId, Sim, SimConfig, StartPose};
 
-/// `n` paper robots on a grid 40 apart in an open square world sized to hold them.
-fn open_world_with(n: usize) -> Sim {
-    let side = (n as f64).sqrt().ceil() as usize;
-    let mut world = WorldSpec::paper_three_objects();
-    world.obstacles.clear();
-    world.width = 40.0 * side as f64 + 20.0;
-    world.height = world.width;
-    let robots = (0..n)
-        .map(|i| RobotDef {
+/// A simulation of paper robots (full error set) starting at `starts` in `world`.
+fn sim_in(world: WorldSpec, starts: impl IntoIterator<Item = (f64, f64, f64)>) -> Sim {
+    let robots = starts
+        .into_iter()
+        .map(|(x, y, heading_deg)| RobotDef {
             spec: RobotSpec::paper_robot(),
-            start: StartPose {
-                x: 30.0 + 40.0 * (i % side) as f64,
-                y: 30.0 + 40.0 * (i / side) as f64,
-                heading_deg: 10.0 * i as f64,
-            },
+            start: StartPose { x, y, heading_deg },
             speed: 1.0,
             waypoints: 0,
             errors: None,
@@ -43,34 +35,32 @@ fn open_world_with(n: usize) -> Sim {
     sim
 }
 
+/// `n` paper robots on a grid 40 apart in an open square world sized to hold them.
+fn open_world_with(n: usize) -> Sim {
+    let side = (n as f64).sqrt().ceil() as usize;
+    let mut world = WorldSpec::paper_three_objects();
+    world.obstacles.clear();
+    world.width = 40.0 * side as f64 + 20.0;
+    world.height = world.width;
+    sim_in(
+        world,
+        (0..n).map(|i| {
+            (
+                30.0 + 40.0 * (i % side) as f64,
+                30.0 + 40.0 * (i / side) as f64,
+                10.0 * i as f64,
+            )
+        }),
+    )
+}
+
 fn bench_sim(c: &mut Criterion) {
     let mut group = c.benchmark_group("sim");
     group.sample_size(20);
     group.measurement_time(std::time::Duration::from_secs(3));
 
     // The experiment-two world: three objects to echo off.
-    let mut one = {
-        let (sim, _) = Sim::new(SimConfig {
-            world: WorldSpec::paper_three_objects(),
-            robots: vec![RobotDef {
-                spec: RobotSpec::paper_robot(),
-                start: StartPose {
-                    x: 15.0,
-                    y: 15.0,
-                    heading_deg: 30.0,
-                },
-                speed: 1.0,
-                waypoints: 0,
-                errors: None,
-            }],
-            errors: ErrorModel::paper(2.0, 0.2),
-            radio: Default::default(),
-            waypoints: Default::default(),
-            seed: 1,
-        })
-        .unwrap();
-        sim
-    };
+    let mut one = sim_in(WorldSpec::paper_three_objects(), [(15.0, 15.0, 30.0)]);
     group.bench_function("sonar_ring", |b| {
         b.iter(|| black_box(one.io(RobotId(0)).execute(&Command::Sonar)))
     });

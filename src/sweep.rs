@@ -144,7 +144,10 @@ fn coverage(result: &MissionResult) -> (f64, f64) {
 fn rows_of(cell: &Cell, seed: u64, mut result: MissionResult) -> Result<Vec<RunRow>> {
     let mut rows = Vec::new();
     for (name, engine) in ENGINES {
-        result.recorrect(&engine)?;
+        // The mission ran with the linear TDT; only the other engines need a re-correction.
+        if result.tdt != name {
+            result.recorrect(&engine)?;
+        }
         let (cov_raw, cov_corrected) = coverage(&result);
         rows.push(RunRow {
             experiment: cell.experiment,
