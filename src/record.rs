@@ -10,10 +10,12 @@
 //! | `/robot<i>/statements` | every statement of robot i's log, with its index and the pose correction painting applies to it |
 //! | `/robot<i>/pose/perceived` | the pose recorded in each statement that has a location (x, y, theta) |
 //! | `/robot<i>/fixes` | each applied fix, at the tick of the statement it was taken at |
-//! | `/robot<i>/pose/true` | one message at the last tick: the runner keeps only the final true pose, not the true trajectory |
+//! | `/robot<i>/pose/true` | the true pose (ground truth) at tick 0 and at every tick it changed |
+//! | `/robot<i>/pose/believed` | the robot's belief of its pose, corrected by every fix so far, at tick 0 and at every tick it changed |
 //! | `/robot<i>/map/local_corrected`, `/robot<i>/map/global` | one `foxglove.Grid` snapshot at the last tick |
 //! | `/truth` | the ground truth as one `foxglove.Grid` at the last tick |
 //! | `/radio/counters` | one message at the last tick with the radio's totals |
+//! | `/radio/events` | every send, and what happened to each copy: lost, out of range, or delivered (with the true corruption flag) |
 //!
 //! Grids have two UINT8 fields interleaved per cell (cell stride 2): `occupancy` (band b1, 0 free …
 //! 255 occupied) and `known` (band b2, 0 or 1; the truth is known everywhere). Rows run along +y
@@ -27,6 +29,7 @@ use anyhow::{Context, Result};
 use base64::Engine as _;
 use mdl_agents::MissionResult;
 use mdl_core::GridSpec;
+use mdl_sim::radio::{Destination, RadioEvent, RadioEventKind};
 use serde_json::{json, Value};
 
 /// Nanoseconds of one tick of mission clock (1 tick = 1 s).
@@ -97,9 +100,10 @@ fn schema_fix() -> Value {
 fn schema_true_pose() -> Value {
     json!({
         "title": "mdlsim.TruePose",
-        "description": "Where the robot really was (ground truth); only the final pose is recorded",
+        "description": "Where the robot really was (ground truth), from this tick until the next message",
         "type": "object",
         "properties": {
+            "tick": {"type": "integer", "minimum": 0},
             "x": {"type": "number"},
             "y": {"type": "number"},
             "heading": {"type": "number", "description": "Radians, unwrapped"},
@@ -107,6 +111,60 @@ fn schema_true_pose() -> Value {
             "alive": {"type": "boolean"},
         },
     })
+}
+
+fn schema_believed() -> Value {
+    json!({
+        "title": "mdlsim.BelievedPose",
+        "description": "Where the robot believed it was, corrected by every fix so far, from this tick until the next message",
+        "type": "object",
+        "properties": {
+            "tick": {"type": "integer", "minimum": 0},
+            "x": {"type": "number"},
+            "y": {"type": "number"},
+            "heading": {"type": "number", "description": "Radians, counter-clockwise from +x"},
+        },
+        "required": ["tick", "x", "y", "heading"],
+    })
+}
+
+fn schema_radio_event() -> Value {
+    let n = json!({"type": "integer", "minimum": 0});
+    json!({
+        "title": "mdlsim.RadioEvent",
+        "description": "One radio event: a send, or what happened to one copy of a message",
+        "type": "object",
+        "properties": {
+            "tick": n, "from": n, "seq": n,
+            "event": {"enum": ["sent", "lost", "out_of_range", "delivered"]},
+            "to": {"type": ["integer", "string"], "description": "Recipient id, or \"broadcast\" on a send"},
+            "bytes": {"type": "integer", "minimum": 0, "description": "Payload size, on a send"},
+            "corrupted": {"type": "boolean", "description": "Ground truth, on a delivery"},
+        },
+        "required": ["tick", "from", "seq", "event", "to"],
+    })
+}
+
+fn radio_event_message(e: &RadioEvent) -> Value {
+    let (tick, from, seq) = (e.tick, e.from, e.seq);
+    match e.kind {
+        RadioEventKind::Sent { to, bytes } => {
+            let to = match to {
+                Destination::Broadcast => json!("broadcast"),
+                Destination::Robot(id) => json!(id),
+            };
+            json!({"tick": tick, "from": from, "seq": seq, "event": "sent", "to": to, "bytes": bytes})
+        }
+        RadioEventKind::Lost { to } => {
+            json!({"tick": tick, "from": from, "seq": seq, "event": "lost", "to": to})
+        }
+        RadioEventKind::OutOfRange { to } => {
+            json!({"tick": tick, "from": from, "seq": seq, "event": "out_of_range", "to": to})
+        }
+        RadioEventKind::Delivered { to, corrupted } => json!({
+            "tick": tick, "from": from, "seq": seq, "event": "delivered", "to": to, "corrupted": corrupted,
+        }),
+    }
 }
 
 fn schema_radio() -> Value {
@@ -267,7 +325,10 @@ pub fn write_recording(path: &Path, r: &MissionResult) -> Result<()> {
     }
     let file =
         std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    // Uncompressed chunks: the browser viewer reads recordings with the mcap crate built without
+    // its C compression libraries, which do not build for wasm32.
     let writer = mcap::WriteOptions::new()
+        .compression(None)
         .library(concat!("mdlsim ", env!("CARGO_PKG_VERSION")))
         .create(BufWriter::new(file))
         .with_context(|| format!("cannot write {}", path.display()))?;
@@ -282,6 +343,7 @@ pub fn write_recording(path: &Path, r: &MissionResult) -> Result<()> {
         let perceived = rec.channel(&format!("/robot{i}/pose/perceived"), &schema_perceived())?;
         let fixes = rec.channel(&format!("/robot{i}/fixes"), &schema_fix())?;
         let true_pose = rec.channel(&format!("/robot{i}/pose/true"), &schema_true_pose())?;
+        let believed = rec.channel(&format!("/robot{i}/pose/believed"), &schema_believed())?;
         let corrected = rec.channel(&format!("/robot{i}/map/local_corrected"), &grid)?;
         let global = rec.channel(&format!("/robot{i}/map/global"), &grid)?;
         let log = &x.log;
@@ -320,7 +382,20 @@ pub fn write_recording(path: &Path, r: &MissionResult) -> Result<()> {
                 }),
             );
         }
-        rec.push(true_pose, end, serde_json::to_value(x.true_pose)?);
+        for p in &x.path {
+            let t = p.true_pose;
+            rec.push(
+                true_pose,
+                p.tick,
+                json!({"tick": p.tick, "x": t.x, "y": t.y, "heading": t.heading, "config": t.config, "alive": t.alive}),
+            );
+            let b = p.believed;
+            rec.push(
+                believed,
+                p.tick,
+                json!({"tick": p.tick, "x": b.x, "y": b.y, "heading": b.heading}),
+            );
+        }
         let v = x.corrected.view();
         rec.push(
             corrected,
@@ -342,6 +417,10 @@ pub fn write_recording(path: &Path, r: &MissionResult) -> Result<()> {
     );
     let radio = rec.channel("/radio/counters", &schema_radio())?;
     rec.push(radio, end, serde_json::to_value(r.radio)?);
+    let radio_events = rec.channel("/radio/events", &schema_radio_event())?;
+    for e in &r.radio_events {
+        rec.push(radio_events, e.tick, radio_event_message(e));
+    }
     rec.finish()
         .with_context(|| format!("cannot write {}", path.display()))
 }

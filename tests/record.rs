@@ -85,11 +85,16 @@ fn run_record_writes_mcap_matching_the_library_run() {
             "/robot0/fixes",
             ("mdlsim.AppliedFix", x.log.applied_fixes().len()),
         ),
-        ("/robot0/pose/true", ("mdlsim.TruePose", 1)),
+        ("/robot0/pose/true", ("mdlsim.TruePose", x.path.len())),
+        (
+            "/robot0/pose/believed",
+            ("mdlsim.BelievedPose", x.path.len()),
+        ),
         ("/robot0/map/local_corrected", ("foxglove.Grid", 1)),
         ("/robot0/map/global", ("foxglove.Grid", 1)),
         ("/truth", ("foxglove.Grid", 1)),
         ("/radio/counters", ("mdlsim.RadioCounters", 1)),
+        ("/radio/events", ("mdlsim.RadioEvent", r.radio_events.len())),
     ]
     .into_iter()
     .collect();
@@ -141,9 +146,35 @@ fn run_record_writes_mcap_matching_the_library_run() {
     }
 
     // Snapshots at the last tick; the truth grid decodes to the library's truth.
-    for topic in ["/robot0/pose/true", "/truth", "/radio/counters"] {
+    for topic in ["/truth", "/radio/counters"] {
         assert_eq!(channels[topic].2[0].0, end_ns, "{topic}");
     }
+    // The true path: it ends where the robot really ended, and it moves (the trace goes round).
+    let true_path = &channels["/robot0/pose/true"].2;
+    let last = &true_path.last().expect("a true path").2;
+    assert_close(
+        &last["x"],
+        &serde_json::json!(x.true_pose.x),
+        "final true x",
+    );
+    assert_close(
+        &last["y"],
+        &serde_json::json!(x.true_pose.y),
+        "final true y",
+    );
+    let believed = &channels["/robot0/pose/believed"].2.last().unwrap().2;
+    assert_close(
+        &believed["x"],
+        &serde_json::json!(x.believed_pose.x),
+        "final belief x",
+    );
+    let xs: Vec<f64> = true_path
+        .iter()
+        .map(|m| m.2["x"].as_f64().unwrap())
+        .collect();
+    let span =
+        xs.iter().cloned().fold(f64::MIN, f64::max) - xs.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(span > 20.0, "the true path spans only {span} in x");
     assert_eq!(
         channels["/radio/counters"].2[0].2,
         serde_json::to_value(r.radio).unwrap()
@@ -225,6 +256,56 @@ fn base64_decode(s: &str) -> Vec<u8> {
         out.extend_from_slice(&three[..3 - pad]);
     }
     out
+}
+
+/// A team with a lossy radio: the recorded radio events itemise the counters exactly.
+#[test]
+fn radio_events_itemise_the_counters() {
+    let path = temp_mcap("team.mcap");
+    let out = Command::new(env!("CARGO_BIN_EXE_mdlsim"))
+        .args([
+            "run",
+            "exp2-2robots-full",
+            "--set",
+            "radio.loss=0.3",
+            "--set",
+            "time_limit=400",
+            "--record",
+        ])
+        .arg(&path)
+        .output()
+        .expect("mdlsim runs");
+    assert!(
+        out.status.success(),
+        "mdlsim failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let channels = read_back(&std::fs::read(&path).unwrap());
+    let counters = &channels["/radio/counters"].2[0].2;
+    let events = &channels["/radio/events"].2;
+    let count = |kind: &str| events.iter().filter(|m| m.2["event"] == kind).count() as u64;
+    for (kind, field) in [
+        ("sent", "sent"),
+        ("delivered", "delivered"),
+        ("lost", "lost"),
+        ("out_of_range", "out_of_range"),
+    ] {
+        assert_eq!(Some(count(kind)), counters[field].as_u64(), "{kind}");
+    }
+    let corrupted = events.iter().filter(|m| m.2["corrupted"] == true).count() as u64;
+    assert_eq!(Some(corrupted), counters["corrupted"].as_u64());
+    assert!(count("sent") > 10 && count("lost") > 0 && count("delivered") > 0);
+    // Every delivery and loss belongs to a send of the same sequence number at or before it.
+    let sent: BTreeMap<u64, u64> = events
+        .iter()
+        .filter(|m| m.2["event"] == "sent")
+        .map(|m| (m.2["seq"].as_u64().unwrap(), m.2["tick"].as_u64().unwrap()))
+        .collect();
+    for m in events.iter().filter(|m| m.2["event"] != "sent") {
+        let seq = m.2["seq"].as_u64().unwrap();
+        assert!(sent[&seq] <= m.2["tick"].as_u64().unwrap(), "{}", m.2);
+    }
+    let _ = std::fs::remove_file(&path);
 }
 
 #[test]

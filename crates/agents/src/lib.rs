@@ -12,5 +12,5 @@ pub mod scenario;
 pub mod shell;
 
 pub use agent::{MappingAgent, Pose};
-pub use runner::{run, EndReason, MissionResult, RobotResult};
+pub use runner::{run, EndReason, MissionResult, PathSample, RobotResult};
 pub use scenario::{Scenario, ScenarioError};

@@ -13,7 +13,7 @@ use mdl_core::metrics::{coverage_gain_abs, MapMetrics};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::{Tdt, TdtKind};
 use mdl_core::{GlobalMap, LocalMap, RobotSpec, TruthGrid};
-use mdl_sim::radio::RadioCounters;
+use mdl_sim::radio::{RadioCounters, RadioEvent};
 use mdl_sim::{RobotId, Sim, TruePose};
 
 use crate::agent::{AgentCounters, MappingAgent, Pose};
@@ -53,6 +53,18 @@ pub struct RobotResult {
     /// Where it believed it ended, corrected.
     pub believed_pose: Pose,
     pub finished: bool,
+    /// The true and believed pose over the mission: a sample at tick 0 and at every tick either
+    /// changed (for the viewer, the recordings and path plots).
+    pub path: Vec<PathSample>,
+}
+
+/// Where a robot really was and where it believed it was, from `tick` on.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PathSample {
+    pub tick: u64,
+    pub true_pose: TruePose,
+    /// The agent's pose belief, corrected by every fix so far.
+    pub believed: Pose,
 }
 
 impl RobotResult {
@@ -74,6 +86,8 @@ pub struct MissionResult {
     pub truth: TruthGrid,
     pub robots: Vec<RobotResult>,
     pub radio: RadioCounters,
+    /// Every radio event of the mission, in order (the counters' itemised record).
+    pub radio_events: Vec<RadioEvent>,
 }
 
 impl MissionResult {
@@ -142,6 +156,7 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         .map(|i| scenario.program.build(scenario.seed, i as u32))
         .collect();
     let mut finished = vec![false; agents.len()];
+    let mut paths: Vec<Vec<PathSample>> = vec![Vec::new(); agents.len()];
     let mut dead = vec![false; agents.len()];
     let period = scenario.team.exchange_period;
     // The coverage cut-off scores against the world as it starts (moving obstacles aside).
@@ -183,6 +198,19 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
                 agents[i].share(&mut io);
             }
         }
+        for (i, path) in paths.iter_mut().enumerate() {
+            let sample = PathSample {
+                tick,
+                true_pose: sim.true_pose(RobotId(i as u32), &truth_access),
+                believed: agents[i].pose(),
+            };
+            let changed = path.last().is_none_or(|last| {
+                last.true_pose != sample.true_pose || last.believed != sample.believed
+            });
+            if changed {
+                path.push(sample);
+            }
+        }
         if (0..agents.len()).all(|i| dead[i] || finished[i]) {
             break EndReason::Completed;
         }
@@ -218,8 +246,9 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         .map_err(ScenarioError::Sim)?;
     let robots = agents
         .into_iter()
+        .zip(paths)
         .enumerate()
-        .map(|(i, a)| {
+        .map(|(i, (a, path))| {
             let score = |m: &LocalMap| MapMetrics::compute(m.view(), &truth).expect("same grid");
             RobotResult {
                 global: a.global_map().clone(),
@@ -236,6 +265,7 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
                 raw: a.raw_map().clone(),
                 corrected: a.corrected_map().clone(),
                 log: a.log().clone(),
+                path,
             }
         })
         .collect();
@@ -247,5 +277,6 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         truth,
         robots,
         radio: sim.radio_counters(),
+        radio_events: sim.radio_events(&truth_access).to_vec(),
     })
 }

@@ -150,6 +150,31 @@ pub struct RadioCounters {
     pub out_of_range: u64,
 }
 
+/// What happened to one message or one copy of it, for recordings and the viewer. Events carry
+/// no payload. `corrupted` is ground truth, like [`Delivery::corrupted`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RadioEventKind {
+    /// A send call: one message of `bytes` bytes to `to`.
+    Sent { to: Destination, bytes: usize },
+    /// A copy for `to` that the radio dropped (loss draw, or no such live robot).
+    Lost { to: u32 },
+    /// A copy for `to` beyond the radio's range.
+    OutOfRange { to: u32 },
+    /// A copy handed to `to` (at the event's tick).
+    Delivered { to: u32, corrupted: bool },
+}
+
+/// One radio event on the mission clock.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RadioEvent {
+    pub tick: u64,
+    /// The sender.
+    pub from: u32,
+    /// The message's send sequence number.
+    pub seq: u64,
+    pub kind: RadioEventKind,
+}
+
 /// The radio of one mission.
 #[derive(Debug, Clone)]
 pub struct Radio {
@@ -161,6 +186,8 @@ pub struct Radio {
     /// Per recipient, copies waiting, keyed by (delivery tick, send sequence number).
     queues: BTreeMap<u32, BTreeMap<(u64, u64), Delivery>>,
     counters: RadioCounters,
+    /// Every event of the mission, in the order it happened.
+    events: Vec<RadioEvent>,
 }
 
 impl Radio {
@@ -174,6 +201,7 @@ impl Radio {
             next_seq: 0,
             queues: BTreeMap::new(),
             counters: RadioCounters::default(),
+            events: Vec::new(),
         })
     }
 
@@ -199,6 +227,15 @@ impl Radio {
         let seq = self.next_seq;
         self.next_seq += 1;
         self.counters.sent += 1;
+        self.events.push(RadioEvent {
+            tick: now,
+            from,
+            seq,
+            kind: RadioEventKind::Sent {
+                to,
+                bytes: payload.len(),
+            },
+        });
 
         // Candidate recipients in ascending id, so the draws do not depend on the listing order.
         let mut candidates: Vec<u32> = match to {
@@ -232,8 +269,15 @@ impl Radio {
             let corruption_draw = rng.next_f64();
             let flip_seed = rng.next_u64();
 
+            let event = |kind| RadioEvent {
+                tick: now,
+                from,
+                seq,
+                kind,
+            };
             let Some(target_at) = position_of(to) else {
                 self.counters.lost += 1;
+                self.events.push(event(RadioEventKind::Lost { to }));
                 continue;
             };
             if let Some(range) = config.range {
@@ -243,12 +287,14 @@ impl Radio {
                 });
                 if !in_range {
                     self.counters.out_of_range += 1;
+                    self.events.push(event(RadioEventKind::OutOfRange { to }));
                     continue;
                 }
             }
             // `draw < p` is never true for p = 0 and always true for p = 1, as draws lie in [0, 1).
             if loss_draw < config.loss {
                 self.counters.lost += 1;
+                self.events.push(event(RadioEventKind::Lost { to }));
                 continue;
             }
             let mut copy = payload.clone();
@@ -288,6 +334,15 @@ impl Radio {
             if delivery.corrupted {
                 self.counters.corrupted += 1;
             }
+            self.events.push(RadioEvent {
+                tick: now,
+                from: delivery.from,
+                seq: delivery.seq,
+                kind: RadioEventKind::Delivered {
+                    to: robot,
+                    corrupted: delivery.corrupted,
+                },
+            });
             out.push(delivery);
         }
         out
@@ -300,6 +355,11 @@ impl Radio {
 
     pub fn counters(&self) -> RadioCounters {
         self.counters
+    }
+
+    /// Every event so far, in the order it happened.
+    pub fn events(&self) -> &[RadioEvent] {
+        &self.events
     }
 }
 

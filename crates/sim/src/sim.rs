@@ -19,7 +19,7 @@ use thiserror::Error;
 use crate::errors::{moved_distance, ErrorModel, ErrorModelError};
 use crate::io::{Command, Message, Reading, Refusal, RobotId, RobotIo};
 use crate::physics::{Hits, Physics};
-use crate::radio::{Destination, Radio, RadioConfig, RadioCounters, RadioError};
+use crate::radio::{Destination, Radio, RadioConfig, RadioCounters, RadioError, RadioEvent};
 use crate::rng::{Stream, StreamRng};
 use crate::world::{WorldError, WorldSpec};
 
@@ -440,6 +440,11 @@ impl Sim {
 
     pub fn radio_counters(&self) -> RadioCounters {
         self.radio.counters()
+    }
+
+    /// Every radio event so far. Ground truth (which copies were corrupted), hence the capability.
+    pub fn radio_events(&self, _: &TruthAccess) -> &[RadioEvent] {
+        self.radio.events()
     }
 
     /// Kills a robot: it stops answering commands and leaves the scene.
