@@ -151,8 +151,10 @@ fn y_range(fig: &Figure) -> (f64, f64) {
     if !lo.is_finite() || !hi.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = ((hi - lo) * 0.08).max(1e-6);
-    (lo - pad, hi + pad)
+    let span = (hi - lo).max(1e-6);
+    // Headroom for the legend at the upper left (two entries a series), so it covers no data.
+    let legend = 0.05 * (2 * fig.series.len()) as f64;
+    (lo - 0.08 * span, hi + (0.08 + legend) * span)
 }
 
 fn render(fig: &Figure) -> Result<String> {
