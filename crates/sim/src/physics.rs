@@ -184,14 +184,65 @@ impl Physics {
             stop_at_penetration: false,
             compute_impact_geometry_on_penetration: false,
         };
-        self.query(Hits::Everything, Some(robot))
+        let cast = self
+            .query(Hits::Everything, Some(robot))
             .cast_shape(
                 &Pose::translation(from.0, from.1),
                 Vector::new(dir.0, dir.1),
                 &Ball::new(radius),
                 options,
             )
-            .map(|(_, hit)| hit.time_of_impact)
+            .map(|(_, hit)| hit.time_of_impact);
+        // A disc that starts within `skin` of a collider (it stopped against it last move) can be
+        // missed by the cast even when it moves into that collider: the shape cast treats the
+        // start as a penetration and drops the hit. Then walk the motion in half-radius steps
+        // (a disc cannot pass a segment between two samples without overlapping it at one) and
+        // bisect for the last free distance before the first overlap.
+        if !self.disc_touches(
+            from.0,
+            from.1,
+            radius + 4.0 * skin,
+            Hits::Everything,
+            Some(robot),
+        ) {
+            return cast;
+        }
+        let end = cast.unwrap_or(max);
+        let overlaps = |t: f64| {
+            self.disc_touches(
+                from.0 + t * dir.0,
+                from.1 + t * dir.1,
+                radius,
+                Hits::Everything,
+                Some(robot),
+            )
+        };
+        if overlaps(0.0) {
+            return Some(0.0);
+        }
+        let step = 0.5 * radius;
+        let mut free = 0.0;
+        let blocked = loop {
+            if free >= end {
+                return cast;
+            }
+            let next = (free + step).min(end);
+            if overlaps(next) {
+                break next;
+            }
+            free = next;
+        };
+        let mut blocked = blocked;
+        // 48 halvings take any world-sized interval below 1e-12.
+        for _ in 0..48 {
+            let mid = 0.5 * (free + blocked);
+            if overlaps(mid) {
+                blocked = mid;
+            } else {
+                free = mid;
+            }
+        }
+        Some((free - skin).max(0.0))
     }
 
     /// Whether a disc at `(x, y)` would touch anything `hits` names, other than `except_robot`.
@@ -266,6 +317,26 @@ mod tests {
             p.cast_ray((50.0, 90.0), (0.0, 1.0), 5.0, Hits::Everything, None),
             None
         );
+    }
+
+    #[test]
+    fn a_disc_resting_against_a_wall_cannot_move_into_it() {
+        let p = scene();
+        // Walls of `scene()` bound [0, 100]²; rest a disc of radius 8 just above the floor's top
+        // (y = 1) and drive it down-left into the floor and along it.
+        // (The first case is a motion seen to go through the floor before the end check.)
+        let from = (24.34454233255137, 9.000001);
+        for dir in [
+            (-0.23759293023999825, -0.971364812776318),
+            (0.0, -1.0),
+            (0.6, -0.8),
+        ] {
+            let t = p
+                .cast_disc(0, from, 8.0, dir, 23.659158052402276, 1e-6)
+                .expect("the floor is in the way");
+            let y = from.1 + t * dir.1;
+            assert!(y >= 9.0 - 1e-9, "went into the floor: t {t}, y {y}");
+        }
     }
 
     #[test]
