@@ -22,6 +22,7 @@ use mdl_sim::radio::Destination;
 use mdl_sim::{Command, Reading};
 
 use crate::shell::RobotShell;
+use crate::tunnel::{is_tunnel_message, Tunnel};
 
 /// A planar pose: position and heading (radians, counter-clockwise from +x).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -49,8 +50,12 @@ pub struct AgentCounters {
     pub maps_received: u64,
     /// Tiles of received maps dropped as damaged (their previous content was kept).
     pub tiles_dropped: u64,
-    /// Messages that could not be read at all (damaged header).
+    /// Messages that could not be read at all (damaged header, damaged tunnel message).
     pub messages_unreadable: u64,
+    /// Tunnels this robot found and put on the team's queue (§3.3.1).
+    pub tunnels_found: u64,
+    /// Tunnels first learnt of from another robot's broadcast.
+    pub tunnels_heard: u64,
 }
 
 /// What an agent knows of its team (§3.2.4, Fig. 24): the newest local map received from each
@@ -63,6 +68,8 @@ struct Team {
     last_best: GlobalMap,
     /// Version counter of the maps this agent sends.
     version: u32,
+    /// The team's tunnel queue as this agent knows it, in the order it learnt of them.
+    tunnels: Vec<Tunnel>,
 }
 
 pub struct MappingAgent {
@@ -100,6 +107,7 @@ impl MappingAgent {
                 last_best: global.clone(),
                 global,
                 version: 0,
+                tunnels: Vec::new(),
             },
             corrected: raw.clone(),
             raw,
@@ -145,12 +153,47 @@ impl MappingAgent {
             shell.send(Destination::Broadcast, bytes);
             self.counters.maps_sent += 1;
         }
+        // The queue is shared by broadcast (§3.3.1); resending the tunnels this robot found with
+        // every map lets a robot that lost a copy, or joined late, still learn of them.
+        for t in self.team.tunnels.iter().filter(|t| t.finder == self.id) {
+            shell.send(Destination::Broadcast, t.encode());
+        }
+    }
+
+    /// The team's tunnels this agent knows of.
+    pub fn tunnels(&self) -> &[Tunnel] {
+        &self.team.tunnels
+    }
+
+    /// CheckForTunnels' EnQueue (§3.3.1): puts a tunnel this robot found on the queue unless it
+    /// is already there; it goes out with the next map broadcast. Returns whether it was new.
+    pub fn report_tunnel(&mut self, mut tunnel: Tunnel) -> bool {
+        tunnel.finder = self.id;
+        if self.team.tunnels.iter().any(|t| t.same_place(&tunnel)) {
+            return false;
+        }
+        self.team.tunnels.push(tunnel);
+        self.counters.tunnels_found += 1;
+        true
     }
 
     /// Reads every delivered map message, keeping the newest map of each robot; a damaged tile
     /// keeps that robot's previous content there.
     pub fn listen(&mut self, shell: &mut dyn RobotShell) {
         for m in shell.receive() {
+            if is_tunnel_message(&m.payload) {
+                match Tunnel::decode(&m.payload) {
+                    Some(t) if t.finder != self.id => {
+                        if !self.team.tunnels.iter().any(|q| q.same_place(&t)) {
+                            self.team.tunnels.push(t);
+                            self.counters.tunnels_heard += 1;
+                        }
+                    }
+                    Some(_) => {}
+                    None => self.counters.messages_unreadable += 1,
+                }
+                continue;
+            }
             let Ok(decoded) = decode(&m.payload) else {
                 self.counters.messages_unreadable += 1;
                 continue;

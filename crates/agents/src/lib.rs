@@ -10,6 +10,7 @@ pub mod programs;
 pub mod runner;
 pub mod scenario;
 pub mod shell;
+pub mod tunnel;
 
 pub use agent::{MappingAgent, Pose};
 pub use runner::{run, EndReason, MissionResult, PathSample, RobotResult};

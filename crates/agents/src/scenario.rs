@@ -12,6 +12,7 @@ use mdl_sim::radio::RadioConfig;
 use mdl_sim::world::{PaperShape, WorldSpec};
 use mdl_sim::{RobotDef, SimConfig, StartPose, WaypointConfig};
 
+use crate::programs::spacefill::SpaceFillParams;
 use crate::programs::{ProgramName, ProgramSpec};
 
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -434,26 +435,32 @@ impl Scenario {
         }
     }
 
-    /// A heterogeneous team (§3.3.1): a wall splits the world at x = 60, with a gap 10 wide in the
-    /// middle. The paper robot (radius 5) cannot pass it; a small robot (radius 2.5, shorter
-    /// sonars) can, so only it can map the east side. Not yet reliable: without §3.3.1's tunnel
-    /// queue the small robot finds its way through in only some seeds.
+    /// A heterogeneous team (§3.3.1): a wall splits the world at x = 60, with a gap 14 wide in the
+    /// middle. A large robot (radius 8) cannot pass it; a small robot (radius 2.5, shorter sonars)
+    /// can, so only it can map the east side, and the tunnel queue sends it there.
     pub fn heterogeneous_gap(seed: u64) -> Scenario {
         use mdl_sim::world::{ObstacleSpec, Shape};
         let mut world = WorldSpec::paper_three_objects();
-        // Two 4 × 44 walls, y in [1, 45] and [55, 99]: the gap is y in [45, 55].
-        world.obstacles = [23.0, 77.0]
+        // Two 4 × 42 walls, y in [1, 43] and [57, 99]: the gap is y in [43, 57].
+        world.obstacles = [22.0, 78.0]
             .iter()
             .map(|&y| ObstacleSpec {
                 shape: Shape::Rectangle {
                     width: 4.0,
-                    height: 44.0,
+                    height: 42.0,
                 },
                 x: 60.0,
                 y,
                 rotation_deg: 0.0,
             })
             .collect();
+        let large = RobotEntry {
+            body: Body {
+                radius: 8.0,
+                ..RobotEntry::paper(20.0, 30.0, 0.0).body
+            },
+            ..RobotEntry::paper(20.0, 30.0, 0.0)
+        };
         let small = RobotEntry {
             body: Body {
                 radius: 2.5,
@@ -469,8 +476,15 @@ impl Scenario {
             time_limit: 3000,
             tdt: "linear".into(),
             world,
-            robots: vec![RobotEntry::paper(20.0, 30.0, 0.0), small],
-            program: ProgramSpec::new(ProgramName::SpaceFill),
+            robots: vec![large, small],
+            program: ProgramSpec {
+                space_fill: SpaceFillParams {
+                    tunnel_probe_radius: 1.0,
+                    tunnel_wait: 20,
+                    ..SpaceFillParams::default()
+                },
+                ..ProgramSpec::new(ProgramName::SpaceFill)
+            },
             errors: ErrorModel::paper(0.0, 0.1),
             radio: RadioConfig::default(),
             waypoints: WaypointConfig {

@@ -44,8 +44,21 @@
 //! [`SpaceFillParams::idle_limit`] iterations in a row added nothing to the global map, so a sweep
 //! over space another robot has already mapped does not go on for ever.
 //!
-//! Singh and Fujimura's **tunnel queue** (CheckForTunnels, EnQueue; §3.3) is *not implemented*:
-//! the team is homogeneous here, so a passage too narrow for one robot is too narrow for all.
+//! 4. **Tunnels** (§3.3, CheckForTunnels and EnQueue): at every FindRegion the robot also plans
+//!    as if it were a small robot ([`SpaceFillParams::tunnel_probe_radius`]). When that finds a
+//!    frontier the robot's own body cannot reach by any way, the passage to it is a tunnel: the
+//!    robot puts it on the team's tunnel queue ([`MappingAgent::report_tunnel`]) with the widest
+//!    body that gets through on its map (a binary search over planning radii), its own radius,
+//!    and the first place on the small body's way where its own body does not fit; it opens onto
+//!    at least 100 unknown cells, or it is a pocket, not a tunnel. The queue travels by broadcast
+//!    with the maps. A robot smaller than a tunnel's finder is in tunnel exploration mode: it
+//!    goes to look at the tunnel once (its width on the finder's map is only a hint: echo arcs
+//!    narrow passages on maps), then its FindRegion first picks the frontier nearest, by path
+//!    length, to the tunnel (within [`SpaceFillParams::tunnel_reach`]), and only then the one
+//!    nearest to itself. A robot with nothing left to map first moves clear of the queued
+//!    tunnels, so it does not block the robot sent there, and while the team may still report
+//!    tunnels (it heard from someone) it waits up to [`SpaceFillParams::tunnel_wait`]
+//!    iterations, listening, before it finishes.
 //!
 //! Everything the program decides is from perceived values: the corrected pose
 //! ([`MappingAgent::pose`]), sonar ranges, encoder counts, waypoint answers and the global map.
@@ -60,6 +73,7 @@ use mdl_sim::rng::{Stream, StreamRng};
 use super::{Program, ProgramStatus};
 use crate::agent::MappingAgent;
 use crate::shell::RobotShell;
+use crate::tunnel::Tunnel;
 
 /// Parameters of the space-fill, world units unless a name says radii.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -96,6 +110,15 @@ pub struct SpaceFillParams {
     /// two or more of the four grid axes (a thin line in open space) is read as sonar smear, not
     /// an obstacle; 0 reads every occupied cell as one.
     pub smear_reach: f64,
+    /// Radius of the small body the tunnel check plans with; 0 turns the check off (a robot this
+    /// small or smaller never reports tunnels).
+    pub tunnel_probe_radius: f64,
+    /// In tunnel exploration mode, a frontier counts as the tunnel's when it is at most this far
+    /// (path length) from the tunnel's narrow place.
+    pub tunnel_reach: f64,
+    /// Iterations a robot with nothing left to map keeps listening for tunnels before it
+    /// finishes, when it has heard from a teammate; 0 finishes at once.
+    pub tunnel_wait: u32,
 }
 
 impl Default for SpaceFillParams {
@@ -115,6 +138,11 @@ impl Default for SpaceFillParams {
             segment_max: 20.0,
             max_backoffs: 3,
             smear_reach: 3.0,
+            // Off by default: Table 6 has no tunnel check, and a team of equal robots has no one to
+            // send through a tunnel (the paper's experiments are reproduced without it).
+            tunnel_probe_radius: 0.0,
+            tunnel_reach: 30.0,
+            tunnel_wait: 0,
         }
     }
 }
@@ -137,11 +165,19 @@ impl SpaceFillParams {
             ("fill_shift_radii", self.fill_shift_radii),
             ("gap", self.gap),
             ("segment_max", self.segment_max),
+            ("tunnel_reach", self.tunnel_reach),
             ("max_attempts", self.max_attempts as f64),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(invalid(field, v, "must be a finite number > 0"));
             }
+        }
+        if !(self.tunnel_probe_radius.is_finite() && self.tunnel_probe_radius >= 0.0) {
+            return Err(invalid(
+                "tunnel_probe_radius",
+                self.tunnel_probe_radius,
+                "must be a finite number >= 0",
+            ));
         }
         if !(self.smear_reach.is_finite() && self.smear_reach >= 0.0) {
             return Err(invalid(
@@ -164,7 +200,11 @@ enum Phase {
         segments: Vec<(f64, f64)>,
         /// Iterations left before the move is given up.
         budget: u32,
+        /// Going to look at a tunnel: the move succeeds on arrival at `goal`, a known cell.
+        visit: bool,
     },
+    /// Nothing left to map for this body: listening for a teammate's tunnel report.
+    WaitForTunnels,
     Done,
 }
 
@@ -191,6 +231,14 @@ pub struct SpaceFill {
     /// Iterations still to wait after a back-off.
     wait: u32,
     last_fix_waypoint: Option<u32>,
+    /// Iterations spent waiting for tunnels with nothing left to map (over the mission).
+    tunnel_waited: u32,
+    /// Narrow places of the tunnels this robot has gone to look at (or could not reach).
+    visited_tunnels: Vec<(f64, f64)>,
+    /// The cell of the tunnel looked at last: FindRegion tries the frontier nearest it first.
+    tunnel_cell: Option<(u32, u32)>,
+    /// The robot has moved clear of the queued tunnels (or found it need not) once.
+    cleared_tunnels: bool,
 }
 
 /// Index of the sonar nearest to `deg` degrees off the robot's heading, in a ring of `n`.
@@ -262,6 +310,44 @@ const STRAIGHT: u32 = 10;
 const DIAGONAL: u32 = 14;
 const ZONE_BLOCKED: u32 = 3;
 const ZONE_OCCUPIED: u32 = 10;
+
+/// Unknown cells a tunnel must lead to (4-connected, from its frontier cell) to be worth
+/// reporting: a pocket in a corner that only a small body reaches is not a tunnel.
+const MIN_TUNNEL_REGION: usize = 100;
+
+/// Whether at least `min` unknown cells are 4-connected to `start` through unknown cells.
+fn unknown_region_at_least(view: &MapView<'_>, start: (u32, u32), min: usize) -> bool {
+    let spec = view.spec;
+    let unknown = |c: (u32, u32)| view.known[spec.index(c.0, c.1)] == 0;
+    if !unknown(start) {
+        return false;
+    }
+    let mut seen = std::collections::BTreeSet::from([start]);
+    let mut queue = std::collections::VecDeque::from([start]);
+    while let Some((x, y)) = queue.pop_front() {
+        if seen.len() >= min {
+            return true;
+        }
+        let (x, y) = (x as i64, y as i64);
+        for (nx, ny) in [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)] {
+            if nx < 0 || ny < 0 || nx >= spec.width as i64 || ny >= spec.height as i64 {
+                continue;
+            }
+            let n = (nx as u32, ny as u32);
+            if unknown(n) && seen.insert(n) {
+                queue.push_back(n);
+            }
+        }
+    }
+    seen.len() >= min
+}
+
+/// Whether `c` lies within two cells of any of `cells`.
+fn near_any(cells: &[(u32, u32)], c: &(u32, u32)) -> bool {
+    cells
+        .iter()
+        .any(|f| (f.0 as i64 - c.0 as i64).abs() <= 2 && (f.1 as i64 - c.1 as i64).abs() <= 2)
+}
 
 impl<'a> Planner<'a> {
     /// `own` is the robot's own corrected map: what it has itself seen free is free for planning,
@@ -423,17 +509,34 @@ impl<'a> Planner<'a> {
     /// The frontier cell nearest by path length and the cell path to it, skipping cells near
     /// `excluded` ones.
     fn nearest_frontier(&self, excluded: &[(u32, u32)]) -> Option<Vec<(u32, u32)>> {
-        let near_failed = |c: &(u32, u32)| {
-            excluded.iter().any(|f| {
-                (f.0 as i64 - c.0 as i64).abs() <= 2 && (f.1 as i64 - c.1 as i64).abs() <= 2
-            })
-        };
         pathfinding::prelude::dijkstra(
             &self.start,
             |&c| self.neighbours(c),
-            |c| self.frontier(*c) && !near_failed(c),
+            |c| self.frontier(*c) && !near_any(excluded, c),
         )
         .map(|(path, _)| path)
+    }
+
+    /// The cell path from the start to `goal`, if the body can get there.
+    fn path_to(&self, goal: (u32, u32)) -> Option<Vec<(u32, u32)>> {
+        pathfinding::prelude::dijkstra(&self.start, |&c| self.neighbours(c), |&c| c == goal)
+            .map(|(path, _)| path)
+    }
+
+    /// The frontier cell nearest by path length to `from` (a cell the body fits on), at most
+    /// `max_cost` (in step-cost units) away, skipping cells near `excluded` ones.
+    fn frontier_near(
+        &self,
+        from: (u32, u32),
+        max_cost: u32,
+        excluded: &[(u32, u32)],
+    ) -> Option<(u32, u32)> {
+        // A body that does not fit at `from` cannot search from there.
+        self.through(from)?;
+        pathfinding::prelude::dijkstra_reach(&from, |&c| self.neighbours(c))
+            .take_while(|item| item.total_cost <= max_cost)
+            .map(|item| item.node)
+            .find(|c| self.frontier(*c) && !near_any(excluded, c))
     }
 
     /// Whether the straight line from `a` to `b` (world points) crosses only cells a path may run
@@ -476,6 +579,55 @@ impl<'a> Planner<'a> {
     }
 }
 
+/// CheckForTunnels on a map: for a body of `radius` at `from`, the tunnel to the frontier a
+/// body of `probe_radius` would map next, if this body cannot reach that frontier by any way
+/// and it opens onto a real unknown region. `finder` is left 0.
+fn find_tunnel(
+    view: MapView<'_>,
+    own: Option<MapView<'_>>,
+    from: (f64, f64),
+    radius: f64,
+    probe_radius: f64,
+    smear_reach: f64,
+    failed_goals: &[(u32, u32)],
+) -> Option<Tunnel> {
+    if probe_radius <= 0.0 || probe_radius >= radius {
+        return None;
+    }
+    let plan = |r: f64| Planner::new(view, own, r, smear_reach, from);
+    let path = plan(probe_radius).nearest_frontier(failed_goals)?;
+    let goal = *path.last().expect("a path has its goal");
+    let body = plan(radius);
+    if body.path_to(goal).is_some() || !unknown_region_at_least(&view, goal, MIN_TUNNEL_REGION) {
+        return None;
+    }
+    // The first place on the small body's way where this body does not fit (the start zone's
+    // leniency aside).
+    let narrow = path
+        .iter()
+        .copied()
+        .find(|&c| body.blocked[view.spec.index(c.0, c.1)])?;
+    // The widest planning radius that still reaches the goal, to a 32nd of the difference
+    // between the probe and the body.
+    let (mut fits, mut blocked) = (probe_radius, radius);
+    for _ in 0..5 {
+        let mid = 0.5 * (fits + blocked);
+        if plan(mid).path_to(goal).is_some() {
+            fits = mid;
+        } else {
+            blocked = mid;
+        }
+    }
+    let (x, y) = view.spec.cell_center(narrow.0, narrow.1);
+    Some(Tunnel {
+        finder: 0,
+        x,
+        y,
+        width: 2.0 * fits,
+        finder_radius: radius,
+    })
+}
+
 impl SpaceFill {
     pub fn new(p: SpaceFillParams, seed: u64, robot: u32) -> Self {
         let phase = if p.deploy_moves > 0 {
@@ -499,6 +651,10 @@ impl SpaceFill {
             backoffs: 0,
             wait: 0,
             last_fix_waypoint: None,
+            tunnel_waited: 0,
+            visited_tunnels: Vec::new(),
+            tunnel_cell: None,
+            cleared_tunnels: false,
         }
     }
 
@@ -690,18 +846,110 @@ impl SpaceFill {
         ProgramStatus::Running
     }
 
-    /// FindRegion: plans a path to the nearest reachable frontier cell and starts MoveTo; with
-    /// none left the map is complete.
-    fn find_region(&mut self, agent: &MappingAgent) -> ProgramStatus {
+    /// A move to the nearest place (by path) at least three radii plus the tunnel's width from
+    /// every queued tunnel, when the robot is nearer than that to one; `None` when it is clear
+    /// already or no such place is reachable.
+    fn clear_of_tunnels(&self, agent: &MappingAgent) -> Option<Phase> {
+        let radius = agent.spec().configs[0].radius;
+        let tunnels = agent.tunnels();
+        let pose = agent.pose();
+        let clear_of = |x: f64, y: f64| {
+            tunnels
+                .iter()
+                .all(|t| (t.x - x).hypot(t.y - y) >= 3.0 * radius + t.width)
+        };
+        if clear_of(pose.x, pose.y) {
+            return None;
+        }
+        let view = planning_map(agent);
+        let own = Some(agent.corrected_map().view());
+        let planner = Planner::new(view, own, radius, self.p.smear_reach, (pose.x, pose.y));
+        let spec = view.spec;
+        let (goal, _) =
+            pathfinding::prelude::dijkstra_reach(&planner.start, |&c| planner.neighbours(c))
+                .map(|item| item.node)
+                .filter(|&c| planner.through(c) == Some(1))
+                .map(|c| (c, spec.cell_center(c.0, c.1)))
+                .find(|&(_, (x, y))| clear_of(x, y))?;
+        let path = planner.path_to(goal)?;
+        let mut segments = planner.segments((pose.x, pose.y), &path, self.p.segment_max);
+        segments.reverse();
+        Some(Phase::MoveTo {
+            goal,
+            budget: 3 * segments.len() as u32 + 4,
+            segments,
+            visit: true,
+        })
+    }
+
+    /// CheckForTunnels (§3.3): a frontier a small body reaches but this robot's body cannot, by
+    /// any way, lies behind a tunnel. Returns it with the widest body that gets through and the
+    /// first place on the small body's way where this robot does not fit.
+    fn check_for_tunnel(&self, agent: &MappingAgent) -> Option<Tunnel> {
+        let pose = agent.pose();
+        let mut tunnel = find_tunnel(
+            planning_map(agent),
+            Some(agent.corrected_map().view()),
+            (pose.x, pose.y),
+            agent.spec().configs[0].radius,
+            self.p.tunnel_probe_radius,
+            self.p.smear_reach,
+            &self.failed_goals,
+        )?;
+        tunnel.finder = agent.id();
+        Some(tunnel)
+    }
+
+    /// FindRegion: plans a path to the nearest reachable frontier cell, first near a tunnel this
+    /// robot fits through, and starts MoveTo; with none left the map is complete (after waiting
+    /// for tunnels, in a team).
+    fn find_region(&mut self, agent: &mut MappingAgent) -> ProgramStatus {
+        if let Some(tunnel) = self.check_for_tunnel(agent) {
+            agent.report_tunnel(tunnel);
+        }
         let radius = agent.spec().configs[0].radius;
         let pose = agent.pose();
         let view = planning_map(agent);
         let own = Some(agent.corrected_map().view());
         let planner = Planner::new(view, own, radius, self.p.smear_reach, (pose.x, pose.y));
-        let planned = planner.nearest_frontier(&self.failed_goals).map(|path| {
-            let segments = planner.segments((pose.x, pose.y), &path, self.p.segment_max);
-            (*path.last().expect("a path has its goal"), segments)
+        // Tunnel exploration mode: go and look at a tunnel a larger teammate could not take;
+        // once there, map the frontier nearest to it first.
+        let unvisited = agent.tunnels().iter().find(|t| {
+            t.for_body(radius)
+                && !self
+                    .visited_tunnels
+                    .iter()
+                    .any(|&(x, y)| (t.x - x).hypot(t.y - y) < 1e-9)
         });
+        if let Some(t) = unvisited.copied() {
+            self.visited_tunnels.push((t.x, t.y));
+            if let Some(cell) = view.spec.cell_of(t.x, t.y) {
+                if let Some(path) = planner.path_to(cell) {
+                    let mut segments =
+                        planner.segments((pose.x, pose.y), &path, self.p.segment_max);
+                    segments.reverse();
+                    self.tunnel_cell = Some(cell);
+                    self.phase = Phase::MoveTo {
+                        goal: cell,
+                        budget: 3 * segments.len() as u32 + 4,
+                        segments,
+                        visit: true,
+                    };
+                    return ProgramStatus::Running;
+                }
+            }
+        }
+        let reach = (self.p.tunnel_reach / view.spec.resolution * STRAIGHT as f64).ceil() as u32;
+        let near_tunnel = self
+            .tunnel_cell
+            .and_then(|c| planner.frontier_near(c, reach, &self.failed_goals))
+            .and_then(|goal| planner.path_to(goal));
+        let planned = near_tunnel
+            .or_else(|| planner.nearest_frontier(&self.failed_goals))
+            .map(|path| {
+                let segments = planner.segments((pose.x, pose.y), &path, self.p.segment_max);
+                (*path.last().expect("a path has its goal"), segments)
+            });
         match planned {
             Some((goal, mut segments)) => {
                 segments.reverse();
@@ -710,20 +958,47 @@ impl SpaceFill {
                     goal,
                     segments,
                     budget,
+                    visit: false,
                 };
                 ProgramStatus::Running
             }
             None => {
-                self.phase = Phase::Done;
-                ProgramStatus::Done
+                self.tunnel_cell = None;
+                self.nothing_left(agent)
             }
         }
     }
 
+    /// Nothing left to map for this body. A robot parked in front of a tunnel would block the
+    /// smaller robot sent to it, so it first moves clear of every queued tunnel (once); in a
+    /// team it then listens a while for a tunnel report before it finishes.
+    fn nothing_left(&mut self, agent: &MappingAgent) -> ProgramStatus {
+        if !self.cleared_tunnels {
+            self.cleared_tunnels = true;
+            if let Some(phase) = self.clear_of_tunnels(agent) {
+                self.phase = phase;
+                return ProgramStatus::Running;
+            }
+        }
+        if !agent.heard_from().is_empty() && self.tunnel_waited < self.p.tunnel_wait {
+            self.tunnel_waited += 1;
+            self.phase = Phase::WaitForTunnels;
+            ProgramStatus::Running
+        } else {
+            self.phase = Phase::Done;
+            ProgramStatus::Done
+        }
+    }
+
     /// Ends a MoveTo: success when the goal became known, otherwise one more failed attempt.
-    fn finish_move_to(&mut self, agent: &MappingAgent, goal: (u32, u32)) -> ProgramStatus {
+    fn finish_move_to(
+        &mut self,
+        agent: &MappingAgent,
+        goal: (u32, u32),
+        arrived: bool,
+    ) -> ProgramStatus {
         let view = planning_map(agent);
-        if goal_known(agent, goal) {
+        if arrived || goal_known(agent, goal) {
             self.attempts = 0;
         } else {
             self.attempts += 1;
@@ -733,8 +1008,7 @@ impl SpaceFill {
         self.idle = 0;
         self.known_before = known_cells(&view);
         if self.attempts >= self.p.max_attempts {
-            self.phase = Phase::Done;
-            ProgramStatus::Done
+            self.nothing_left(agent)
         } else {
             self.phase = Phase::Fill;
             ProgramStatus::Running
@@ -751,17 +1025,23 @@ impl SpaceFill {
             goal,
             mut segments,
             budget,
+            visit,
         } = std::mem::replace(&mut self.phase, Phase::Fill)
         else {
             unreachable!("only called in MoveTo");
         };
         self.registry_point(agent, shell);
         agent.sonar(shell);
-        if goal_known(agent, goal) || budget == 0 {
-            return self.finish_move_to(agent, goal);
+        if visit && segments.is_empty() {
+            // At the tunnel, having looked: map what the close look opened up.
+            self.finish_move_to(agent, goal, true);
+            return self.find_region(agent);
+        }
+        if (!visit && goal_known(agent, goal)) || budget == 0 {
+            return self.finish_move_to(agent, goal, false);
         }
         let Some(&target) = segments.last() else {
-            return self.finish_move_to(agent, goal);
+            return self.finish_move_to(agent, goal, false);
         };
         let pose = agent.pose();
         let (dx, dy) = (target.0 - pose.x, target.1 - pose.y);
@@ -780,7 +1060,7 @@ impl SpaceFill {
                 // get clear of it and give up this region.
                 agent.move_by(shell, -0.5 * agent.spec().configs[0].radius);
                 agent.sonar(shell);
-                return self.finish_move_to(agent, goal);
+                return self.finish_move_to(agent, goal, false);
             }
         } else {
             self.backoffs = 0;
@@ -790,6 +1070,7 @@ impl SpaceFill {
             goal,
             segments,
             budget: budget - 1,
+            visit,
         };
         ProgramStatus::Running
     }
@@ -821,6 +1102,7 @@ impl Program for SpaceFill {
             }
             Phase::Fill => self.fill_step(agent, shell),
             Phase::MoveTo { .. } => self.move_to_step(agent, shell),
+            Phase::WaitForTunnels => self.find_region(agent),
             Phase::Done => ProgramStatus::Done,
         }
     }
@@ -851,6 +1133,83 @@ mod tests {
 
     fn frontier(m: &GlobalMap, smear: f64) -> Option<Vec<(u32, u32)>> {
         Planner::new(m.view(), None, 5.0, smear, (5.5, 20.5)).nearest_frontier(&[])
+    }
+
+    /// A wall across `open_map` at x = 20 (x in [20, 23]), solid but for a gap in y in [gap_lo,
+    /// gap_hi); everything east of the wall unknown.
+    fn wall_with_gap(gap_lo: u32, gap_hi: u32) -> GlobalMap {
+        let mut m = open_map();
+        for iy in 0..40 {
+            for ix in 20..40 {
+                let i = m.spec.index(ix, iy);
+                m.known[i] = 0;
+            }
+            if !(gap_lo..gap_hi).contains(&iy) {
+                for ix in 20..24 {
+                    set_occupied(&mut m, ix, iy);
+                }
+            }
+        }
+        for iy in gap_lo..gap_hi {
+            for ix in 20..24 {
+                m.known[m.spec.index(ix, iy)] = 1;
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn a_gap_too_narrow_for_the_body_is_a_tunnel_with_its_width() {
+        // A 10-cell gap: the probe (radius 1) gets through, a radius-8 body does not.
+        let m = wall_with_gap(15, 25);
+        let t = find_tunnel(m.view(), None, (8.5, 20.5), 8.0, 1.0, 0.0, &[]).expect("a tunnel");
+        // Cells are blocked within the radius of an occupied cell's centre, so a 10-cell gap
+        // passes planning radii up to 5 (cell centres 5 from the walls' rows 14 and 25).
+        assert!(
+            t.width > 8.0 && t.width <= 10.0,
+            "width {} of a 10-wide gap",
+            t.width
+        );
+        assert_eq!(t.finder_radius, 8.0);
+        assert!(t.for_body(2.5) && !t.for_body(8.0));
+        // The narrow place lies on the way to the gap, where the body stops fitting.
+        assert!(
+            t.x < 20.0 && t.x > 8.5 && (15.0..25.0).contains(&t.y),
+            "{t:?}"
+        );
+    }
+
+    #[test]
+    fn no_tunnel_where_the_body_fits_or_nothing_lies_behind() {
+        // A wide gap: the body gets through itself.
+        let m = wall_with_gap(8, 32);
+        assert_eq!(
+            find_tunnel(m.view(), None, (8.5, 20.5), 5.0, 1.0, 0.0, &[]),
+            None
+        );
+        // A narrow gap to a pocket of unknown cells too small to be a region.
+        let mut m = wall_with_gap(15, 25);
+        for iy in 0..40 {
+            for ix in 24..40 {
+                if !(18..22).contains(&iy) || ix > 26 {
+                    set_occupied(&mut m, ix, iy);
+                }
+            }
+        }
+        assert_eq!(
+            find_tunnel(m.view(), None, (8.5, 20.5), 8.0, 1.0, 0.0, &[]),
+            None
+        );
+        // The tunnel check is off with a zero probe, or a probe as large as the body.
+        let m = wall_with_gap(15, 25);
+        assert_eq!(
+            find_tunnel(m.view(), None, (8.5, 20.5), 8.0, 0.0, 0.0, &[]),
+            None
+        );
+        assert_eq!(
+            find_tunnel(m.view(), None, (8.5, 20.5), 8.0, 8.0, 0.0, &[]),
+            None
+        );
     }
 
     #[test]
