@@ -2,7 +2,6 @@
 //! library crates. Nothing here is needed to use the library.
 
 mod export;
-mod overrides;
 mod paint_example;
 mod plots;
 mod record;
@@ -14,6 +13,8 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
+use mdl_agents::overrides;
+use mdl_agents::PRESETS;
 use mdl_core::metrics::MapMetrics;
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::{Tdt, TdtKind};
@@ -167,48 +168,8 @@ fn clap_error(e: clap::Error) -> ExitCode {
 fn load_with(name: &str, set: &[String]) -> Result<mdl_agents::Scenario> {
     let overrides = overrides::parse_all(set)?;
     let s = load_scenario(name)?;
-    overrides::apply(&s, &overrides)
+    Ok(overrides::apply(&s, &overrides)?)
 }
-
-/// The shipped scenarios, by name.
-const PRESETS: [(&str, &str); 9] = [
-    (
-        "exp1-rectangle",
-        include_str!("../scenarios/paper/exp1-rectangle.toml"),
-    ),
-    (
-        "exp1-ellipse",
-        include_str!("../scenarios/paper/exp1-ellipse.toml"),
-    ),
-    (
-        "exp1-triangle",
-        include_str!("../scenarios/paper/exp1-triangle.toml"),
-    ),
-    (
-        "exp1-potato",
-        include_str!("../scenarios/paper/exp1-potato.toml"),
-    ),
-    (
-        "exp2-2robots-traction",
-        include_str!("../scenarios/paper/exp2-2robots-traction.toml"),
-    ),
-    (
-        "exp2-2robots-full",
-        include_str!("../scenarios/paper/exp2-2robots-full.toml"),
-    ),
-    (
-        "exp2-3robots-traction",
-        include_str!("../scenarios/paper/exp2-3robots-traction.toml"),
-    ),
-    (
-        "exp2-3robots-full",
-        include_str!("../scenarios/paper/exp2-3robots-full.toml"),
-    ),
-    (
-        "heterogeneous-gap",
-        include_str!("../scenarios/paper/heterogeneous-gap.toml"),
-    ),
-];
 
 fn load_scenario(name: &str) -> Result<mdl_agents::Scenario> {
     let text = match PRESETS.iter().find(|(n, _)| *n == name) {
@@ -247,7 +208,7 @@ fn run(cli: Cli) -> Result<()> {
                 let name = file.display().to_string();
                 let text = std::fs::read_to_string(&file)
                     .with_context(|| format!("cannot read grid file {name}"))?;
-                let g = sweep::GridFile::parse(&text, &name)?;
+                let g = mdl_agents::GridFile::parse(&text, &name)?;
                 let base = match file.parent().map(|d| d.join(&g.base)) {
                     Some(p) if !std::path::Path::new(&g.base).exists() && p.is_file() => {
                         load_scenario(&p.display().to_string())?
@@ -255,7 +216,10 @@ fn run(cli: Cli) -> Result<()> {
                     _ => load_scenario(&g.base)?,
                 };
                 let seeds = seeds.or(g.seeds).unwrap_or(30);
-                let rows = sweep::run_grid(&g, &base, seeds, threads, !quiet, &overrides)?;
+                let (bar, tick) = sweep::progress_bar(!quiet);
+                let rows = mdl_agents::run_grid(&g, &base, seeds, threads, &tick, &overrides);
+                bar.finish_and_clear();
+                let rows = rows?;
                 let tables = sweep::grid_report(&g, &rows, seeds);
                 println!("{tables}");
                 sweep::write_grid_outputs(&out, &g, &rows, &tables)?;
@@ -268,7 +232,10 @@ fn run(cli: Cli) -> Result<()> {
                 return Ok(());
             }
             let seeds = seeds.unwrap_or(30);
-            let rows = sweep::run_sweep(seeds, threads, !quiet, &overrides)?;
+            let (bar, tick) = sweep::progress_bar(!quiet);
+            let rows = mdl_agents::run_sweep(seeds, threads, &tick, &overrides);
+            bar.finish_and_clear();
+            let rows = rows?;
             let tables = sweep::report(&rows, seeds);
             println!("{tables}");
             sweep::write_outputs(&out, &rows, &tables)?;

@@ -12,7 +12,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, Context, Result};
 use plotters::prelude::*;
 
-use crate::sweep::{mean_ci, paper_value, RunRow, MOVEMENT_LEVELS};
+use mdl_agents::sweep::{RunRow, MOVEMENT_LEVELS};
+
+use crate::sweep::{mean_ci, paper_value};
 
 /// Colours of our series; the dissertation's series use the same colour with the blue channel one
 /// lower, so they can be found in the SVG text and dashed.

@@ -1,16 +1,24 @@
 //! `mdl-agents` owns the robot programs (object trace, wander, attracted wander), the MDL mapping
 //! agent that records every event as a Map Description Statement and corrects its own log at
-//! registry points, the scenario format and the mission runner. Programs see the world only through
-//! the robot I/O trait ([`shell::RobotShell`]), which returns perceived values; only the runner
-//! holds the simulation's ground-truth capability. This crate must never depend on the CLI, the
-//! viewer or the Python module.
+//! registry points, the scenario format with its overrides and shipped presets, the mission runner
+//! and sweeps of missions over seeds and scenario keys. Programs see the world only through the
+//! robot I/O trait ([`shell::RobotShell`]), which returns perceived values; only the runner holds
+//! the simulation's ground-truth capability. This crate must never depend on the CLI, the viewer or
+//! the Python module, nor on anything that prints or draws (progress bars, `anyhow`): front ends
+//! get typed errors and a progress callback.
 
 pub mod agent;
+pub mod overrides;
+pub mod presets;
 pub mod programs;
 pub mod runner;
 pub mod scenario;
 pub mod shell;
+pub mod sweep;
 
 pub use agent::{MappingAgent, Pose};
+pub use overrides::{Override, OverrideError};
+pub use presets::{preset, preset_names, PRESETS};
 pub use runner::{run, EndReason, MissionResult, RobotResult};
 pub use scenario::{Scenario, ScenarioError};
+pub use sweep::{run_grid, run_sweep, GridFile, GridRow, Progress, RunRow, SweepError};

@@ -1,5 +1,6 @@
-//! `--set key=value`: edits a scenario by a dotted path into its TOML form, then validates the
-//! result exactly like a scenario file (so unknown keys get the nearest valid key suggested).
+//! Scenario overrides (`--set key=value` on the command line, `Scenario.set(key, value)` in
+//! Python): edit a scenario by a dotted path into its TOML form, then validate the result exactly
+//! like a scenario file (so unknown keys get the nearest valid key suggested).
 //!
 //! The path walks tables by key and arrays by numeric index (`robots.0.start.x`); missing tables
 //! are created, and an index one past the end appends. The value is parsed as a TOML value
@@ -7,11 +8,50 @@
 //! taken as a bare string (`tdt=stepped`). An integer given where the scenario holds a float
 //! becomes that float.
 
-use anyhow::{anyhow, bail, Result};
-use mdl_agents::Scenario;
+use thiserror::Error;
 use toml::{Table, Value};
 
-/// One parsed `--set` argument.
+use crate::scenario::Scenario;
+
+/// Why an override was refused. The message has the command line's form (`--set `arg`: why`);
+/// other front ends (Python) build their own from the fields.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum OverrideError {
+    #[error("--set {}: {why}", blame(arg, with))]
+    Invalid {
+        /// The override to blame, as given (`key=value`).
+        arg: String,
+        /// Every override applied together with it, when there were several.
+        with: Vec<String>,
+        /// What is wrong, naming the key (one line).
+        why: String,
+    },
+    /// The scenario could not be turned into TOML and back (a bug, not bad input).
+    #[error("{0}")]
+    Internal(String),
+}
+
+impl OverrideError {
+    fn invalid(arg: &str, why: String) -> OverrideError {
+        OverrideError::Invalid {
+            arg: arg.to_string(),
+            with: Vec::new(),
+            why,
+        }
+    }
+}
+
+/// "`arg`", or "`arg` (with `a`, `b`)" when it was applied together with others.
+fn blame(arg: &str, with: &[String]) -> String {
+    if with.is_empty() {
+        format!("`{arg}`")
+    } else {
+        let all: Vec<String> = with.iter().map(|o| format!("`{o}`")).collect();
+        format!("`{arg}` (with {})", all.join(", "))
+    }
+}
+
+/// One parsed override.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
     /// The argument as given, for error messages.
@@ -21,19 +61,32 @@ pub struct Override {
 }
 
 impl Override {
-    pub fn parse(arg: &str) -> Result<Override> {
+    /// Parses `key=value`; the value is TOML, or the text itself as a string.
+    pub fn parse(arg: &str) -> Result<Override, OverrideError> {
         let Some((key, raw)) = arg.split_once('=') else {
-            bail!("--set `{arg}`: expected key=value, e.g. errors.movement_error=0.2");
+            return Err(OverrideError::invalid(
+                arg,
+                "expected key=value, e.g. errors.movement_error=0.2".into(),
+            ));
         };
+        Override::new(key, parse_value(raw.trim()), arg)
+    }
+
+    /// An override of the dotted `key` with an already typed `value`; `arg` is how the caller
+    /// wrote it, for error messages.
+    pub fn new(key: &str, value: Value, arg: &str) -> Result<Override, OverrideError> {
         let key = key.trim();
         let path: Vec<String> = key.split('.').map(|s| s.trim().to_string()).collect();
         if path.iter().any(String::is_empty) {
-            bail!("--set `{arg}`: `{key}` is not a dotted key path (empty part)");
+            return Err(OverrideError::invalid(
+                arg,
+                format!("`{key}` is not a dotted key path (empty part)"),
+            ));
         }
         Ok(Override {
             arg: arg.to_string(),
             path,
-            value: parse_value(raw.trim()),
+            value,
         })
     }
 }
@@ -48,14 +101,14 @@ fn parse_value(raw: &str) -> Value {
 }
 
 /// Parses every `--set` argument.
-pub fn parse_all(args: &[String]) -> Result<Vec<Override>> {
+pub fn parse_all(args: &[String]) -> Result<Vec<Override>, OverrideError> {
     args.iter().map(|a| Override::parse(a)).collect()
 }
 
 /// Sets `o.path` in `root` to `o.value`, creating tables as needed.
-fn set_path(root: &mut Table, o: &Override) -> Result<()> {
-    let fail = |at: usize, why: String| -> anyhow::Error {
-        anyhow!("--set `{}`: `{}` {why}", o.arg, o.path[..=at].join("."))
+fn set_path(root: &mut Table, o: &Override) -> Result<(), OverrideError> {
+    let fail = |at: usize, why: String| -> OverrideError {
+        OverrideError::invalid(&o.arg, format!("`{}` {why}", o.path[..=at].join(".")))
     };
     let last = o.path.len() - 1;
     let mut value = o.value.clone();
@@ -130,15 +183,15 @@ fn coerce(old: Option<&Value>, new: &mut Value) {
 fn apply_unchecked(
     scenario: &Scenario,
     overrides: &[Override],
-) -> Result<Result<Scenario, String>> {
-    let mut table: Table = scenario
-        .to_toml_string()
-        .parse()
-        .map_err(|e| anyhow!("cannot re-read the scenario as TOML: {e}"))?;
+) -> Result<Result<Scenario, String>, OverrideError> {
+    let mut table: Table = scenario.to_toml_string().parse().map_err(|e| {
+        OverrideError::Internal(format!("cannot re-read the scenario as TOML: {e}"))
+    })?;
     for o in overrides {
         set_path(&mut table, o)?;
     }
-    let text = toml::to_string(&table).map_err(|e| anyhow!("cannot write TOML: {e}"))?;
+    let text = toml::to_string(&table)
+        .map_err(|e| OverrideError::Internal(format!("cannot write TOML: {e}")))?;
     Ok(Scenario::from_toml_str(&text).map_err(|e| one_line(&e.to_string())))
 }
 
@@ -156,7 +209,7 @@ fn one_line(message: &str) -> String {
 
 /// Applies `overrides` to `scenario` and validates the result. On failure the error names the
 /// first `--set` argument after which the scenario no longer validates.
-pub fn apply(scenario: &Scenario, overrides: &[Override]) -> Result<Scenario> {
+pub fn apply(scenario: &Scenario, overrides: &[Override]) -> Result<Scenario, OverrideError> {
     if overrides.is_empty() {
         return Ok(scenario.clone());
     }
@@ -167,20 +220,16 @@ pub fn apply(scenario: &Scenario, overrides: &[Override]) -> Result<Scenario> {
                 .find(|&k| matches!(apply_unchecked(scenario, &overrides[..k]), Ok(Err(_))))
                 .map(|k| &overrides[k - 1])
                 .unwrap_or(&overrides[overrides.len() - 1]);
-            let args: Vec<String> = if overrides.len() == 1 {
-                vec![format!("`{}`", culprit.arg)]
+            let with = if overrides.len() == 1 {
+                Vec::new()
             } else {
-                vec![format!(
-                    "`{}` (with {})",
-                    culprit.arg,
-                    overrides
-                        .iter()
-                        .map(|o| format!("`{}`", o.arg))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )]
+                overrides.iter().map(|o| o.arg.clone()).collect()
             };
-            bail!("--set {}: {why}", args.join(""))
+            Err(OverrideError::Invalid {
+                arg: culprit.arg.clone(),
+                with,
+                why,
+            })
         }
     }
 }
@@ -194,7 +243,7 @@ mod tests {
         Scenario::paper_experiment_two(2, 0.0, 0.15, "linear", 0)
     }
 
-    fn set(args: &[&str]) -> Result<Scenario> {
+    fn set(args: &[&str]) -> Result<Scenario, OverrideError> {
         let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
         apply(&base(), &parse_all(&args)?)
     }

@@ -1,0 +1,463 @@
+//! Sweeps: the dissertation's experiments on the built-in scenarios ([`run_sweep`]) and
+//! user-defined grids of scenario keys × seeds ([`run_grid`]), run in parallel.
+//!
+//! Every paper mission is run once with the linear TDT and re-corrected with the stepped and the
+//! distance-scaled stepped TDTs (the same raw record, as §4.6 intends). Jobs are numbered before
+//! any thread starts and results are stored by job number, so the rows are the same for any thread
+//! count. Printing, files and progress bars belong to the front ends: they pass a progress
+//! callback and get typed errors.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use mdl_core::metrics::coverage_gain_pct;
+use mdl_core::tdt::{TdtError, TdtKind};
+use mdl_sim::world::PaperShape;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::overrides::{apply, Override, OverrideError};
+use crate::runner::{run, MissionResult};
+use crate::scenario::{Scenario, ScenarioError};
+
+/// Why a sweep or a grid file was refused or failed.
+#[derive(Debug, Error)]
+pub enum SweepError {
+    #[error(transparent)]
+    Override(#[from] OverrideError),
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Tdt(#[from] TdtError),
+    /// A grid point's overrides do not give a valid scenario.
+    #[error("grid point {point}")]
+    GridPoint {
+        point: usize,
+        #[source]
+        source: OverrideError,
+    },
+    /// A grid file that does not parse or is inconsistent; `why` names the line or the key.
+    #[error("grid file {file}: {why}")]
+    GridFile { file: String, why: String },
+}
+
+/// How far a sweep is: called once per finished mission, from the worker threads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Progress {
+    /// Missions finished so far (in no particular order of calls across threads).
+    pub done: usize,
+    pub total: usize,
+}
+
+/// A progress callback that ignores every report.
+pub fn no_progress(_: Progress) {}
+
+/// Movement error levels of both experiments.
+pub const MOVEMENT_LEVELS: [f64; 5] = [0.150, 0.175, 0.200, 0.225, 0.250];
+
+/// One cell of the sweep: an experiment at one error setting.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cell {
+    experiment: u8,
+    /// Experiment one's shape; `None` for experiment two.
+    shape: Option<PaperShape>,
+    robots: usize,
+    pos_rot: f64,
+    movement: f64,
+}
+
+impl Cell {
+    fn scenario(&self, seed: u64) -> Scenario {
+        match self.shape {
+            Some(shape) => {
+                Scenario::paper_experiment_one(shape, self.pos_rot, self.movement, "linear", seed)
+            }
+            None => Scenario::paper_experiment_two(
+                self.robots,
+                self.pos_rot,
+                self.movement,
+                "linear",
+                seed,
+            ),
+        }
+    }
+
+    fn shape_name(&self) -> &'static str {
+        match self.shape {
+            Some(PaperShape::Rectangle) => "rectangle",
+            Some(PaperShape::Ellipse) => "ellipse",
+            Some(PaperShape::Triangle) => "triangle",
+            Some(PaperShape::Potato) => "potato",
+            None => "three-objects",
+        }
+    }
+}
+
+/// One paper-sweep mission under one TDT.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunRow {
+    pub experiment: u8,
+    pub shape: &'static str,
+    pub robots: usize,
+    pub pos_rot_error: f64,
+    pub movement_error: f64,
+    pub seed: u64,
+    pub tdt: &'static str,
+    pub end: String,
+    pub ticks: u64,
+    /// Mean over the robots' local maps.
+    pub cov_raw: f64,
+    pub cov_corrected: f64,
+    pub gain_abs: f64,
+    pub gain_pct: f64,
+}
+
+fn cells() -> Vec<Cell> {
+    let mut v = Vec::new();
+    for shape in [
+        PaperShape::Rectangle,
+        PaperShape::Ellipse,
+        PaperShape::Triangle,
+    ] {
+        for pos_rot in [0.0, 2.0] {
+            for movement in MOVEMENT_LEVELS {
+                v.push(Cell {
+                    experiment: 1,
+                    shape: Some(shape),
+                    robots: 1,
+                    pos_rot,
+                    movement,
+                });
+            }
+        }
+    }
+    for pos_rot in [0.0, 2.0] {
+        for movement in MOVEMENT_LEVELS {
+            v.push(Cell {
+                experiment: 2,
+                shape: None,
+                robots: 2,
+                pos_rot,
+                movement,
+            });
+        }
+    }
+    v
+}
+
+const ENGINES: [(&str, TdtKind); 3] = [
+    ("linear", TdtKind::LINEAR),
+    ("stepped", TdtKind::Stepped),
+    ("scaled-stepped", TdtKind::ScaledStepped),
+];
+
+/// Raw and corrected paper coverage, each the mean over the robots' local maps.
+fn coverage(result: &MissionResult) -> (f64, f64) {
+    let n = result.robots.len() as f64;
+    let raw = result
+        .robots
+        .iter()
+        .map(|r| r.metrics_raw.paper_coverage)
+        .sum::<f64>()
+        / n;
+    let corrected = result
+        .robots
+        .iter()
+        .map(|r| r.metrics_corrected.paper_coverage)
+        .sum::<f64>()
+        / n;
+    (raw, corrected)
+}
+
+fn rows_of(cell: &Cell, seed: u64, mut result: MissionResult) -> Result<Vec<RunRow>, SweepError> {
+    let mut rows = Vec::new();
+    for (name, engine) in ENGINES {
+        // The mission ran with the linear TDT; only the other engines need a re-correction.
+        if result.tdt != name {
+            result.recorrect(&engine)?;
+        }
+        let (cov_raw, cov_corrected) = coverage(&result);
+        rows.push(RunRow {
+            experiment: cell.experiment,
+            shape: cell.shape_name(),
+            robots: cell.robots,
+            pos_rot_error: cell.pos_rot,
+            movement_error: cell.movement,
+            seed,
+            tdt: name,
+            end: format!("{:?}", result.end),
+            ticks: result.ticks,
+            cov_raw,
+            cov_corrected,
+            gain_abs: cov_raw - cov_corrected,
+            gain_pct: coverage_gain_pct(cov_raw, cov_corrected).unwrap_or(0.0),
+        });
+    }
+    Ok(rows)
+}
+
+/// Runs every cell for seeds `0..seeds` on `threads` threads (0 counts as 1).
+///
+/// `overrides` (`--set`) are applied to every scenario before it runs; they are checked on the
+/// first scenario before any thread starts.
+pub fn run_sweep(
+    seeds: u64,
+    threads: usize,
+    progress: &(dyn Fn(Progress) + Sync),
+    overrides: &[Override],
+) -> Result<Vec<RunRow>, SweepError> {
+    let jobs: Vec<(Cell, u64)> = cells()
+        .into_iter()
+        .flat_map(|c| (0..seeds).map(move |s| (c, s)))
+        .collect();
+    if let Some(&(cell, seed)) = jobs.first() {
+        apply(&cell.scenario(seed), overrides)?;
+    }
+    let per_job = run_jobs(&jobs, threads, progress, |&(cell, seed)| {
+        let s = apply(&cell.scenario(seed), overrides)?;
+        rows_of(&cell, seed, run(&s)?)
+    })?;
+    Ok(per_job.into_iter().flatten().collect())
+}
+
+/// Runs `f` on every job on `threads` threads and returns the results in job order (so the output
+/// does not depend on the thread count); the first failing job's error, in job order, is returned.
+pub fn run_jobs<J: Sync, R: Send, E: Send>(
+    jobs: &[J],
+    threads: usize,
+    progress: &(dyn Fn(Progress) + Sync),
+    f: impl Fn(&J) -> Result<R, E> + Sync,
+) -> Result<Vec<R>, E> {
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<R, E>>>> =
+        Mutex::new((0..jobs.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.max(1) {
+            scope.spawn(|| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(job) = jobs.get(k) else {
+                    break;
+                };
+                let r = f(job);
+                results.lock().expect("no thread panics holding it")[k] = Some(r);
+                progress(Progress {
+                    done: done.fetch_add(1, Ordering::Relaxed) + 1,
+                    total: jobs.len(),
+                });
+            });
+        }
+    });
+    results
+        .into_inner()
+        .expect("threads are done")
+        .into_iter()
+        .map(|r| r.expect("every job ran"))
+        .collect()
+}
+
+/// A user-defined sweep grid (`mdlsim sweep --grid FILE.toml`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridFile {
+    /// A preset name or a scenario file path (relative paths are tried from the grid file's
+    /// directory too).
+    pub base: String,
+    /// Seeds per grid point (0..N); `--seeds` overrides it. Default 30.
+    #[serde(default)]
+    pub seeds: Option<u64>,
+    /// TDTs every mission is (re-)corrected with; empty: the scenario's own `tdt`.
+    #[serde(default)]
+    pub tdts: Vec<String>,
+    /// The axes; the grid is their cartesian product (the first axis varies slowest).
+    #[serde(default)]
+    pub axis: Vec<Axis>,
+}
+
+/// One axis of a grid: a scenario key (as for `--set`) and the values it takes.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    pub key: String,
+    pub values: Vec<toml::Value>,
+}
+
+impl GridFile {
+    /// Parses and checks a grid file; errors are one line naming the file (`file`, as the user
+    /// knows it) and the line.
+    pub fn parse(text: &str, file: &str) -> Result<GridFile, SweepError> {
+        let fail = |why: String| SweepError::GridFile {
+            file: file.to_string(),
+            why,
+        };
+        let grid: GridFile = toml::from_str(text).map_err(|e| {
+            let at = e
+                .span()
+                .map(|s| {
+                    let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+                    format!("line {line}: ")
+                })
+                .unwrap_or_default();
+            let msg = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+            fail(format!("{at}{msg}"))
+        })?;
+        if grid.seeds == Some(0) {
+            return Err(fail("seeds must be at least 1, got 0".into()));
+        }
+        let mut seen = Vec::new();
+        for a in &grid.axis {
+            if a.values.is_empty() {
+                return Err(fail(format!("axis `{}` has no values", a.key)));
+            }
+            if a.key.trim() == "seed" {
+                return Err(fail(
+                    "axis `seed` is not allowed; seeds come from `seeds`".into(),
+                ));
+            }
+            if seen.contains(&a.key) {
+                return Err(fail(format!("axis `{}` is given twice", a.key)));
+            }
+            seen.push(a.key.clone());
+        }
+        for t in &grid.tdts {
+            if TdtKind::from_name(t).is_err() {
+                return Err(fail(format!(
+                    "tdts: `{t}` is not a TDT; valid names are {}",
+                    TdtKind::NAMES.join(", ")
+                )));
+            }
+        }
+        Ok(grid)
+    }
+
+    /// Every grid point: one value index per axis, the first axis varying slowest.
+    pub fn points(&self) -> Vec<Vec<usize>> {
+        let mut points = vec![Vec::new()];
+        for a in &self.axis {
+            points = points
+                .into_iter()
+                .flat_map(|p| {
+                    (0..a.values.len()).map(move |i| {
+                        let mut q = p.clone();
+                        q.push(i);
+                        q
+                    })
+                })
+                .collect();
+        }
+        points
+    }
+
+    /// The overrides of one grid point.
+    fn overrides(&self, point: &[usize]) -> Result<Vec<Override>, OverrideError> {
+        self.axis
+            .iter()
+            .zip(point)
+            .map(|(a, &i)| {
+                let v = &a.values[i];
+                let o = Override::parse(&format!("{}={}", a.key, value_text(v)))?;
+                Ok(Override {
+                    value: v.clone(),
+                    ..o
+                })
+            })
+            .collect()
+    }
+}
+
+/// A grid value as text: strings bare, everything else in TOML form.
+pub fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        v => v.to_string(),
+    }
+}
+
+/// One mission of a grid under one TDT.
+#[derive(Debug, Clone)]
+pub struct GridRow {
+    pub point: usize,
+    /// The value of each axis, in the grid file's order.
+    pub values: Vec<toml::Value>,
+    pub seed: u64,
+    pub tdt: String,
+    pub end: String,
+    pub ticks: u64,
+    pub cov_raw: f64,
+    pub cov_corrected: f64,
+    pub gain_abs: f64,
+    pub gain_pct: f64,
+}
+
+/// Runs every grid point × seeds `0..seeds` on `threads` threads (0 counts as 1). `set` overrides
+/// are applied to the base scenario before the point's own. Every point is checked before any
+/// thread starts.
+pub fn run_grid(
+    grid: &GridFile,
+    base: &Scenario,
+    seeds: u64,
+    threads: usize,
+    progress: &(dyn Fn(Progress) + Sync),
+    set: &[Override],
+) -> Result<Vec<GridRow>, SweepError> {
+    let points = grid.points();
+    let mut scenarios = Vec::new();
+    for (k, p) in points.iter().enumerate() {
+        let mut o = set.to_vec();
+        o.extend(grid.overrides(p)?);
+        let s = apply(base, &o).map_err(|source| SweepError::GridPoint { point: k, source })?;
+        scenarios.push(s);
+    }
+    let tdts: Vec<Option<(String, TdtKind)>> = if grid.tdts.is_empty() {
+        vec![None]
+    } else {
+        grid.tdts
+            .iter()
+            .map(|t| Ok(Some((t.clone(), TdtKind::from_name(t)?))))
+            .collect::<Result<_, TdtError>>()?
+    };
+    let jobs: Vec<(usize, u64)> = (0..points.len())
+        .flat_map(|k| (0..seeds).map(move |s| (k, s)))
+        .collect();
+    let per_job = run_jobs(
+        &jobs,
+        threads,
+        progress,
+        |&(k, seed)| -> Result<_, SweepError> {
+            let mut s = scenarios[k].clone();
+            s.seed = seed;
+            let mut result = run(&s)?;
+            let values: Vec<toml::Value> = grid
+                .axis
+                .iter()
+                .zip(&points[k])
+                .map(|(a, &i)| a.values[i].clone())
+                .collect();
+            let mut rows = Vec::new();
+            for t in &tdts {
+                let name = match t {
+                    Some((name, kind)) => {
+                        result.recorrect(kind)?;
+                        name.clone()
+                    }
+                    None => s.tdt.clone(),
+                };
+                let (cov_raw, cov_corrected) = coverage(&result);
+                rows.push(GridRow {
+                    point: k,
+                    values: values.clone(),
+                    seed,
+                    tdt: name,
+                    end: format!("{:?}", result.end),
+                    ticks: result.ticks,
+                    cov_raw,
+                    cov_corrected,
+                    gain_abs: cov_raw - cov_corrected,
+                    gain_pct: coverage_gain_pct(cov_raw, cov_corrected).unwrap_or(0.0),
+                });
+            }
+            Ok(rows)
+        },
+    )?;
+    Ok(per_job.into_iter().flatten().collect())
+}
