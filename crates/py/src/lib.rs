@@ -1,5 +1,743 @@
-//! `mdl-py` owns the pyo3 extension module `mdlsim`: scenarios, runs, maps as numpy arrays and
-//! sweeps for Python users. It is a thin binding over `mdl-agents` and `mdl-core` and must never be a
-//! dependency of them.
-//!
-//! Not built yet: this crate is a placeholder until its issue is worked.
+//! `mdl-py` owns the native half of the Python module `mdlsim` (`mdlsim._native`): scenarios,
+//! missions run with the GIL released, maps handed to numpy without per-call copies, a robot's
+//! statement log as columns, re-correction with another TDT, and sweeps through the engine of
+//! `mdl-agents`. The typed Python facade (`python/mdlsim/__init__.py`) gives these their public
+//! shape: map orientation, dtypes, the structured log array, DataFrames. This crate is a thin
+//! binding over `mdl-agents` and `mdl-core` and must never be a dependency of them; bad input from
+//! Python becomes `mdlsim.InputError` (a `ValueError`), never a panic.
+
+use std::error::Error as StdError;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use mdl_agents::overrides::{self, Override, OverrideError};
+use mdl_agents::sweep::{no_progress, value_text, GridFile, GridRow, RunRow, SweepError};
+use mdl_agents::{MissionResult, RobotResult, Scenario};
+use mdl_core::log::MdlLog;
+use mdl_core::metrics::{coverage_gain_pct, MapMetrics};
+use mdl_core::paint::{PaintMode, Painter};
+use mdl_core::tdt::TdtKind;
+use mdl_core::{ActionReaction, GridSpec, LocalMap, RobotSpec, TruthGrid};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+
+pyo3::create_exception!(
+    mdlsim,
+    InputError,
+    PyValueError,
+    "Bad input to mdlsim: an unknown preset, scenario key or TDT, or a value the scenario format \
+     refuses. The message names the key (or argument) and the value."
+);
+
+fn input_error(message: impl Into<String>) -> PyErr {
+    InputError::new_err(message.into())
+}
+
+/// An error and its sources as one line, skipping a source that repeats its parent's message.
+fn chain(e: &dyn StdError) -> String {
+    let mut out = e.to_string();
+    let mut last = out.clone();
+    let mut next = e.source();
+    while let Some(s) = next {
+        let text = s.to_string();
+        if text != last {
+            out.push_str(": ");
+            out.push_str(&text);
+        }
+        last = text;
+        next = s.source();
+    }
+    out
+}
+
+fn repr(value: &Bound<'_, PyAny>) -> String {
+    value
+        .repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "<unprintable>".into())
+}
+
+fn tdt_by_name(tdt: &str) -> PyResult<TdtKind> {
+    TdtKind::from_name(tdt).map_err(|_| {
+        input_error(format!(
+            "tdt = {tdt:?}: not a TDT; valid names are {}",
+            TdtKind::NAMES.join(", ")
+        ))
+    })
+}
+
+/// A Python value as a TOML value (what a scenario file could hold), naming `what` on failure.
+fn to_toml(value: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
+    use toml::Value;
+    let refuse = |why: &str| input_error(format!("{what} = {}: {why}", repr(value)));
+    // bool before int: Python's bool is an int.
+    if value.is_instance_of::<PyBool>() {
+        return Ok(Value::Boolean(value.extract()?));
+    }
+    if value.is_instance_of::<PyInt>() {
+        return value
+            .extract::<i64>()
+            .map(Value::Integer)
+            .map_err(|_| refuse("integer out of the 64-bit range"));
+    }
+    if value.is_instance_of::<PyFloat>() {
+        return Ok(Value::Float(value.extract()?));
+    }
+    if let Ok(s) = value.cast::<PyString>() {
+        return Ok(Value::String(s.to_str()?.to_string()));
+    }
+    if let Ok(d) = value.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (k, v) in d.iter() {
+            let Ok(k) = k.extract::<String>() else {
+                return Err(refuse("table keys must be strings"));
+            };
+            let inner = format!("{what}.{k}");
+            table.insert(k, to_toml(&v, &inner)?);
+        }
+        return Ok(Value::Table(table));
+    }
+    if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+        let mut items = Vec::new();
+        for (i, v) in value.try_iter()?.enumerate() {
+            items.push(to_toml(&v?, &format!("{what}[{i}]"))?);
+        }
+        return Ok(Value::Array(items));
+    }
+    // numpy scalars (np.float64 is a float already; np.int64, np.bool_ are not ints).
+    if value.hasattr("item")? && value.hasattr("dtype")? {
+        let item = value.call_method0("item")?;
+        if !item.is(value) {
+            return to_toml(&item, what);
+        }
+    }
+    if value.is_none() {
+        return Err(refuse("None is not a scenario value"));
+    }
+    Err(refuse(
+        "not a scenario value (use a bool, int, float, str, list or dict)",
+    ))
+}
+
+/// A TOML value as a Python object.
+fn from_toml<'py>(py: Python<'py>, value: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    use toml::Value;
+    Ok(match value {
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Integer(i) => i.into_pyobject(py)?.into_any(),
+        Value::Float(f) => f.into_pyobject(py)?.into_any(),
+        Value::Boolean(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Value::Datetime(d) => d.to_string().into_pyobject(py)?.into_any(),
+        Value::Array(a) => {
+            let list = PyList::empty(py);
+            for v in a {
+                list.append(from_toml(py, v)?)?;
+            }
+            list.into_any()
+        }
+        Value::Table(t) => {
+            let dict = PyDict::new(py);
+            for (k, v) in t {
+                dict.set_item(k, from_toml(py, v)?)?;
+            }
+            dict.into_any()
+        }
+    })
+}
+
+/// The override `key = value` from Python, checked as a key path.
+fn override_of(key: &str, value: &Bound<'_, PyAny>) -> PyResult<Override> {
+    let v = to_toml(value, key)?;
+    let arg = format!("{key}={}", value_text(&v));
+    Override::new(key, v, &arg).map_err(|e| override_error(key, value, &e))
+}
+
+fn override_error(key: &str, value: &Bound<'_, PyAny>, e: &OverrideError) -> PyErr {
+    match e {
+        OverrideError::Invalid { why, .. } => {
+            input_error(format!("cannot set `{key}` to {}: {why}", repr(value)))
+        }
+        OverrideError::Internal(why) => input_error(why.clone()),
+    }
+}
+
+/// A scenario by preset name or file path; `dir` is tried for a relative path that is not found
+/// as given (a grid file's directory).
+fn load_scenario(name: &str, dir: Option<&Path>) -> PyResult<Scenario> {
+    if let Some(s) = mdl_agents::preset(name) {
+        return s.map_err(|e| input_error(format!("preset {name}: {}", chain(&e))));
+    }
+    let given = PathBuf::from(name);
+    let path = if given.is_file() {
+        given
+    } else if let Some(p) = dir.map(|d| d.join(name)).filter(|p| p.is_file()) {
+        p
+    } else {
+        return Err(input_error(format!(
+            "`{name}` is neither a preset ({}) nor a scenario file",
+            mdl_agents::preset_names().join(", ")
+        )));
+    };
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| input_error(format!("cannot read scenario file {}: {e}", path.display())))?;
+    Scenario::from_toml_str(&text)
+        .map_err(|e| input_error(format!("scenario {}: {}", path.display(), chain(&e))))
+}
+
+/// A mission's setting: everything `run()` needs, as the scenario file format describes it.
+#[pyclass(name = "Scenario", module = "mdlsim._native")]
+#[derive(Clone)]
+struct PyScenario {
+    inner: Scenario,
+}
+
+#[pymethods]
+impl PyScenario {
+    /// Parses and validates a scenario file's text.
+    #[staticmethod]
+    fn from_toml(text: &str) -> PyResult<Self> {
+        Scenario::from_toml_str(text)
+            .map(|inner| PyScenario { inner })
+            .map_err(|e| input_error(format!("scenario: {}", chain(&e))))
+    }
+
+    /// Reads a scenario file (or a preset, by name).
+    #[staticmethod]
+    fn from_file(path: PathBuf) -> PyResult<Self> {
+        let name = path.to_string_lossy().to_string();
+        if !path.is_file() {
+            return Err(input_error(format!(
+                "path = {name:?}: no such scenario file"
+            )));
+        }
+        load_scenario(&name, None).map(|inner| PyScenario { inner })
+    }
+
+    /// A shipped scenario by name.
+    #[staticmethod]
+    fn preset(name: &str) -> PyResult<Self> {
+        match mdl_agents::preset(name) {
+            Some(s) => s
+                .map(|inner| PyScenario { inner })
+                .map_err(|e| input_error(format!("preset {name}: {}", chain(&e)))),
+            None => Err(input_error(format!(
+                "preset = {name:?}: not a preset; valid names are {}",
+                mdl_agents::preset_names().join(", ")
+            ))),
+        }
+    }
+
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.inner.seed
+    }
+
+    #[setter]
+    fn set_seed(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let seed = (!value.is_instance_of::<PyBool>())
+            .then(|| value.extract::<u64>().ok())
+            .flatten()
+            .ok_or_else(|| {
+                input_error(format!(
+                    "seed = {}: must be an integer from 0 to 2**64 - 1",
+                    repr(value)
+                ))
+            })?;
+        self.inner.seed = seed;
+        Ok(())
+    }
+
+    #[getter]
+    fn tdt(&self) -> String {
+        self.inner.tdt.clone()
+    }
+
+    #[getter]
+    fn robot_count(&self) -> usize {
+        self.inner.robots.len()
+    }
+
+    /// Sets one key (a dotted path as in docs/scenarios.md, arrays by index: `robots.0.start.x`)
+    /// and validates the whole scenario like a file; on failure nothing changes.
+    fn set(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let o = override_of(key, value)?;
+        self.inner =
+            overrides::apply(&self.inner, &[o]).map_err(|e| override_error(key, value, &e))?;
+        Ok(())
+    }
+
+    /// The scenario in the file format.
+    fn to_toml(&self) -> String {
+        self.inner.to_toml_string()
+    }
+
+    fn copy(&self) -> Self {
+        self.clone()
+    }
+
+    /// Runs the mission to its end with the GIL released.
+    fn run(&self, py: Python<'_>) -> PyResult<PyMission> {
+        let scenario = self.inner.clone();
+        let result = py
+            .detach(move || mdl_agents::run(&scenario))
+            .map_err(|e| input_error(format!("scenario {}: {}", self.inner.name, chain(&e))))?;
+        PyMission::new(py, &self.inner.name, result)
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.inner == other.inner
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario(name={:?}, seed={}, tdt={:?}, robots={})",
+            self.inner.name,
+            self.inner.seed,
+            self.inner.tdt,
+            self.inner.robots.len()
+        )
+    }
+}
+
+/// One band of a map as a numpy (height, width) array.
+type Band = Py<PyArray2<u8>>;
+
+/// A band as a (height, width) array, row 0 at y = origin (storage order; the facade flips).
+fn grid_array<'py>(py: Python<'py>, spec: &GridSpec, cells: Vec<u8>) -> PyResult<Band> {
+    let shape = [spec.height as usize, spec.width as usize];
+    Ok(cells.into_pyarray(py).reshape(shape)?.unbind())
+}
+
+fn json<T: serde::Serialize + ?Sized>(value: &T) -> PyResult<String> {
+    serde_json::to_string(value).map_err(|e| input_error(format!("cannot write JSON: {e}")))
+}
+
+/// One robot's share of a mission, its maps already numpy arrays.
+#[pyclass(name = "RobotResult", module = "mdlsim._native", frozen)]
+struct PyRobot {
+    #[pyo3(get)]
+    raw_occupancy: Band,
+    #[pyo3(get)]
+    raw_known: Band,
+    #[pyo3(get)]
+    corrected_occupancy: Band,
+    #[pyo3(get)]
+    corrected_known: Band,
+    #[pyo3(get)]
+    global_occupancy: Band,
+    #[pyo3(get)]
+    global_known: Band,
+    /// The global map against the truth, as `mdlsim export --map coverage` writes it.
+    #[pyo3(get)]
+    coverage: Band,
+    spec: RobotSpec,
+    log: MdlLog,
+    truth: Arc<TruthGrid>,
+    /// Metrics, counters and poses as JSON (the facade parses it once).
+    #[pyo3(get)]
+    summary_json: String,
+}
+
+/// Map-server coverage values of `export --map coverage`: agreement, disagreement, unknown.
+const COVERAGE_AGREE: u8 = 254;
+const COVERAGE_DISAGREE: u8 = 0;
+const COVERAGE_UNKNOWN: u8 = 205;
+
+fn coverage_cells(occupancy: &[u8], known: &[u8], truth: &TruthGrid) -> Vec<u8> {
+    occupancy
+        .iter()
+        .zip(known)
+        .zip(&truth.occupied)
+        .map(|((&o, &k), &t)| {
+            if k == 0 {
+                COVERAGE_UNKNOWN
+            } else if (o >= mdl_core::grid::OCCUPIED_THRESHOLD)
+                == (t >= mdl_core::grid::OCCUPIED_THRESHOLD)
+            {
+                COVERAGE_AGREE
+            } else {
+                COVERAGE_DISAGREE
+            }
+        })
+        .collect()
+}
+
+impl PyRobot {
+    fn new(py: Python<'_>, index: usize, r: RobotResult, truth: &Arc<TruthGrid>) -> PyResult<Self> {
+        let summary = serde_json::json!({
+            "robot": index,
+            "raw": r.metrics_raw,
+            "corrected": r.metrics_corrected,
+            "global": r.metrics_global,
+            "coverage_gain": r.coverage_gain(),
+            "counters": r.counters,
+            "finished": r.finished,
+            "true_pose": r.true_pose,
+            "believed_pose": r.believed_pose,
+            "statements": r.log.len(),
+        });
+        let spec = *r.raw.spec();
+        let coverage = coverage_cells(&r.global.occupancy, &r.global.known, truth);
+        Ok(PyRobot {
+            raw_occupancy: grid_array(py, &spec, r.raw.occupancy().to_vec())?,
+            raw_known: grid_array(py, &spec, r.raw.known().to_vec())?,
+            corrected_occupancy: grid_array(py, &spec, r.corrected.occupancy().to_vec())?,
+            corrected_known: grid_array(py, &spec, r.corrected.known().to_vec())?,
+            coverage: grid_array(py, &spec, coverage)?,
+            global_occupancy: grid_array(py, &r.global.spec, r.global.occupancy)?,
+            global_known: grid_array(py, &r.global.spec, r.global.known)?,
+            spec: r.spec,
+            log: r.log,
+            truth: Arc::clone(truth),
+            summary_json: json(&summary)?,
+        })
+    }
+}
+
+fn f64_column(py: Python<'_>, v: Vec<f64>) -> Py<PyAny> {
+    v.into_pyarray(py).into_any().unbind()
+}
+
+#[pymethods]
+impl PyRobot {
+    /// The statements as JSON, one object per statement in the layout of `mdl_core::Mds`.
+    fn statements_json(&self) -> PyResult<String> {
+        json(self.log.statements())
+    }
+
+    /// The fixes applied to the log as JSON (`mdl_core::log::AppliedFix`).
+    fn fixes_json(&self) -> PyResult<String> {
+        json(self.log.applied_fixes())
+    }
+
+    /// The log as columns (a dict of equally long numpy arrays and lists; see docs/python.md).
+    fn log_columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.log.len();
+        let ring = self
+            .log
+            .statements()
+            .iter()
+            .filter_map(|m| match &m.action_reaction {
+                Some(ActionReaction::SonarRing { ranges }) => Some(ranges.len()),
+                _ => None,
+            })
+            .max()
+            .unwrap_or(0);
+        let mut time = Vec::with_capacity(n);
+        let (mut x, mut y, mut theta) = (Vec::new(), Vec::new(), Vec::new());
+        let mut config = Vec::with_capacity(n);
+        let mut kind = Vec::with_capacity(n);
+        let mut brush = Vec::with_capacity(n);
+        let (mut commanded, mut reported) = (Vec::new(), Vec::new());
+        let mut waypoint = Vec::with_capacity(n);
+        let mut ranges = vec![f64::NAN; n * ring];
+        let (mut dx, mut dy, mut dtheta) = (Vec::new(), Vec::new(), Vec::new());
+        let mut own = Vec::with_capacity(n);
+        for (i, (m, c)) in self.log.corrected(0..n).enumerate() {
+            time.push(m.time.0);
+            let loc = m.position.location;
+            x.push(loc.map_or(f64::NAN, |l| l.x));
+            y.push(loc.map_or(f64::NAN, |l| l.y));
+            theta.push(m.position.rotation.unwrap_or(f64::NAN));
+            config.push(m.position.config.map_or(-1, |c| i32::from(c.0)));
+            let nan = f64::NAN;
+            let (k, cmd, rep, wp) = match &m.action_reaction {
+                None => ("none", nan, nan, -1),
+                Some(ActionReaction::Move {
+                    commanded,
+                    reported,
+                }) => ("move", *commanded, reported.unwrap_or(nan), -1),
+                Some(ActionReaction::Rotate {
+                    commanded,
+                    reported,
+                }) => ("rotate", *commanded, reported.unwrap_or(nan), -1),
+                Some(ActionReaction::SonarRing { ranges: r }) => {
+                    for (j, v) in r.iter().enumerate() {
+                        ranges[i * ring + j] = v.unwrap_or(f64::INFINITY);
+                    }
+                    ("sonar_ring", nan, nan, -1)
+                }
+                Some(ActionReaction::Laser { range, .. }) => {
+                    ("laser", nan, range.unwrap_or(f64::INFINITY), -1)
+                }
+                Some(ActionReaction::Contact { hit }) => {
+                    ("contact", nan, if *hit { 1.0 } else { 0.0 }, -1)
+                }
+                Some(ActionReaction::WaypointFix { answer }) => match answer {
+                    Some(a) => ("waypoint_fix", nan, a.range, i64::from(a.waypoint)),
+                    None => ("waypoint_fix", nan, nan, -1),
+                },
+                Some(ActionReaction::System { .. }) => ("system", nan, nan, -1),
+            };
+            kind.push(k);
+            commanded.push(cmd);
+            reported.push(rep);
+            waypoint.push(wp);
+            brush.push(
+                serde_json::to_value(m.brush.kind)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_string))
+                    .unwrap_or_default(),
+            );
+            dx.push(c.dx);
+            dy.push(c.dy);
+            dtheta.push(c.dtheta);
+            own.push(m.corfac.pose.is_some());
+        }
+        let d = PyDict::new(py);
+        d.set_item("time", time.into_pyarray(py))?;
+        d.set_item("x", f64_column(py, x))?;
+        d.set_item("y", f64_column(py, y))?;
+        d.set_item("theta", f64_column(py, theta))?;
+        d.set_item("config", config.into_pyarray(py))?;
+        d.set_item("kind", kind)?;
+        d.set_item("commanded", f64_column(py, commanded))?;
+        d.set_item("reported", f64_column(py, reported))?;
+        d.set_item("waypoint", waypoint.into_pyarray(py))?;
+        d.set_item("ranges", ranges.into_pyarray(py).reshape([n, ring])?)?;
+        d.set_item("brush", brush)?;
+        d.set_item("dx", f64_column(py, dx))?;
+        d.set_item("dy", f64_column(py, dy))?;
+        d.set_item("dtheta", f64_column(py, dtheta))?;
+        d.set_item("own_correction", PyArray1::from_vec(py, own))?;
+        Ok(d)
+    }
+
+    /// Re-corrects a copy of the log with another TDT and repaints it (GIL released): the
+    /// corrected occupancy and known bands (storage order) and their metrics as JSON. The raw
+    /// record and this robot's own maps do not change.
+    fn repaint<'py>(&self, py: Python<'py>, tdt: &str) -> PyResult<(Band, Band, String)> {
+        let engine = tdt_by_name(tdt)?;
+        let mut log = self.log.clone();
+        let spec = self.spec.clone();
+        let truth = Arc::clone(&self.truth);
+        let grid = truth.spec;
+        let painted = py.detach(move || -> Result<(LocalMap, MapMetrics), String> {
+            log.reapply(&engine).map_err(|e| chain(&e))?;
+            let painter = Painter::new(&spec).map_err(|e| chain(&e))?;
+            let mut map = LocalMap::new(grid).map_err(|e| chain(&e))?;
+            painter.paint_log(&log, PaintMode::Corrected, &mut map);
+            let metrics = MapMetrics::compute(map.view(), &truth).map_err(|e| chain(&e))?;
+            Ok((map, metrics))
+        });
+        let (map, metrics) = painted.map_err(|e| input_error(format!("tdt = {tdt:?}: {e}")))?;
+        Ok((
+            grid_array(py, &grid, map.occupancy().to_vec())?,
+            grid_array(py, &grid, map.known().to_vec())?,
+            json(&metrics)?,
+        ))
+    }
+}
+
+/// What a mission gave.
+#[pyclass(name = "MissionResult", module = "mdlsim._native", frozen)]
+struct PyMission {
+    #[pyo3(get)]
+    truth: Band,
+    #[pyo3(get)]
+    robots: Vec<Py<PyRobot>>,
+    /// Grid geometry: width, height, resolution (world units per cell), origin x, origin y.
+    #[pyo3(get)]
+    grid: (u32, u32, f64, f64, f64),
+    /// What ended the mission, ticks, seed, TDT, radio counters and per-robot metrics, as JSON.
+    #[pyo3(get)]
+    summary_json: String,
+}
+
+impl PyMission {
+    fn new(py: Python<'_>, name: &str, r: MissionResult) -> PyResult<Self> {
+        let (cov_raw, cov_corrected) = mean_coverage(&r);
+        let summary = serde_json::json!({
+            "scenario": name,
+            "seed": r.seed,
+            "tdt": r.tdt,
+            "end": r.end,
+            "ticks": r.ticks,
+            "radio": r.radio,
+            "cov_raw": cov_raw,
+            "cov_corrected": cov_corrected,
+            "gain_abs": cov_raw - cov_corrected,
+            "gain_pct": coverage_gain_pct(cov_raw, cov_corrected).ok(),
+        });
+        let truth = Arc::new(r.truth.clone());
+        let spec = r.truth.spec;
+        let robots = r
+            .robots
+            .into_iter()
+            .enumerate()
+            .map(|(i, x)| Py::new(py, PyRobot::new(py, i, x, &truth)?))
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(PyMission {
+            truth: grid_array(py, &spec, r.truth.occupied)?,
+            robots,
+            grid: (
+                spec.width,
+                spec.height,
+                spec.resolution,
+                spec.origin_x,
+                spec.origin_y,
+            ),
+            summary_json: json(&summary)?,
+        })
+    }
+}
+
+/// Raw and corrected paper coverage, each the mean over the robots' local maps (as the sweep).
+fn mean_coverage(r: &MissionResult) -> (f64, f64) {
+    let n = r.robots.len().max(1) as f64;
+    let raw = r
+        .robots
+        .iter()
+        .map(|x| x.metrics_raw.paper_coverage)
+        .sum::<f64>()
+        / n;
+    let cor = r
+        .robots
+        .iter()
+        .map(|x| x.metrics_corrected.paper_coverage)
+        .sum::<f64>()
+        / n;
+    (raw, cor)
+}
+
+/// The shipped scenario names.
+#[pyfunction]
+fn presets() -> Vec<&'static str> {
+    mdl_agents::preset_names()
+}
+
+/// The valid TDT names.
+#[pyfunction]
+fn tdt_names() -> Vec<&'static str> {
+    TdtKind::NAMES.to_vec()
+}
+
+/// A Python value (dict) as TOML text, for grids given as dicts.
+#[pyfunction]
+fn toml_text(value: &Bound<'_, PyAny>) -> PyResult<String> {
+    match to_toml(value, "grid")? {
+        toml::Value::Table(t) => toml::to_string(&t)
+            .map_err(|e| input_error(format!("grid: cannot write it as TOML: {e}"))),
+        _ => Err(input_error(format!(
+            "grid = {}: must be a dict (a grid file's tables)",
+            repr(value)
+        ))),
+    }
+}
+
+fn sweep_error(e: SweepError) -> PyErr {
+    match &e {
+        SweepError::Override(OverrideError::Invalid { arg, why, .. }) => {
+            input_error(format!("set: cannot apply `{arg}`: {why}"))
+        }
+        SweepError::GridPoint {
+            point,
+            source: OverrideError::Invalid { arg, why, .. },
+        } => input_error(format!("grid point {point}: cannot apply `{arg}`: {why}")),
+        _ => input_error(chain(&e)),
+    }
+}
+
+fn run_row<'py>(py: Python<'py>, r: &RunRow) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("experiment", r.experiment)?;
+    d.set_item("shape", r.shape)?;
+    d.set_item("robots", r.robots)?;
+    d.set_item("pos_rot_error", r.pos_rot_error)?;
+    d.set_item("movement_error", r.movement_error)?;
+    d.set_item("seed", r.seed)?;
+    d.set_item("tdt", r.tdt)?;
+    d.set_item("end", &r.end)?;
+    d.set_item("ticks", r.ticks)?;
+    d.set_item("cov_raw", r.cov_raw)?;
+    d.set_item("cov_corrected", r.cov_corrected)?;
+    d.set_item("gain_abs", r.gain_abs)?;
+    d.set_item("gain_pct", r.gain_pct)?;
+    Ok(d)
+}
+
+fn grid_row<'py>(py: Python<'py>, grid: &GridFile, r: &GridRow) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("point", r.point)?;
+    for (a, v) in grid.axis.iter().zip(&r.values) {
+        d.set_item(&a.key, from_toml(py, v)?)?;
+    }
+    d.set_item("seed", r.seed)?;
+    d.set_item("tdt", &r.tdt)?;
+    d.set_item("end", &r.end)?;
+    d.set_item("ticks", r.ticks)?;
+    d.set_item("cov_raw", r.cov_raw)?;
+    d.set_item("cov_corrected", r.cov_corrected)?;
+    d.set_item("gain_abs", r.gain_abs)?;
+    d.set_item("gain_pct", r.gain_pct)?;
+    Ok(d)
+}
+
+/// Runs a sweep with the GIL released and returns one dict per mission and TDT, the rows of
+/// `mdlsim sweep`'s runs.json. `grid_text` None runs the paper's experiments.
+#[pyfunction]
+#[pyo3(signature = (grid_text, grid_name, grid_dir, seeds, threads, set))]
+fn sweep<'py>(
+    py: Python<'py>,
+    grid_text: Option<&str>,
+    grid_name: &str,
+    grid_dir: Option<PathBuf>,
+    seeds: Option<u64>,
+    threads: usize,
+    set: Vec<(String, Bound<'py, PyAny>)>,
+) -> PyResult<Bound<'py, PyList>> {
+    if seeds == Some(0) {
+        return Err(input_error("seeds = 0: must be at least 1"));
+    }
+    if threads == 0 {
+        return Err(input_error("threads = 0: must be at least 1"));
+    }
+    let overrides = set
+        .iter()
+        .map(|(k, v)| override_of(k, v))
+        .collect::<PyResult<Vec<_>>>()?;
+    let rows = PyList::empty(py);
+    match grid_text {
+        None => {
+            let seeds = seeds.unwrap_or(30);
+            let result =
+                py.detach(|| mdl_agents::run_sweep(seeds, threads, &no_progress, &overrides));
+            for r in result.map_err(sweep_error)? {
+                rows.append(run_row(py, &r)?)?;
+            }
+        }
+        Some(text) => {
+            let grid = GridFile::parse(text, grid_name).map_err(sweep_error)?;
+            let base = load_scenario(&grid.base, grid_dir.as_deref())
+                .map_err(|e| input_error(format!("grid {grid_name}: base: {e}")))?;
+            let seeds = seeds.or(grid.seeds).unwrap_or(30);
+            let result = py.detach(|| {
+                mdl_agents::run_grid(&grid, &base, seeds, threads, &no_progress, &overrides)
+            });
+            for r in result.map_err(sweep_error)? {
+                rows.append(grid_row(py, &grid, &r)?)?;
+            }
+        }
+    }
+    Ok(rows)
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("InputError", m.py().get_type::<InputError>())?;
+    m.add_class::<PyScenario>()?;
+    m.add_class::<PyMission>()?;
+    m.add_class::<PyRobot>()?;
+    m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(tdt_names, m)?)?;
+    m.add_function(wrap_pyfunction!(toml_text, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    Ok(())
+}

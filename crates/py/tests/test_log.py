@@ -1,0 +1,110 @@
+"""The statement log as a structured array and as objects; re-correction with every TDT."""
+
+import numpy as np
+import pytest
+
+import mdlsim
+
+# The TDT names of mdl_core::tdt::TdtKind::NAMES, written out here so a renamed or dropped engine
+# fails this suite.
+TDTS = ["linear", "linear-positions", "stepped", "scaled-stepped", "log"]
+
+
+def paper_coverage(occupancy, known, truth):
+    """Eq. 36 with R = 2 in the paper's convention (255 free; unknown cells count as 0)."""
+    paper_map = np.where(known, 255 - occupancy.astype(np.int64), 0)
+    return float(np.abs(255 - truth.astype(np.int64) - paper_map).sum() / 255 * 2)
+
+
+def test_tdt_names_are_the_engines():
+    assert list(mdlsim.TDT_NAMES) == TDTS
+
+
+def test_log_is_a_structured_array_of_every_statement(potato):
+    r = potato.robots[0]
+    log = r.log
+    assert isinstance(log, np.ndarray) and log.dtype.names is not None
+    for field in ["time", "x", "y", "theta", "config", "kind", "commanded", "reported", "ranges",
+                  "waypoint", "brush", "dx", "dy", "dtheta", "own_correction"]:
+        assert field in log.dtype.names
+    assert log.dtype["time"] == np.uint64 and log.dtype["x"] == np.float64
+    assert len(log) == r.metrics["statements"] > 50
+    assert np.all(np.diff(log["time"].astype(np.int64)) >= 0)  # time order (Eq. 20)
+    kinds = set(log["kind"])
+    assert {"move", "rotate", "sonar_ring", "waypoint_fix"} <= kinds
+    counters = r.metrics["counters"]
+    assert (log["kind"] == "move").sum() == counters["moves"]
+    assert (log["kind"] == "sonar_ring").sum() == counters["scans"]
+    # Sonar rings have one range per sonar (8), +inf for "no echo"; other statements NaN.
+    rings = log[log["kind"] == "sonar_ring"]["ranges"]
+    assert rings.shape[1] == 8 and not np.isnan(rings).any()
+    assert np.isnan(log[log["kind"] == "move"]["ranges"]).all()
+    moves = log[log["kind"] == "move"]
+    assert np.all(moves["commanded"] > 0) and np.all(moves["brush"] == "footprint")
+
+
+def test_statements_as_objects_agree_with_the_array(potato):
+    r = potato.robots[0]
+    log, statements = r.log, r.statements()
+    assert len(statements) == len(log)
+    for s in statements[:: max(1, len(statements) // 40)]:
+        row = log[s.index]
+        assert s.time == row["time"] and s.kind == row["kind"]
+        assert s.x == pytest.approx(row["x"]) and s.theta == pytest.approx(row["theta"])
+        assert s.correction == pytest.approx((row["dx"], row["dy"], row["dtheta"]))
+        if s.kind == "move":
+            assert s.action["commanded"] == pytest.approx(row["commanded"])
+    fixes = r.fixes()
+    assert len(fixes) == r.metrics["counters"]["fixes"]
+    # A fix lands the corrected pose on the fixed one exactly.
+    for f in fixes:
+        at = f["point"]["at"]
+        assert log["x"][at] + log["dx"][at] == pytest.approx(f["point"]["fixed"]["x"])
+        assert log["y"][at] + log["dy"][at] == pytest.approx(f["point"]["fixed"]["y"])
+
+
+@pytest.mark.parametrize("tdt", TDTS)
+def test_repaint_with_every_tdt(potato, tdt):
+    r = potato.robots[0]
+    raw_before = np.array(r.local_map(corrected=False))
+    occ, known = r.repaint(tdt=tdt)
+    assert occ.shape == known.shape == potato.truth.shape
+    assert occ.dtype == np.uint8 and known.dtype == np.bool_
+    assert set(np.unique(occ)) <= {0, 255} and not occ[~known].any()
+    # Scores of the repainted map, computed here from the arrays.
+    metrics = r.rescore(tdt)
+    assert metrics["paper_coverage"] == pytest.approx(paper_coverage(occ, known, potato.truth))
+    assert metrics["known_cells"] == int(known.sum())
+    # The raw record is untouched.
+    assert np.array_equal(r.local_map(corrected=False), raw_before)
+
+
+def test_engines_differ_and_linear_reproduces_the_mission(potato):
+    r = potato.robots[0]
+    maps = {t: r.repaint(t)[0] for t in TDTS}
+    assert np.array_equal(maps["linear"], r.local_map(corrected=True))
+    assert np.array_equal(r.repaint("linear")[1], r.known(corrected=True))
+    assert len({m.tobytes() for m in maps.values()}) >= 3
+    assert not np.array_equal(maps["stepped"], r.local_map(corrected=False))
+
+
+@pytest.mark.parametrize("tdt", ["stepped", "scaled-stepped", "log"])
+def test_recorrecting_afterwards_equals_correcting_during_the_mission(tdt):
+    # The trace's moves do not depend on the corrections, so the raw record is the same under any
+    # TDT; correcting it afterwards must then give the map the mission painted with that TDT.
+    for seed in range(3):
+        sc = mdlsim.preset("exp1-triangle")
+        sc.seed = seed
+        linear = sc.run().robots[0]
+        other = sc.copy().set("tdt", tdt).run().robots[0]
+        assert np.array_equal(linear.local_map(corrected=False), other.local_map(corrected=False))
+        occ, known = linear.repaint(tdt)
+        assert np.array_equal(occ, other.local_map(corrected=True))
+        assert np.array_equal(known, other.known(corrected=True))
+
+
+def test_reported_cov_is_eq_36_of_the_arrays(team):
+    for r in team.robots:
+        for corrected, band in ((False, "raw"), (True, "corrected")):
+            cov = paper_coverage(r.local_map(corrected), r.known(corrected), team.truth)
+            assert r.metrics[band]["paper_coverage"] == pytest.approx(cov)
