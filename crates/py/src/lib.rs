@@ -31,8 +31,21 @@ pyo3::create_exception!(
      refuses. The message names the key (or argument) and the value."
 );
 
+/// An [`InputError`] with a one-line message: a TOML error's quoted source lines are dropped,
+/// keeping where (its first line) and what (its last line).
 fn input_error(message: impl Into<String>) -> PyErr {
-    InputError::new_err(message.into())
+    let message = message.into();
+    let lines: Vec<&str> = message
+        .lines()
+        .map(str::trim_end)
+        .filter(|l| !l.trim().is_empty())
+        .collect();
+    let one_line = match lines.as_slice() {
+        [] => String::new(),
+        [only] => only.to_string(),
+        [first, .., last] => format!("{first}: {}", last.trim()),
+    };
+    InputError::new_err(one_line)
 }
 
 /// An error and its sources as one line, skipping a source that repeats its parent's message.
