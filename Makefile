@@ -1,7 +1,7 @@
 # `make test` is the README's test command and what CI runs: everything a fresh machine needs.
-.PHONY: test fmt lint wasm unit bench
+.PHONY: test fmt lint wasm unit python bench
 
-test: fmt lint wasm unit
+test: fmt lint wasm unit python
 
 fmt:
 	cargo fmt --all -- --check
@@ -16,6 +16,10 @@ wasm:
 
 unit:
 	cargo test --workspace
+
+# The Python module: a fresh venv, maturin/numpy/pytest, `maturin develop`, the pytest suite.
+python:
+	scripts/test-python.sh
 
 bench:
 	cargo bench --bench painter --bench fusion --bench sim --bench mission

@@ -1,0 +1,54 @@
+"""Run a shipped scenario and draw robot 0's raw and corrected local maps beside the truth.
+
+    pip install matplotlib            # only for this example
+    python examples/python/quickstart.py [OUT.png]
+
+Writes docs/python-quickstart.png by default (the image in docs/python.md).
+"""
+
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, no display needed
+import matplotlib.pyplot as plt
+import numpy as np
+
+import mdlsim
+
+out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parents[2] / "docs" / "python-quickstart.png"
+
+sc = mdlsim.preset("exp1-potato")  # one robot traces a potato; full error set (Pos/Rot 2/2, MovE 0.25)
+sc.seed = 3
+res = sc.run()
+robot = res.robots[0]
+m = robot.metrics
+
+
+def picture(occupancy: np.ndarray, known: np.ndarray) -> np.ndarray:
+    """Grey unknown, white free, black occupied — the CLI's picture colours."""
+    return np.where(known, 255 - occupancy, 150).astype(np.uint8)
+
+
+panels = [
+    ("raw", picture(robot.local_map(corrected=False), robot.known(corrected=False)),
+     f"raw local map\nCov {m['raw']['paper_coverage']:.0f}, obstacle error {m['raw']['mean_obstacle_distance']:.2f}"),
+    ("corrected", picture(robot.local_map(corrected=True), robot.known(corrected=True)),
+     f"corrected (linear TDT)\nCov {m['corrected']['paper_coverage']:.0f}, obstacle error {m['corrected']['mean_obstacle_distance']:.2f}"),
+    ("truth", 255 - res.truth, "truth"),
+]
+fig, axes = plt.subplots(1, 3, figsize=(12, 4.4), constrained_layout=True)
+for ax, (_, image, title) in zip(axes, panels):
+    # Row 0 is the top of the world, so imshow's default origin="upper" draws it north up.
+    ax.imshow(image, cmap="gray", vmin=0, vmax=255, extent=res.grid.extent, interpolation="nearest")
+    ax.set_title(title, fontsize=10)
+    ax.set_xlabel("x")
+axes[0].set_ylabel("y")
+fig.suptitle(
+    f"{sc.name}, seed {sc.seed}: robot 0 (lower Cov is better; obstacle error in world units)",
+    fontsize=11,
+)
+out.parent.mkdir(parents=True, exist_ok=True)
+fig.savefig(out, dpi=90)
+print(f"Cov raw {m['raw']['paper_coverage']:.0f} -> corrected {m['corrected']['paper_coverage']:.0f}; wrote {out}")
