@@ -14,6 +14,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
+use mdl_agents::PRESETS;
 use mdl_core::metrics::MapMetrics;
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::{Tdt, TdtKind};
@@ -170,46 +171,6 @@ fn load_with(name: &str, set: &[String]) -> Result<mdl_agents::Scenario> {
     overrides::apply(&s, &overrides)
 }
 
-/// The shipped scenarios, by name.
-const PRESETS: [(&str, &str); 9] = [
-    (
-        "exp1-rectangle",
-        include_str!("../scenarios/paper/exp1-rectangle.toml"),
-    ),
-    (
-        "exp1-ellipse",
-        include_str!("../scenarios/paper/exp1-ellipse.toml"),
-    ),
-    (
-        "exp1-triangle",
-        include_str!("../scenarios/paper/exp1-triangle.toml"),
-    ),
-    (
-        "exp1-potato",
-        include_str!("../scenarios/paper/exp1-potato.toml"),
-    ),
-    (
-        "exp2-2robots-traction",
-        include_str!("../scenarios/paper/exp2-2robots-traction.toml"),
-    ),
-    (
-        "exp2-2robots-full",
-        include_str!("../scenarios/paper/exp2-2robots-full.toml"),
-    ),
-    (
-        "exp2-3robots-traction",
-        include_str!("../scenarios/paper/exp2-3robots-traction.toml"),
-    ),
-    (
-        "exp2-3robots-full",
-        include_str!("../scenarios/paper/exp2-3robots-full.toml"),
-    ),
-    (
-        "heterogeneous-gap",
-        include_str!("../scenarios/paper/heterogeneous-gap.toml"),
-    ),
-];
-
 fn load_scenario(name: &str) -> Result<mdl_agents::Scenario> {
     let text = match PRESETS.iter().find(|(n, _)| *n == name) {
         Some((_, text)) => text.to_string(),
@@ -298,7 +259,7 @@ fn run(cli: Cli) -> Result<()> {
                 write_run_pictures(dir, &r)?;
             }
             if let Some(file) = &record {
-                record::write_recording(file, &r)?;
+                record::write_recording(file, &s, &r)?;
             }
             let robots: Vec<serde_json::Value> = r
                 .robots
