@@ -14,6 +14,7 @@
 //! | `/robot<i>/pose/believed` | the robot's belief of its pose, corrected by every fix so far, at tick 0 and at every tick it changed |
 //! | `/robot<i>/map/local_corrected`, `/robot<i>/map/global` | one `foxglove.Grid` snapshot at the last tick |
 //! | `/truth` | the ground truth as one `foxglove.Grid` at the last tick |
+//! | `/scenario` | the scenario the mission ran (TOML, overrides and seed applied) at tick 0, so a viewer can repaint the logs with each robot's sensor geometry |
 //! | `/radio/counters` | one message at the last tick with the radio's totals |
 //! | `/radio/events` | every send, and what happened to each copy: lost, out of range, or delivered (with the true corruption flag) |
 //!
@@ -27,7 +28,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use base64::Engine as _;
-use mdl_agents::MissionResult;
+use mdl_agents::{MissionResult, Scenario};
 use mdl_core::GridSpec;
 use mdl_sim::radio::{Destination, RadioEvent, RadioEventKind};
 use serde_json::{json, Value};
@@ -125,6 +126,19 @@ fn schema_believed() -> Value {
             "heading": {"type": "number", "description": "Radians, counter-clockwise from +x"},
         },
         "required": ["tick", "x", "y", "heading"],
+    })
+}
+
+fn schema_scenario() -> Value {
+    json!({
+        "title": "mdlsim.Scenario",
+        "description": "The scenario the mission ran, as TOML (overrides and seed applied)",
+        "type": "object",
+        "properties": {
+            "name": {"type": "string"},
+            "toml": {"type": "string", "description": "The scenario file format of docs/scenarios.md"},
+        },
+        "required": ["name", "toml"],
     })
 }
 
@@ -319,7 +333,7 @@ impl<W: std::io::Write + std::io::Seek> Recorder<W> {
 }
 
 /// Writes the mission as an MCAP file at `path`.
-pub fn write_recording(path: &Path, r: &MissionResult) -> Result<()> {
+pub fn write_recording(path: &Path, s: &Scenario, r: &MissionResult) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
@@ -337,6 +351,12 @@ pub fn write_recording(path: &Path, r: &MissionResult) -> Result<()> {
         pending: Vec::new(),
     };
     let end = r.ticks;
+    let scenario = rec.channel("/scenario", &schema_scenario())?;
+    rec.push(
+        scenario,
+        0,
+        json!({"name": s.name, "toml": s.to_toml_string()}),
+    );
     let grid = schema_grid();
     for (i, x) in r.robots.iter().enumerate() {
         let statements = rec.channel(&format!("/robot{i}/statements"), &schema_statement())?;

@@ -93,6 +93,7 @@ fn run_record_writes_mcap_matching_the_library_run() {
         ("/robot0/map/local_corrected", ("foxglove.Grid", 1)),
         ("/robot0/map/global", ("foxglove.Grid", 1)),
         ("/truth", ("foxglove.Grid", 1)),
+        ("/scenario", ("mdlsim.Scenario", 1)),
         ("/radio/counters", ("mdlsim.RadioCounters", 1)),
         ("/radio/events", ("mdlsim.RadioEvent", r.radio_events.len())),
     ]
