@@ -1,0 +1,162 @@
+//! Drives the viewer's UI as a person would (no display needed): run a preset, scrub time, switch
+//! corrections off and on, switch the TDT, and check that the coverage numbers shown are the ones
+//! the core library gives for the same maps, computed here independently of the viewer's code.
+
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use mdl_agents::{MissionResult, Scenario};
+use mdl_core::metrics::paper_coverage;
+use mdl_core::paint::{PaintMode, Painter};
+use mdl_core::tdt::TdtKind;
+use mdl_core::LocalMap;
+use mdl_viewer::ViewerApp;
+
+const PRESET: &str = "exp2-2robots-full";
+
+fn scenario() -> Scenario {
+    mdl_agents::preset(PRESET)
+        .expect("the preset exists")
+        .expect("the preset parses")
+}
+
+/// Cov of every robot's log in `r` painted in `mode`.
+fn coverages(r: &MissionResult, mode: PaintMode) -> Vec<f64> {
+    r.robots
+        .iter()
+        .map(|x| {
+            let painter = Painter::new(&x.spec).unwrap();
+            let mut map = LocalMap::new(*x.raw.spec()).unwrap();
+            painter.paint_log(&x.log, mode, &mut map);
+            paper_coverage(map.view(), &r.truth).unwrap()
+        })
+        .collect()
+}
+
+fn harness() -> Harness<'static, ViewerApp> {
+    Harness::builder()
+        .with_size([1600.0, 1000.0])
+        .with_max_steps(64)
+        .build_ui_state(
+            |ui, app: &mut ViewerApp| app.ui(ui),
+            ViewerApp::default()
+                .with_foreground_loads()
+                .with_paint_budget(u64::MAX),
+        )
+}
+
+/// Steps until the viewer has loaded and painted everything.
+fn settle(h: &mut Harness<'static, ViewerApp>) {
+    for _ in 0..200 {
+        h.run();
+        if !h.state().is_loading() && h.state().is_settled() {
+            h.run();
+            return;
+        }
+    }
+    panic!("the viewer did not settle");
+}
+
+/// Asserts the side panel shows robot `i`'s coverage as `cov`.
+fn assert_shown(h: &Harness<'static, ViewerApp>, i: usize, cov: f64, what: &str) {
+    let text = format!("robot {i}: Cov {cov:.1},");
+    assert!(
+        h.query_by_label_contains(&text).is_some(),
+        "{what}: expected `{text}` on screen; the viewer holds {:?}",
+        h.state().coverage(i)
+    );
+}
+
+#[test]
+fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
+    let full = mdl_agents::run(&scenario()).unwrap();
+    let robots = full.robots.len();
+    assert!(robots >= 2);
+    let mut h = harness();
+
+    // Load the preset through the UI.
+    h.get_by_label("Run preset").click();
+    settle(&mut h);
+    assert!(h.state().error().is_none(), "{:?}", h.state().error());
+    assert_eq!(
+        h.state().tick(),
+        full.ticks,
+        "a new mission opens at its end"
+    );
+
+    // At the end, corrected with the mission's own engine: the robots' final corrected logs.
+    let corrected = coverages(&full, PaintMode::Corrected);
+    let raw = coverages(&full, PaintMode::Raw);
+    for i in 0..robots {
+        assert_shown(&h, i, corrected[i], "end, corrected");
+    }
+    assert!(
+        (0..robots).any(|i| corrected[i] != raw[i]),
+        "the preset's corrections must change a map for this test to mean anything"
+    );
+
+    // Corrections off: the raw logs.
+    h.get_by_label("Corrections").click();
+    settle(&mut h);
+    for i in 0..robots {
+        assert_shown(&h, i, raw[i], "end, raw");
+    }
+
+    // Corrections on again, with the stepped engine: the same record re-corrected.
+    h.get_by_label("Corrections").click();
+    h.get_by_label("stepped").click();
+    settle(&mut h);
+    let mut stepped = full.clone();
+    stepped.recorrect(&TdtKind::Stepped).unwrap();
+    let stepped_cov = coverages(&stepped, PaintMode::Corrected);
+    for i in 0..robots {
+        assert_shown(&h, i, stepped_cov[i], "end, stepped");
+    }
+
+    // Back to linear, then scrub to the middle of the mission: the maps are what the robots had
+    // then, i.e. the logs of the same mission stopped just after that tick.
+    h.get_by_label("linear").click();
+    let mid = full.ticks / 2;
+    h.get_by_label("Tick").set_value_accesskit(mid as f64);
+    settle(&mut h);
+    assert_eq!(h.state().tick(), mid);
+    let mut short = scenario();
+    short.time_limit = mid + 1;
+    let then = mdl_agents::run(&short).unwrap();
+    let then_cov = coverages(&then, PaintMode::Corrected);
+    for i in 0..robots {
+        assert_shown(&h, i, then_cov[i], "middle, corrected");
+        assert_ne!(
+            then_cov[i], corrected[i],
+            "robot {i}'s map at tick {mid} must differ from its final map"
+        );
+    }
+    let then_raw = coverages(&then, PaintMode::Raw);
+    h.get_by_label("Corrections").click();
+    settle(&mut h);
+    for i in 0..robots {
+        assert_shown(&h, i, then_raw[i], "middle, raw");
+    }
+}
+
+#[test]
+fn a_bad_scenario_file_shows_an_error_instead_of_panicking() {
+    let mut h = harness();
+    h.state_mut().request(
+        mdl_viewer::LoadRequest::for_file("broken.toml", b"name = 3\n[world\n".to_vec()).unwrap(),
+    );
+    settle(&mut h);
+    let error = h.state().error().expect("an error is shown").to_string();
+    assert!(error.contains("broken.toml"), "{error}");
+    assert!(h.query_by_label_contains("Error: broken.toml").is_some());
+    assert!(h.state().mission().is_none());
+}
+
+#[test]
+fn a_file_that_is_neither_scenario_nor_recording_is_refused_with_a_reason() {
+    let err = mdl_viewer::LoadRequest::for_file("notes.txt", b"hello".to_vec())
+        .err()
+        .expect("refused");
+    assert!(err.contains(".toml") && err.contains(".mcap"), "{err}");
+    let err = mdl_viewer::recording::read("x.mcap", b"not mcap").unwrap_err();
+    assert!(err.contains("x.mcap"), "{err}");
+}
