@@ -40,16 +40,25 @@ fn robot_colour(i: usize) -> Color32 {
 
 /// What to load.
 pub enum LoadRequest {
-    Scenario { source: String, scenario: Scenario },
-    ScenarioText { source: String, text: String },
-    Recording { source: String, bytes: Vec<u8> },
+    Scenario {
+        source: String,
+        scenario: Box<Scenario>,
+    },
+    ScenarioText {
+        source: String,
+        text: String,
+    },
+    Recording {
+        source: String,
+        bytes: Vec<u8>,
+    },
 }
 
 impl LoadRequest {
     /// Runs or reads the mission. Errors are for the user: a bad file, a bad scenario.
     pub fn load(self) -> Result<Mission, String> {
         match self {
-            LoadRequest::Scenario { source, scenario } => Mission::run(&source, scenario),
+            LoadRequest::Scenario { source, scenario } => Mission::run(&source, *scenario),
             LoadRequest::ScenarioText { source, text } => {
                 let scenario =
                     Scenario::from_toml_str(&text).map_err(|e| format!("{source}: {e}"))?;
@@ -126,13 +135,17 @@ enum PanelKind {
     Coverage,
 }
 
+/// The cells the selected statement painted, keyed by (robot, statement, map version and mode),
+/// with its texture once drawn.
+type Footprint = ((usize, usize, u64), LocalMap, Option<TextureHandle>);
+
 /// A loaded mission and everything derived from it.
 struct Loaded {
     mission: Mission,
     maps: Vec<TimedMap>,
     coverage: Vec<Option<CoverageRow>>,
     textures: HashMap<(PanelKind, usize), (u64, TextureHandle)>,
-    footprint: Option<((usize, usize, u64), LocalMap, Option<TextureHandle>)>,
+    footprint: Option<Footprint>,
     global: Option<(Vec<u64>, GlobalMap)>,
 }
 
@@ -297,7 +310,7 @@ impl ViewerApp {
         match mdl_agents::preset(&self.preset) {
             Some(Ok(scenario)) => self.request(LoadRequest::Scenario {
                 source: self.preset.clone(),
-                scenario,
+                scenario: Box::new(scenario),
             }),
             Some(Err(e)) => self.status = Err(format!("preset {}: {e}", self.preset)),
             None => self.status = Err(format!("no preset named `{}`", self.preset)),
@@ -331,7 +344,13 @@ impl ViewerApp {
     fn install(&mut self, mission: Mission) {
         let mode = self.mode();
         let tdt = self.tdt();
-        let blank = LocalMap::new(mission.grid).expect("the mission's grid is valid");
+        let blank = match LocalMap::new(mission.grid) {
+            Ok(b) => b,
+            Err(e) => {
+                self.status = Err(format!("{}: {e}", mission.source));
+                return;
+            }
+        };
         let maps = mission
             .robots
             .iter()
@@ -651,14 +670,23 @@ impl ViewerApp {
         });
     }
 
-    fn robot_picker(ui: &mut egui::Ui, id: &str, robots: usize, value: &mut usize) {
+    /// A robot chooser named by the panel title `title` (for screen readers and UI tests).
+    fn robot_picker(
+        ui: &mut egui::Ui,
+        title: &egui::Response,
+        id: &str,
+        robots: usize,
+        value: &mut usize,
+    ) {
         egui::ComboBox::from_id_salt(id)
             .selected_text(format!("robot {value}"))
             .show_ui(ui, |ui| {
                 for i in 0..robots {
                     ui.selectable_value(value, i, format!("robot {i}"));
                 }
-            });
+            })
+            .response
+            .labelled_by(title.id);
     }
 
     fn map_panel(&mut self, ui: &mut egui::Ui, kind: PanelKind) {
@@ -668,17 +696,23 @@ impl ViewerApp {
                 ui.strong("Environment");
             }
             PanelKind::Local => {
-                ui.strong("Local map");
-                Self::robot_picker(ui, "local robot", robots, &mut self.local_robot);
+                let title = ui.strong("Local map");
+                Self::robot_picker(ui, &title, "local robot", robots, &mut self.local_robot);
                 ui.weak(if self.corrections { "corrected" } else { "raw" });
             }
             PanelKind::Global => {
-                ui.strong("Global map");
-                Self::robot_picker(ui, "global robot", robots, &mut self.global_robot);
+                let title = ui.strong("Global map");
+                Self::robot_picker(ui, &title, "global robot", robots, &mut self.global_robot);
             }
             PanelKind::Coverage => {
-                ui.strong("Coverage");
-                Self::robot_picker(ui, "coverage robot", robots, &mut self.coverage_robot);
+                let title = ui.strong("Coverage");
+                Self::robot_picker(
+                    ui,
+                    &title,
+                    "coverage robot",
+                    robots,
+                    &mut self.coverage_robot,
+                );
             }
         });
         let robot = match kind {
@@ -688,10 +722,7 @@ impl ViewerApp {
             PanelKind::Coverage => self.coverage_robot,
         };
         if kind == PanelKind::Global {
-            let note = match self.global_caption() {
-                Some(s) => s,
-                None => String::new(),
-            };
+            let note = self.global_caption().unwrap_or_default();
             ui.weak(note);
         }
         let Some(texture) = self.texture(ui.ctx(), kind, robot) else {
@@ -815,9 +846,12 @@ impl ViewerApp {
                                 .filter(|(_, v)| **v != 0)
                                 .map(|(j, _)| (AgentId(j as u32), l.maps[j].map()))
                                 .collect();
-                            Fusion::new().fuse(mission.grid, &maps).unwrap_or_else(|_| {
-                                GlobalMap::new(mission.grid).expect("valid grid")
-                            })
+                            // The maps share the mission's grid, so fusing them cannot fail on a
+                            // mission that opened; if it did, show nothing rather than panic.
+                            Fusion::new()
+                                .fuse(mission.grid, &maps)
+                                .or_else(|_| GlobalMap::new(mission.grid))
+                                .ok()?
                         }
                     };
                     l.global = Some((heard.clone(), global));
@@ -1107,8 +1141,14 @@ impl ViewerApp {
         let Some(l) = &self.loaded else { return };
         let robots = l.mission.robots.len();
         ui.horizontal(|ui| {
-            ui.strong("Statements");
-            Self::robot_picker(ui, "inspector robot", robots, &mut self.inspector_robot);
+            let title = ui.strong("Statements");
+            Self::robot_picker(
+                ui,
+                &title,
+                "inspector robot",
+                robots,
+                &mut self.inspector_robot,
+            );
         });
         ui.horizontal(|ui| {
             let label = ui.label("Filter");

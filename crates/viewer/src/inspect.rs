@@ -161,3 +161,48 @@ pub fn provenance(
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::Mission;
+
+    #[test]
+    fn the_last_statement_of_a_cells_provenance_wrote_what_the_map_holds() {
+        let s = mdl_agents::preset("exp2-2robots-full").unwrap().unwrap();
+        let m = Mission::run("test", s).unwrap();
+        let track = &m.robots[0];
+        let mut map = LocalMap::new(m.grid).unwrap();
+        let mode = PaintMode::Corrected;
+        track.painter.paint_log(&track.log, mode, &mut map);
+        let mut checked = 0;
+        for iy in (0..m.grid.height).step_by(7) {
+            for ix in (0..m.grid.width).step_by(7) {
+                let i = m.grid.index(ix, iy);
+                let p = provenance(
+                    &track.painter,
+                    &track.log,
+                    track.log.len(),
+                    mode,
+                    &m.grid,
+                    (ix, iy),
+                );
+                match p.last() {
+                    None => assert_eq!(map.known()[i], 0, "cell ({ix}, {iy})"),
+                    Some(last) => {
+                        assert_eq!(map.known()[i], 1, "cell ({ix}, {iy})");
+                        assert_eq!(last.value, map.occupancy()[i], "cell ({ix}, {iy})");
+                        checked += 1;
+                    }
+                }
+                // Every listed statement's footprint holds the cell.
+                if let Some(first) = p.first() {
+                    let f =
+                        footprint(&track.painter, &track.log, first.index, mode, m.grid).unwrap();
+                    assert_eq!(f.known()[i], 1);
+                }
+            }
+        }
+        assert!(checked > 20, "only {checked} painted cells sampled");
+    }
+}

@@ -61,7 +61,7 @@ fn grid(v: &Value, topic: &str) -> Result<(GridSpec, Vec<u8>, Vec<u8>), String> 
         .decode(data)
         .map_err(|e| format!("{topic}: field `data` is not base64: {e}"))?;
     let row = width.saturating_mul(2);
-    if row == 0 || data.len() as u64 % row != 0 {
+    if row == 0 || !(data.len() as u64).is_multiple_of(row) {
         return Err(format!(
             "{topic}: {} bytes of data do not make rows of {width} cells (2 bytes each)",
             data.len()

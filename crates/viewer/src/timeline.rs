@@ -240,3 +240,85 @@ fn paint_slices(
     }
     canvas.painted == target
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::Mission;
+
+    fn mission() -> Mission {
+        let s = mdl_agents::preset("exp2-2robots-full").unwrap().unwrap();
+        Mission::run("test", s).unwrap()
+    }
+
+    /// The map painted in one go from the log as the robot had it after `n` statements.
+    fn reference(m: &Mission, r: usize, n: usize, mode: PaintMode, tdt: &TdtKind) -> LocalMap {
+        let track = &m.robots[r];
+        let mut log = MdlLog::new();
+        let points = track.log.registry_points();
+        for (i, s) in track.log.statements()[..n].iter().enumerate() {
+            let mut s = s.clone();
+            s.corfac.pose = None;
+            log.append(s).unwrap();
+            for p in points.iter().filter(|p| p.at == i) {
+                log.apply_fix(p.at, p.fixed, tdt).unwrap();
+            }
+        }
+        let mut map = LocalMap::new(m.grid).unwrap();
+        track.painter.paint_log(&log, mode, &mut map);
+        map
+    }
+
+    #[test]
+    fn small_budgets_forward_backward_and_tdt_switches_end_on_the_reference_map() {
+        let m = mission();
+        let blank = LocalMap::new(m.grid).unwrap();
+        let linear = TdtKind::LINEAR;
+        let stepped = TdtKind::Stepped;
+        for (r, track) in m.robots.iter().enumerate() {
+            let len = track.log.len();
+            let mut t = TimedMap::new(blank.clone(), linear.clone(), PaintMode::Corrected);
+            let plan = [
+                (len, PaintMode::Corrected, &linear),
+                (len / 3, PaintMode::Corrected, &linear),
+                (len / 2, PaintMode::Raw, &linear),
+                (len * 2 / 3, PaintMode::Corrected, &stepped),
+                (len, PaintMode::Corrected, &stepped),
+                (len / 4, PaintMode::Corrected, &linear),
+            ];
+            for (n, mode, tdt) in plan {
+                t.set_target(track, n, mode, tdt);
+                // A tiny budget: many frames, each painting one slice.
+                let mut frames = 0;
+                while t.step(&track.painter, 1) {
+                    frames += 1;
+                    assert!(frames < 100_000, "the repaint never finishes");
+                }
+                assert!(t.is_settled());
+                assert_eq!(t.progress(), (n, n));
+                let want = reference(&m, r, n, mode, tdt);
+                assert_eq!(
+                    t.map(),
+                    &want,
+                    "robot {r}, {n} statements, {mode:?}, {tdt:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_whole_log_corrected_with_the_missions_engine_is_the_robots_corrected_log() {
+        let m = mission();
+        let blank = LocalMap::new(m.grid).unwrap();
+        for track in &m.robots {
+            let mut t = TimedMap::new(blank.clone(), m.tdt.clone(), PaintMode::Corrected);
+            t.set_target(track, track.log.len(), PaintMode::Corrected, &m.tdt);
+            t.finish(&track.painter);
+            let mut want = LocalMap::new(m.grid).unwrap();
+            track
+                .painter
+                .paint_log(&track.log, PaintMode::Corrected, &mut want);
+            assert_eq!(t.map(), &want);
+        }
+    }
+}

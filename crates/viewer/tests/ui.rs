@@ -2,7 +2,8 @@
 //! corrections off and on, switch the TDT, and check that the coverage numbers shown are the ones
 //! the core library gives for the same maps, computed here independently of the viewer's code.
 
-use egui_kittest::kittest::Queryable;
+use egui::accesskit::Role;
+use egui_kittest::kittest::{NodeT as _, Queryable};
 use egui_kittest::Harness;
 use mdl_agents::{MissionResult, Scenario};
 use mdl_core::metrics::paper_coverage;
@@ -56,21 +57,43 @@ fn settle(h: &mut Harness<'static, ViewerApp>) {
     panic!("the viewer did not settle");
 }
 
-/// Asserts the side panel shows robot `i`'s coverage as `cov`.
-fn assert_shown(h: &Harness<'static, ViewerApp>, i: usize, cov: f64, what: &str) {
-    let text = format!("robot {i}: Cov {cov:.1},");
-    assert!(
-        h.query_by_label_contains(&text).is_some(),
-        "{what}: expected `{text}` on screen; the viewer holds {:?}",
-        h.state().coverage(i)
-    );
+/// The side panel's line for robot `i` ("robot i: Cov …, known … cells, … agree").
+fn shown(h: &Harness<'static, ViewerApp>, i: usize) -> String {
+    let prefix = format!("robot {i}: Cov ");
+    h.query_by_label_contains(&prefix)
+        .and_then(|n| {
+            let n = n.accesskit_node();
+            n.label().or_else(|| n.value())
+        })
+        .unwrap_or_else(|| panic!("no coverage line for robot {i} on screen"))
+}
+
+/// Asserts the side panel shows every robot's coverage as `cov`, and, when `before` (the
+/// library's numbers for the previous screen) is given, that they differ from it for some robot as
+/// shown, so the step really changed what is on screen.
+fn assert_shown(h: &Harness<'static, ViewerApp>, cov: &[f64], before: Option<&[f64]>, what: &str) {
+    for (i, c) in cov.iter().enumerate() {
+        let line = shown(h, i);
+        let text = format!("robot {i}: Cov {c:.1},");
+        assert!(
+            line.starts_with(&text),
+            "{what}: expected `{text}…` on screen, it shows `{line}`"
+        );
+    }
+    if let Some(before) = before {
+        assert!(
+            cov.iter()
+                .zip(before)
+                .any(|(a, b)| format!("{a:.1}") != format!("{b:.1}")),
+            "{what}: the library's Cov {cov:?} shows as before ({before:?}), so this step tests nothing"
+        );
+    }
 }
 
 #[test]
 fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
     let full = mdl_agents::run(&scenario()).unwrap();
-    let robots = full.robots.len();
-    assert!(robots >= 2);
+    assert!(full.robots.len() >= 2);
     let mut h = harness();
 
     // Load the preset through the UI.
@@ -82,24 +105,21 @@ fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
         full.ticks,
         "a new mission opens at its end"
     );
+    assert_eq!(
+        scenario().tdt_kind().unwrap(),
+        TdtKind::LINEAR,
+        "the steps below assume the preset corrects with the linear TDT"
+    );
 
     // At the end, corrected with the mission's own engine: the robots' final corrected logs.
     let corrected = coverages(&full, PaintMode::Corrected);
-    let raw = coverages(&full, PaintMode::Raw);
-    for i in 0..robots {
-        assert_shown(&h, i, corrected[i], "end, corrected");
-    }
-    assert!(
-        (0..robots).any(|i| corrected[i] != raw[i]),
-        "the preset's corrections must change a map for this test to mean anything"
-    );
+    assert_shown(&h, &corrected, None, "end, corrected");
 
     // Corrections off: the raw logs.
     h.get_by_label("Corrections").click();
     settle(&mut h);
-    for i in 0..robots {
-        assert_shown(&h, i, raw[i], "end, raw");
-    }
+    let raw = coverages(&full, PaintMode::Raw);
+    assert_shown(&h, &raw, Some(&corrected), "end, raw");
 
     // Corrections on again, with the stepped engine: the same record re-corrected.
     h.get_by_label("Corrections").click();
@@ -108,34 +128,48 @@ fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
     let mut stepped = full.clone();
     stepped.recorrect(&TdtKind::Stepped).unwrap();
     let stepped_cov = coverages(&stepped, PaintMode::Corrected);
-    for i in 0..robots {
-        assert_shown(&h, i, stepped_cov[i], "end, stepped");
-    }
+    assert_shown(&h, &stepped_cov, Some(&raw), "end, stepped");
+    assert_shown(&h, &stepped_cov, Some(&corrected), "end, stepped vs linear");
 
     // Back to linear, then scrub to the middle of the mission: the maps are what the robots had
     // then, i.e. the logs of the same mission stopped just after that tick.
     h.get_by_label("linear").click();
+    settle(&mut h);
+    assert_shown(&h, &corrected, Some(&stepped_cov), "end, linear again");
     let mid = full.ticks / 2;
-    h.get_by_label("Tick").set_value_accesskit(mid as f64);
+    h.get_by_role_and_label(Role::Slider, "Tick")
+        .set_value_accesskit(mid as f64);
     settle(&mut h);
     assert_eq!(h.state().tick(), mid);
     let mut short = scenario();
     short.time_limit = mid + 1;
     let then = mdl_agents::run(&short).unwrap();
     let then_cov = coverages(&then, PaintMode::Corrected);
-    for i in 0..robots {
-        assert_shown(&h, i, then_cov[i], "middle, corrected");
-        assert_ne!(
-            then_cov[i], corrected[i],
-            "robot {i}'s map at tick {mid} must differ from its final map"
-        );
-    }
-    let then_raw = coverages(&then, PaintMode::Raw);
+    assert_shown(&h, &then_cov, Some(&corrected), "middle, corrected");
+
+    // At the middle, corrections off, then the stepped engine.
     h.get_by_label("Corrections").click();
     settle(&mut h);
-    for i in 0..robots {
-        assert_shown(&h, i, then_raw[i], "middle, raw");
-    }
+    let then_raw = coverages(&then, PaintMode::Raw);
+    assert_shown(&h, &then_raw, Some(&then_cov), "middle, raw");
+    h.get_by_label("Corrections").click();
+    h.get_by_label("stepped").click();
+    settle(&mut h);
+    let mut then_stepped = then.clone();
+    then_stepped.recorrect(&TdtKind::Stepped).unwrap();
+    let then_stepped_cov = coverages(&then_stepped, PaintMode::Corrected);
+    assert_shown(&h, &then_stepped_cov, Some(&then_raw), "middle, stepped");
+
+    // Scrub back to the end: the final stepped maps.
+    h.get_by_role_and_label(Role::Slider, "Tick")
+        .set_value_accesskit(full.ticks as f64);
+    settle(&mut h);
+    assert_shown(
+        &h,
+        &stepped_cov,
+        Some(&then_stepped_cov),
+        "end again, stepped",
+    );
 }
 
 #[test]
