@@ -18,9 +18,14 @@ use crate::mission::Mission;
 use crate::pictures;
 use crate::timeline::TimedMap;
 
-/// Cell writes the painter may spend per frame, over all robots: about a 60th of a second of
-/// painting on one core, so playing and scrubbing stay smooth on a 1000 × 1000 map.
+/// Cell writes the painter may spend per frame, over all robots: a few milliseconds of painting
+/// on one core, so playing and scrubbing stay smooth on a 1000 × 1000 map.
 pub const DEFAULT_PAINT_BUDGET: u64 = 6_000_000;
+
+/// Cells of coverage arithmetic per frame, as a fraction of the paint budget: scoring a map reads
+/// each cell three times (map, known, truth), so a third of the paint budget (two 1000 × 1000 maps
+/// a frame) costs about as much as the painting. Rows not refreshed in a frame wait for the next.
+const COVERAGE_SHARE_OF_BUDGET: u64 = 3;
 
 /// Robot colours for paths and markers.
 const ROBOT_COLOURS: [Color32; 8] = [
@@ -126,6 +131,27 @@ pub struct CoverageRow {
     pub agreeing_cells: usize,
 }
 
+impl CoverageRow {
+    /// Scores the shown map of `map` against the truth: Cov from mdl-core, and in one pass the
+    /// known cells and those agreeing with the truth (as the coverage map colours them).
+    fn score(map: &TimedMap, truth: &mdl_core::TruthGrid) -> CoverageRow {
+        let view = map.map().view();
+        let (mut known, mut agreeing) = (0usize, 0usize);
+        for ((&b1, &b2), &e) in view.occupancy.iter().zip(view.known).zip(&truth.occupied) {
+            if b2 != 0 {
+                known += 1;
+                agreeing += usize::from(pictures::agrees(b1, e));
+            }
+        }
+        CoverageRow {
+            version: map.version(),
+            paper_coverage: paper_coverage(view, truth).unwrap_or(f64::NAN),
+            known_cells: known,
+            agreeing_cells: agreeing,
+        }
+    }
+}
+
 /// A cell under the pointer or clicked, in one panel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum PanelKind {
@@ -147,6 +173,8 @@ struct Loaded {
     textures: HashMap<(PanelKind, usize), (u64, TextureHandle)>,
     footprint: Option<Footprint>,
     global: Option<(Vec<u64>, GlobalMap)>,
+    /// The robot whose coverage row is refreshed first next frame.
+    next_score: usize,
 }
 
 /// The viewer's state.
@@ -271,9 +299,12 @@ impl ViewerApp {
 
     /// Whether every robot's map shows the scrubbed time.
     pub fn is_settled(&self) -> bool {
-        self.loaded
-            .as_ref()
-            .is_none_or(|l| l.maps.iter().all(TimedMap::is_settled))
+        self.loaded.as_ref().is_none_or(|l| {
+            l.maps
+                .iter()
+                .zip(&l.coverage)
+                .all(|(m, c)| m.is_settled() && c.is_some_and(|c| c.version == m.version()))
+        })
     }
 
     fn mode(&self) -> PaintMode {
@@ -341,6 +372,18 @@ impl ViewerApp {
         self.tick = tick;
     }
 
+    /// Switches corrections on or off, as the Corrections checkbox does.
+    pub fn set_corrections(&mut self, on: bool) {
+        self.corrections = on;
+    }
+
+    /// Picks the TDT the maps are corrected with, as the TDT buttons do.
+    pub fn set_tdt(&mut self, name: &str) -> Result<(), String> {
+        TdtKind::from_name(name).map_err(|e| e.to_string())?;
+        self.tdt_name = name.to_string();
+        Ok(())
+    }
+
     fn install(&mut self, mission: Mission) {
         let mode = self.mode();
         let tdt = self.tdt();
@@ -388,6 +431,7 @@ impl ViewerApp {
             textures: HashMap::new(),
             footprint: None,
             global: None,
+            next_score: 0,
         });
     }
 
@@ -437,23 +481,29 @@ impl ViewerApp {
         let Some(l) = &mut self.loaded else { return };
         let robots = l.mission.robots.len().max(1) as u64;
         let mut busy = false;
-        for (i, (track, map)) in l.mission.robots.iter().zip(&mut l.maps).enumerate() {
+        for (track, map) in l.mission.robots.iter().zip(&mut l.maps) {
             map.set_target(track, track.statements_until(tick), mode, &tdt);
             busy |= map.step(&track.painter, budget / robots);
-            if map.is_settled() && l.coverage[i].is_none_or(|c| c.version != map.version()) {
-                let view = map.map().view();
-                let cov = paper_coverage(view, &l.mission.truth).unwrap_or(f64::NAN);
-                let known = view.known.iter().filter(|&&k| k != 0).count();
-                let agreeing = (0..view.known.len())
-                    .filter(|&c| pictures::agreement(view, &l.mission.truth, c) == Some(true))
-                    .count();
-                l.coverage[i] = Some(CoverageRow {
-                    version: map.version(),
-                    paper_coverage: cov,
-                    known_cells: known,
-                    agreeing_cells: agreeing,
-                });
+        }
+        // Score the settled maps whose rows are stale, round robin from where the last frame
+        // stopped, until this frame's share of the budget is spent (at least one map a frame).
+        let n = l.maps.len();
+        let mut spent = 0u64;
+        let share = budget / COVERAGE_SHARE_OF_BUDGET;
+        for k in 0..n {
+            let i = (l.next_score + k) % n;
+            let map = &l.maps[i];
+            if !map.is_settled() || l.coverage[i].is_some_and(|c| c.version == map.version()) {
+                continue;
             }
+            if spent > 0 && spent.saturating_add(l.mission.grid.cells() as u64) > share {
+                busy = true;
+                l.next_score = i;
+                break;
+            }
+            l.coverage[i] = Some(CoverageRow::score(map, &l.mission.truth));
+            spent = spent.saturating_add(l.mission.grid.cells() as u64);
+            l.next_score = (i + 1) % n;
         }
         if busy {
             ctx.request_repaint();
@@ -612,7 +662,9 @@ impl ViewerApp {
         ui.label(format!("Local maps, {mode}. Cov (Eq. 36) is lower-better."));
         if let Some(l) = &self.loaded {
             for (i, row) in l.coverage.iter().enumerate() {
-                let settled = l.maps[i].is_settled();
+                // Greyed while the map repaints or its numbers are from an earlier frame.
+                let settled =
+                    l.maps[i].is_settled() && row.is_some_and(|c| c.version == l.maps[i].version());
                 let text = match row {
                     Some(c) => format!(
                         "robot {i}: Cov {:.1}, known {} cells, {} agree",

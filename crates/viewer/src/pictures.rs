@@ -52,12 +52,14 @@ pub fn truth_image(truth: &TruthGrid) -> ColorImage {
     })
 }
 
+/// Whether a known cell of value `b1` agrees with the truth's value `truth` there.
+pub fn agrees(b1: u8, truth: u8) -> bool {
+    (b1 >= OCCUPIED_THRESHOLD) == (truth == OCCUPIED)
+}
+
 /// Whether a map agrees with the truth at cell `i`: `None` where it does not know the cell.
 pub fn agreement(map: MapView<'_>, truth: &TruthGrid, i: usize) -> Option<bool> {
-    (map.known[i] != 0).then(|| {
-        let mapped = map.occupancy[i] >= OCCUPIED_THRESHOLD;
-        mapped == (truth.occupied[i] == OCCUPIED)
-    })
+    (map.known[i] != 0).then(|| agrees(map.occupancy[i], truth.occupied[i]))
 }
 
 /// The coverage map of Fig. 46.

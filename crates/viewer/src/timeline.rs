@@ -10,8 +10,6 @@
 //! statements over the shown map; anything that changes an already painted statement's correction
 //! is repainted into a back buffer, and the shown map is swapped when that is complete.
 
-use std::ops::Range;
-
 use mdl_core::log::MdlLog;
 use mdl_core::paint::PaintMode;
 use mdl_core::tdt::TdtKind;
@@ -19,10 +17,7 @@ use mdl_core::LocalMap;
 
 use crate::mission::RobotTrack;
 
-/// Statements painted between two budget checks.
-const STATEMENTS_PER_SLICE: usize = 64;
-
-/// One robot's local map at a chosen statement count, painted in bounded slices.
+/// One robot's local map at a chosen statement count, painted within a budget per frame.
 #[derive(Debug, Clone)]
 pub struct TimedMap {
     tdt: TdtKind,
@@ -217,8 +212,9 @@ impl TimedMap {
     }
 }
 
-/// Paints slices of `canvas` towards `target` until the budget is spent. Returns whether the
-/// target was reached.
+/// Paints `canvas` towards `target` until the budget is spent, checking it after every statement
+/// (one sonar ring on a 1000 × 1000 map writes up to a few hundred thousand cells, so a frame
+/// overshoots its budget by at most that). Returns whether the target was reached.
 fn paint_slices(
     painter: &mdl_core::paint::Painter,
     log: &MdlLog,
@@ -228,15 +224,12 @@ fn paint_slices(
     budget: u64,
     spent: &mut u64,
 ) -> bool {
-    while canvas.painted < target {
-        let end = (canvas.painted + STATEMENTS_PER_SLICE).min(target);
-        let range: Range<usize> = canvas.painted..end;
-        let stats = painter.paint_range(log, range, mode, &mut canvas.map);
-        canvas.painted = end;
+    while canvas.painted < target && *spent < budget {
+        let i = canvas.painted;
+        let stats = painter.paint_range(log, i..i + 1, mode, &mut canvas.map);
+        canvas.painted = i + 1;
+        // A statement that paints nothing still costs its call.
         *spent = spent.saturating_add(stats.cells_written.max(1));
-        if *spent >= budget {
-            break;
-        }
     }
     canvas.painted == target
 }
@@ -288,7 +281,7 @@ mod tests {
             ];
             for (n, mode, tdt) in plan {
                 t.set_target(track, n, mode, tdt);
-                // A tiny budget: many frames, each painting one slice.
+                // A tiny budget: many frames, each painting one statement.
                 let mut frames = 0;
                 while t.step(&track.painter, 1) {
                     frames += 1;

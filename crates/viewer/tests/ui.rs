@@ -34,6 +34,11 @@ fn coverages(r: &MissionResult, mode: PaintMode) -> Vec<f64> {
 }
 
 fn harness() -> Harness<'static, ViewerApp> {
+    harness_with_budget(u64::MAX)
+}
+
+/// The viewer painting at most `budget` cell writes a frame.
+fn harness_with_budget(budget: u64) -> Harness<'static, ViewerApp> {
     Harness::builder()
         .with_size([1600.0, 1000.0])
         .with_max_steps(64)
@@ -41,11 +46,11 @@ fn harness() -> Harness<'static, ViewerApp> {
             |ui, app: &mut ViewerApp| app.ui(ui),
             ViewerApp::default()
                 .with_foreground_loads()
-                .with_paint_budget(u64::MAX),
+                .with_paint_budget(budget),
         )
 }
 
-/// Steps until the viewer has loaded and painted everything.
+/// Runs frames until the viewer has loaded, painted and scored everything.
 fn settle(h: &mut Harness<'static, ViewerApp>) {
     for _ in 0..200 {
         h.run();
@@ -55,6 +60,18 @@ fn settle(h: &mut Harness<'static, ViewerApp>) {
         }
     }
     panic!("the viewer did not settle");
+}
+
+/// Like [`settle`], one frame at a time; returns how many frames it took.
+fn settle_counting(h: &mut Harness<'static, ViewerApp>) -> usize {
+    for frames in 1..=10_000 {
+        h.step();
+        if !h.state().is_loading() && h.state().is_settled() {
+            h.run();
+            return frames;
+        }
+    }
+    panic!("the viewer did not settle in 10,000 frames");
 }
 
 /// The side panel's line for robot `i` ("robot i: Cov …, known … cells, … agree").
@@ -169,6 +186,36 @@ fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
         &stepped_cov,
         Some(&then_stepped_cov),
         "end again, stepped",
+    );
+}
+
+#[test]
+fn a_small_budget_spreads_the_repaint_over_frames_and_ends_on_the_same_numbers() {
+    let full = mdl_agents::run(&scenario()).unwrap();
+    // 2,000 cell writes a frame over both robots: less than one sonar cone on this 100 x 100 map.
+    let mut h = harness_with_budget(2_000);
+    h.get_by_label("Run preset").click();
+    let frames = settle_counting(&mut h);
+    assert!(frames > 10, "the repaint took only {frames} frames");
+    let corrected = coverages(&full, PaintMode::Corrected);
+    assert_shown(&h, &corrected, None, "small budget, end, corrected");
+
+    // Mid-repaint the viewer knows its maps and numbers are not final yet.
+    h.get_by_label("stepped").click();
+    // One frame takes the click, the next starts the repaint.
+    h.step();
+    h.step();
+    assert!(!h.state().is_settled(), "one frame repainted every map");
+    let frames = settle_counting(&mut h);
+    assert!(frames > 10, "the re-correction took only {frames} frames");
+    let mut stepped = full.clone();
+    stepped.recorrect(&TdtKind::Stepped).unwrap();
+    let stepped_cov = coverages(&stepped, PaintMode::Corrected);
+    assert_shown(
+        &h,
+        &stepped_cov,
+        Some(&corrected),
+        "small budget, end, stepped",
     );
 }
 
