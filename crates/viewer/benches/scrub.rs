@@ -1,9 +1,13 @@
 //! Frame time of the viewer on the stress scenario (8 robots, 1000 × 1000 cells,
-//! scenarios/stress-8robots-1000.toml): what one frame costs while playing forward, after a jump
-//! back in time (one frame's slice of the repaint), and a whole UI frame (layout, the map
-//! pictures, no GPU) while playing. The mission itself is run once before measuring.
+//! scenarios/stress-8robots-1000.toml). The map work of one frame (playing forward; the first
+//! slice of the repaint after a jump back), and whole UI frames (layout, map pictures, coverage
+//! numbers; no GPU) while playing, right after a jump back and right after a TDT switch. The
+//! mission itself is run once before measuring. Before the measurements it prints how many frames
+//! a jump back and a TDT switch take to settle, and the longest of those frames.
 //!
 //! `cargo bench -p mdl-viewer --bench scrub`
+
+use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use egui_kittest::Harness;
@@ -42,28 +46,77 @@ fn frame(m: &Mission, maps: &mut [TimedMap], tick: u64) {
     }
 }
 
+type App = Harness<'static, ViewerApp>;
+
+/// The viewer on the mission at `tick`, settled, at the size of the README's screenshots.
+fn app_at(m: &Mission, tick: u64) -> App {
+    let mut app = ViewerApp::default();
+    app.open(m.clone());
+    app.set_tick(tick);
+    let mut h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .build_ui_state(|ui, app: &mut ViewerApp| app.ui(ui), app);
+    settle(&mut h);
+    h
+}
+
+/// Runs frames until the viewer has settled: how many, and the longest.
+fn settle(h: &mut App) -> (usize, Duration) {
+    let mut longest = Duration::ZERO;
+    for frames in 1..=10_000 {
+        let t = Instant::now();
+        h.step();
+        longest = longest.max(t.elapsed());
+        if h.state().is_settled() {
+            return (frames, longest);
+        }
+    }
+    panic!("the viewer did not settle in 10,000 frames");
+}
+
 fn bench(c: &mut Criterion) {
     let m = mission();
     let statements: usize = m.robots.iter().map(|r| r.log.len()).sum();
+    let fixes: usize = m.robots.iter().map(|r| r.log.registry_points().len()).sum();
     eprintln!(
-        "stress mission: {} robots, {} x {} cells, {} ticks, {statements} statements",
+        "stress mission: {} robots, {} x {} cells, {} ticks, {statements} statements, {fixes} fixes",
         m.robots.len(),
         m.grid.width,
         m.grid.height,
         m.end_tick
     );
-    let mid = m.end_tick / 2;
+    let end = m.end_tick;
+    let mid = end / 2;
+
+    // Frames to settle, and the longest of them, as a person would meet them.
+    let mut h = app_at(&m, end);
+    h.state_mut().set_tick(mid);
+    let (frames, longest) = settle(&mut h);
+    eprintln!(
+        "jump back from the end to tick {mid}: settled after {frames} frames, longest {longest:.1?}"
+    );
+    h.state_mut().set_tdt("stepped").unwrap();
+    let (frames, longest) = settle(&mut h);
+    eprintln!(
+        "TDT linear -> stepped at tick {mid}: settled after {frames} frames, longest {longest:.1?}"
+    );
+    h.state_mut().set_corrections(false);
+    let (frames, longest) = settle(&mut h);
+    eprintln!(
+        "corrections off at tick {mid}: settled after {frames} frames, longest {longest:.1?}"
+    );
+
     let at_mid = maps_at(&m, mid);
     let mut g = c.benchmark_group("scrub 8 robots 1000x1000");
     g.sample_size(20);
-    g.bench_function("frame: play forward 10 ticks", |b| {
+    g.bench_function("map work: play forward 10 ticks", |b| {
         b.iter_batched(
             || at_mid.clone(),
             |mut maps| frame(&m, &mut maps, mid + 10),
             BatchSize::LargeInput,
         )
     });
-    g.bench_function("frame: first slice after a jump back", |b| {
+    g.bench_function("map work: first slice after a jump back", |b| {
         b.iter_batched(
             || at_mid.clone(),
             |mut maps| frame(&m, &mut maps, mid / 2),
@@ -71,20 +124,37 @@ fn bench(c: &mut Criterion) {
         )
     });
     g.bench_function("whole repaint at the end (unbudgeted, for scale)", |b| {
-        b.iter(|| maps_at(&m, m.end_tick))
+        b.iter(|| maps_at(&m, end))
     });
-    let mut app = ViewerApp::default();
-    app.open(m.clone());
-    app.set_tick(0);
-    let mut h = Harness::builder()
-        .with_size([1600.0, 1000.0])
-        .build_ui_state(|ui, app: &mut ViewerApp| app.ui(ui), app);
-    h.step();
+
+    let mut h = app_at(&m, 0);
     let mut tick = 0;
     g.bench_function("ui frame while playing (10 ticks a frame)", |b| {
         b.iter(|| {
-            tick = (tick + 10) % (m.end_tick + 1);
+            tick = (tick + 10) % (end + 1);
             h.state_mut().set_tick(tick);
+            h.step();
+        })
+    });
+    let mut h = app_at(&m, end);
+    let mut back = false;
+    g.bench_function(
+        "ui frame: first after a jump between the end and the middle",
+        |b| {
+            b.iter(|| {
+                back = !back;
+                h.state_mut().set_tick(if back { mid } else { end });
+                h.step();
+            })
+        },
+    );
+    let mut h = app_at(&m, end);
+    let mut stepped = false;
+    g.bench_function("ui frame: first after a TDT switch", |b| {
+        b.iter(|| {
+            stepped = !stepped;
+            let tdt = if stepped { "stepped" } else { "linear" };
+            h.state_mut().set_tdt(tdt).unwrap();
             h.step();
         })
     });
