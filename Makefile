@@ -1,7 +1,7 @@
 # `make test` is the README's test command and what CI runs: everything a fresh machine needs.
-.PHONY: test fmt lint wasm unit python bench
+.PHONY: test fmt lint wasm unit python viewer bench
 
-test: fmt lint wasm unit python
+test: fmt lint wasm unit python viewer
 
 fmt:
 	cargo fmt --all -- --check
@@ -21,5 +21,14 @@ unit:
 python:
 	scripts/test-python.sh
 
+# The viewer: clippy of its wasm32 build, then the native viewer under Xvfb and the WASM page in
+# headless Chromium, each screenshot checked for maps; the script installs the Debian packages,
+# trunk and wasm-bindgen-cli a fresh machine lacks.
+viewer:
+	rustup target add wasm32-unknown-unknown
+	cargo clippy -p mdl-viewer --target wasm32-unknown-unknown -- -D warnings
+	scripts/test-viewer.sh
+
 bench:
 	cargo bench --bench painter --bench fusion --bench sim --bench mission
+	cargo bench -p mdl-viewer --bench scrub
