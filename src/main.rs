@@ -265,7 +265,7 @@ fn run(cli: Cli) -> Result<()> {
                 write_run_pictures(dir, &r)?;
             }
             if let Some(file) = &record {
-                record::write_recording(file, &r)?;
+                record::write_recording(file, &s, &r)?;
             }
             let robots: Vec<serde_json::Value> = r
                 .robots

@@ -1,0 +1,243 @@
+//! Drives the viewer's UI as a person would (no display needed): run a preset, scrub time, switch
+//! corrections off and on, switch the TDT, and check that the coverage numbers shown are the ones
+//! the core library gives for the same maps, computed here independently of the viewer's code.
+
+use egui::accesskit::Role;
+use egui_kittest::kittest::{NodeT as _, Queryable};
+use egui_kittest::Harness;
+use mdl_agents::{MissionResult, Scenario};
+use mdl_core::metrics::paper_coverage;
+use mdl_core::paint::{PaintMode, Painter};
+use mdl_core::tdt::TdtKind;
+use mdl_core::LocalMap;
+use mdl_viewer::ViewerApp;
+
+const PRESET: &str = "exp2-2robots-full";
+
+fn scenario() -> Scenario {
+    mdl_agents::preset(PRESET)
+        .expect("the preset exists")
+        .expect("the preset parses")
+}
+
+/// Cov of every robot's log in `r` painted in `mode`.
+fn coverages(r: &MissionResult, mode: PaintMode) -> Vec<f64> {
+    r.robots
+        .iter()
+        .map(|x| {
+            let painter = Painter::new(&x.spec).unwrap();
+            let mut map = LocalMap::new(*x.raw.spec()).unwrap();
+            painter.paint_log(&x.log, mode, &mut map);
+            paper_coverage(map.view(), &r.truth).unwrap()
+        })
+        .collect()
+}
+
+fn harness() -> Harness<'static, ViewerApp> {
+    harness_with_budget(u64::MAX)
+}
+
+/// The viewer painting at most `budget` cell writes a frame.
+fn harness_with_budget(budget: u64) -> Harness<'static, ViewerApp> {
+    Harness::builder()
+        .with_size([1600.0, 1000.0])
+        .with_max_steps(64)
+        .build_ui_state(
+            |ui, app: &mut ViewerApp| app.ui(ui),
+            ViewerApp::default()
+                .with_foreground_loads()
+                .with_paint_budget(budget),
+        )
+}
+
+/// Runs frames until the viewer has loaded, painted and scored everything.
+fn settle(h: &mut Harness<'static, ViewerApp>) {
+    for _ in 0..200 {
+        h.run();
+        if !h.state().is_loading() && h.state().is_settled() {
+            h.run();
+            return;
+        }
+    }
+    panic!("the viewer did not settle");
+}
+
+/// Like [`settle`], one frame at a time; returns how many frames it took.
+fn settle_counting(h: &mut Harness<'static, ViewerApp>) -> usize {
+    for frames in 1..=10_000 {
+        h.step();
+        if !h.state().is_loading() && h.state().is_settled() {
+            h.run();
+            return frames;
+        }
+    }
+    panic!("the viewer did not settle in 10,000 frames");
+}
+
+/// The side panel's line for robot `i` ("robot i: Cov …, known … cells, … agree").
+fn shown(h: &Harness<'static, ViewerApp>, i: usize) -> String {
+    let prefix = format!("robot {i}: Cov ");
+    h.query_by_label_contains(&prefix)
+        .and_then(|n| {
+            let n = n.accesskit_node();
+            n.label().or_else(|| n.value())
+        })
+        .unwrap_or_else(|| panic!("no coverage line for robot {i} on screen"))
+}
+
+/// Asserts the side panel shows every robot's coverage as `cov`, and, when `before` (the
+/// library's numbers for the previous screen) is given, that they differ from it for some robot as
+/// shown, so the step really changed what is on screen.
+fn assert_shown(h: &Harness<'static, ViewerApp>, cov: &[f64], before: Option<&[f64]>, what: &str) {
+    for (i, c) in cov.iter().enumerate() {
+        let line = shown(h, i);
+        let text = format!("robot {i}: Cov {c:.1},");
+        assert!(
+            line.starts_with(&text),
+            "{what}: expected `{text}…` on screen, it shows `{line}`"
+        );
+    }
+    if let Some(before) = before {
+        assert!(
+            cov.iter()
+                .zip(before)
+                .any(|(a, b)| format!("{a:.1}") != format!("{b:.1}")),
+            "{what}: the library's Cov {cov:?} shows as before ({before:?}), so this step tests nothing"
+        );
+    }
+}
+
+#[test]
+fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
+    let full = mdl_agents::run(&scenario()).unwrap();
+    assert!(full.robots.len() >= 2);
+    let mut h = harness();
+
+    // Load the preset through the UI.
+    h.get_by_label("Run preset").click();
+    settle(&mut h);
+    assert!(h.state().error().is_none(), "{:?}", h.state().error());
+    assert_eq!(
+        h.state().tick(),
+        full.ticks,
+        "a new mission opens at its end"
+    );
+    assert_eq!(
+        scenario().tdt_kind().unwrap(),
+        TdtKind::LINEAR,
+        "the steps below assume the preset corrects with the linear TDT"
+    );
+
+    // At the end, corrected with the mission's own engine: the robots' final corrected logs.
+    let corrected = coverages(&full, PaintMode::Corrected);
+    assert_shown(&h, &corrected, None, "end, corrected");
+
+    // Corrections off: the raw logs.
+    h.get_by_label("Corrections").click();
+    settle(&mut h);
+    let raw = coverages(&full, PaintMode::Raw);
+    assert_shown(&h, &raw, Some(&corrected), "end, raw");
+
+    // Corrections on again, with the stepped engine: the same record re-corrected.
+    h.get_by_label("Corrections").click();
+    h.get_by_label("stepped").click();
+    settle(&mut h);
+    let mut stepped = full.clone();
+    stepped.recorrect(&TdtKind::Stepped).unwrap();
+    let stepped_cov = coverages(&stepped, PaintMode::Corrected);
+    assert_shown(&h, &stepped_cov, Some(&raw), "end, stepped");
+    assert_shown(&h, &stepped_cov, Some(&corrected), "end, stepped vs linear");
+
+    // Back to linear, then scrub to the middle of the mission: the maps are what the robots had
+    // then, i.e. the logs of the same mission stopped just after that tick.
+    h.get_by_label("linear").click();
+    settle(&mut h);
+    assert_shown(&h, &corrected, Some(&stepped_cov), "end, linear again");
+    let mid = full.ticks / 2;
+    h.get_by_role_and_label(Role::Slider, "Tick")
+        .set_value_accesskit(mid as f64);
+    settle(&mut h);
+    assert_eq!(h.state().tick(), mid);
+    let mut short = scenario();
+    short.time_limit = mid + 1;
+    let then = mdl_agents::run(&short).unwrap();
+    let then_cov = coverages(&then, PaintMode::Corrected);
+    assert_shown(&h, &then_cov, Some(&corrected), "middle, corrected");
+
+    // At the middle, corrections off, then the stepped engine.
+    h.get_by_label("Corrections").click();
+    settle(&mut h);
+    let then_raw = coverages(&then, PaintMode::Raw);
+    assert_shown(&h, &then_raw, Some(&then_cov), "middle, raw");
+    h.get_by_label("Corrections").click();
+    h.get_by_label("stepped").click();
+    settle(&mut h);
+    let mut then_stepped = then.clone();
+    then_stepped.recorrect(&TdtKind::Stepped).unwrap();
+    let then_stepped_cov = coverages(&then_stepped, PaintMode::Corrected);
+    assert_shown(&h, &then_stepped_cov, Some(&then_raw), "middle, stepped");
+
+    // Scrub back to the end: the final stepped maps.
+    h.get_by_role_and_label(Role::Slider, "Tick")
+        .set_value_accesskit(full.ticks as f64);
+    settle(&mut h);
+    assert_shown(
+        &h,
+        &stepped_cov,
+        Some(&then_stepped_cov),
+        "end again, stepped",
+    );
+}
+
+#[test]
+fn a_small_budget_spreads_the_repaint_over_frames_and_ends_on_the_same_numbers() {
+    let full = mdl_agents::run(&scenario()).unwrap();
+    // 2,000 cell writes a frame over both robots: less than one sonar cone on this 100 x 100 map.
+    let mut h = harness_with_budget(2_000);
+    h.get_by_label("Run preset").click();
+    let frames = settle_counting(&mut h);
+    assert!(frames > 10, "the repaint took only {frames} frames");
+    let corrected = coverages(&full, PaintMode::Corrected);
+    assert_shown(&h, &corrected, None, "small budget, end, corrected");
+
+    // Mid-repaint the viewer knows its maps and numbers are not final yet.
+    h.get_by_label("stepped").click();
+    // One frame takes the click, the next starts the repaint.
+    h.step();
+    h.step();
+    assert!(!h.state().is_settled(), "one frame repainted every map");
+    let frames = settle_counting(&mut h);
+    assert!(frames > 10, "the re-correction took only {frames} frames");
+    let mut stepped = full.clone();
+    stepped.recorrect(&TdtKind::Stepped).unwrap();
+    let stepped_cov = coverages(&stepped, PaintMode::Corrected);
+    assert_shown(
+        &h,
+        &stepped_cov,
+        Some(&corrected),
+        "small budget, end, stepped",
+    );
+}
+
+#[test]
+fn a_bad_scenario_file_shows_an_error_instead_of_panicking() {
+    let mut h = harness();
+    h.state_mut().request(
+        mdl_viewer::LoadRequest::for_file("broken.toml", b"name = 3\n[world\n".to_vec()).unwrap(),
+    );
+    settle(&mut h);
+    let error = h.state().error().expect("an error is shown").to_string();
+    assert!(error.contains("broken.toml"), "{error}");
+    assert!(h.query_by_label_contains("Error: broken.toml").is_some());
+    assert!(h.state().mission().is_none());
+}
+
+#[test]
+fn a_file_that_is_neither_scenario_nor_recording_is_refused_with_a_reason() {
+    let err = mdl_viewer::LoadRequest::for_file("notes.txt", b"hello".to_vec())
+        .err()
+        .expect("refused");
+    assert!(err.contains(".toml") && err.contains(".mcap"), "{err}");
+    let err = mdl_viewer::recording::read("x.mcap", b"not mcap").unwrap_err();
+    assert!(err.contains("x.mcap"), "{err}");
+}
