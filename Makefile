@@ -21,12 +21,10 @@ unit:
 python:
 	scripts/test-python.sh
 
-# The viewer: clippy of its wasm32 build, then the native viewer under Xvfb and the WASM page in
+# The viewer: the native viewer under Xvfb and the WASM page (built with warnings as errors) in
 # headless Chromium, each screenshot checked for maps; the script installs the Debian packages,
 # trunk and wasm-bindgen-cli a fresh machine lacks.
 viewer:
-	rustup target add wasm32-unknown-unknown
-	cargo clippy -p mdl-viewer --target wasm32-unknown-unknown -- -D warnings
 	scripts/test-viewer.sh
 
 bench:

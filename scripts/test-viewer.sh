@@ -170,7 +170,10 @@ step "(b) WASM page: trunk build, served on 127.0.0.1, headless Chromium"
 # --offline: trunk uses the wasm-bindgen on PATH and downloads nothing (index.html turns wasm-opt
 # off). The release profile: the mission runs in the page, on the browser's one thread.
 dist="$target/viewer-dist"
-(cd crates/viewer && trunk build --release --offline --dist "$dist") >"$out/trunk.log" 2>&1 ||
+# -D warnings: the page's build is also the lint of the viewer's wasm32-only code (a separate
+# wasm32 clippy would build every dependency once more, ~4 min on a fresh machine). Registry
+# crates are built with --cap-lints allow, so only this workspace's warnings count.
+(cd crates/viewer && RUSTFLAGS="-D warnings" trunk build --release --offline --dist "$dist") >"$out/trunk.log" 2>&1 ||
   { cat "$out/trunk.log" >&2; exit 1; }
 took "trunk build --release"
 port=""
