@@ -64,7 +64,7 @@ pub fn trinary_cells(map: MapView<'_>) -> Vec<u8> {
 /// The coverage map's cells: 254 agreement with the truth, 0 disagreement, 205 unknown.
 pub fn coverage_cells(map: MapView<'_>, truth: &TruthGrid) -> Vec<u8> {
     (0..map.spec.cells())
-        .map(|i| match render::agreement(map, truth, i) {
+        .map(|i| match truth.agreement(map, i) {
             Some(true) => PGM_FREE,
             Some(false) => PGM_OCCUPIED,
             None => PGM_UNKNOWN,

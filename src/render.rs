@@ -135,22 +135,13 @@ pub const DISAGREE: Rgb = [144, 238, 144];
 /// Coverage picture: the map does not know the cell.
 pub const COVERAGE_UNKNOWN: Rgb = [64, 64, 64];
 
-/// Whether a map agrees with the truth at cell `i`: `None` where the map does not know it, else
-/// whether "known with b1 ≥ 128" (occupied) matches the truth's occupancy.
-pub fn agreement(map: MapView<'_>, truth: &TruthGrid, i: usize) -> Option<bool> {
-    (map.known[i] != 0).then(|| {
-        let mapped = map.occupancy[i] >= mdl_core::grid::OCCUPIED_THRESHOLD;
-        mapped == (truth.occupied[i] == OCCUPIED)
-    })
-}
-
 /// The coverage map of the dissertation's Fig. 46: agreement with the truth dark (black),
 /// disagreement bright (light green), unknown cells dark grey.
 pub fn coverage_picture(map: MapView<'_>, truth: &TruthGrid) -> Picture {
     Picture::from_cells(
         map.spec.width as usize,
         map.spec.height as usize,
-        |i| match agreement(map, truth, i) {
+        |i| match truth.agreement(map, i) {
             Some(true) => AGREE,
             Some(false) => DISAGREE,
             None => COVERAGE_UNKNOWN,

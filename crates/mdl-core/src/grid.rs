@@ -326,7 +326,19 @@ pub struct TruthGrid {
     pub occupied: Vec<u8>,
 }
 
+/// Whether a known cell of value `b1` agrees with the truth's value `truth` there: mapped as
+/// occupied (b1 ≥ [`OCCUPIED_THRESHOLD`]) exactly where the truth is occupied.
+pub fn cell_agrees(b1: u8, truth: u8) -> bool {
+    (b1 >= OCCUPIED_THRESHOLD) == (truth == OCCUPIED)
+}
+
 impl TruthGrid {
+    /// Whether `map` agrees with the truth at cell `i` (the coverage map of Fig. 46): `None` where
+    /// the map does not know the cell, else [`cell_agrees`].
+    pub fn agreement(&self, map: MapView<'_>, i: usize) -> Option<bool> {
+        (map.known[i] != 0).then(|| cell_agrees(map.occupancy[i], self.occupied[i]))
+    }
+
     /// Rasterises `is_occupied(x, y)` at every cell centre.
     pub fn from_fn(
         spec: GridSpec,
@@ -343,5 +355,32 @@ impl TruthGrid {
             }
         }
         Ok(TruthGrid { spec, occupied })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn agreement_is_unknown_where_the_map_does_not_know_and_compares_occupancy_elsewhere() {
+        let spec = GridSpec::square(4.0, 2).unwrap();
+        let truth = TruthGrid {
+            spec,
+            occupied: vec![OCCUPIED, FREE, OCCUPIED, FREE],
+        };
+        // Cell 0: unknown. 1: known free over free. 2: known, just below the threshold, over an
+        // obstacle. 3: known at the threshold over free space.
+        let occupancy = [255, 0, OCCUPIED_THRESHOLD - 1, OCCUPIED_THRESHOLD];
+        let known = [0, 1, 1, 1];
+        let map = MapView {
+            spec: &spec,
+            occupancy: &occupancy,
+            known: &known,
+        };
+        let got: Vec<_> = (0..4).map(|i| truth.agreement(map, i)).collect();
+        assert_eq!(got, [None, Some(true), Some(false), Some(false)]);
+        assert!(cell_agrees(OCCUPIED_THRESHOLD, OCCUPIED));
+        assert!(!cell_agrees(FREE, OCCUPIED));
     }
 }

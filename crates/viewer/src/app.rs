@@ -140,7 +140,7 @@ impl CoverageRow {
         for ((&b1, &b2), &e) in view.occupancy.iter().zip(view.known).zip(&truth.occupied) {
             if b2 != 0 {
                 known += 1;
-                agreeing += usize::from(pictures::agrees(b1, e));
+                agreeing += usize::from(mdl_core::grid::cell_agrees(b1, e));
             }
         }
         CoverageRow {
@@ -1129,7 +1129,7 @@ impl ViewerApp {
                             0 => "none".to_string(),
                             k => format!("#{k}"),
                         };
-                        let agree = match pictures::agreement(m.view(), &l.mission.truth, i) {
+                        let agree = match l.mission.truth.agreement(m.view(), i) {
                             Some(true) => "agrees with the truth",
                             Some(false) => "disagrees with the truth",
                             None => "unknown",

@@ -3,7 +3,6 @@
 //! green where it disagrees, dark grey where it does not know. Rows are flipped so north is up.
 
 use egui::{Color32, ColorImage};
-use mdl_core::grid::OCCUPIED_THRESHOLD;
 use mdl_core::{MapView, TruthGrid, OCCUPIED};
 
 pub const UNKNOWN: Color32 = Color32::from_rgb(150, 150, 150);
@@ -52,22 +51,12 @@ pub fn truth_image(truth: &TruthGrid) -> ColorImage {
     })
 }
 
-/// Whether a known cell of value `b1` agrees with the truth's value `truth` there.
-pub fn agrees(b1: u8, truth: u8) -> bool {
-    (b1 >= OCCUPIED_THRESHOLD) == (truth == OCCUPIED)
-}
-
-/// Whether a map agrees with the truth at cell `i`: `None` where it does not know the cell.
-pub fn agreement(map: MapView<'_>, truth: &TruthGrid, i: usize) -> Option<bool> {
-    (map.known[i] != 0).then(|| agrees(map.occupancy[i], truth.occupied[i]))
-}
-
 /// The coverage map of Fig. 46.
 pub fn coverage_image(map: MapView<'_>, truth: &TruthGrid) -> ColorImage {
     from_cells(
         map.spec.width as usize,
         map.spec.height as usize,
-        |i| match agreement(map, truth, i) {
+        |i| match truth.agreement(map, i) {
             Some(true) => AGREE,
             Some(false) => DISAGREE,
             None => COVERAGE_UNKNOWN,
