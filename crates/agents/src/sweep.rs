@@ -151,9 +151,10 @@ const ENGINES: [(&str, TdtKind); 3] = [
     ("scaled-stepped", TdtKind::ScaledStepped),
 ];
 
-/// Raw and corrected paper coverage, each the mean over the robots' local maps.
-fn coverage(result: &MissionResult) -> (f64, f64) {
-    let n = result.robots.len() as f64;
+/// Raw and corrected paper coverage, each the mean over the robots' local maps: the `cov_raw` and
+/// `cov_corrected` of a sweep row.
+pub fn mean_coverage(result: &MissionResult) -> (f64, f64) {
+    let n = result.robots.len().max(1) as f64;
     let raw = result
         .robots
         .iter()
@@ -176,7 +177,7 @@ fn rows_of(cell: &Cell, seed: u64, mut result: MissionResult) -> Result<Vec<RunR
         if result.tdt != name {
             result.recorrect(&engine)?;
         }
-        let (cov_raw, cov_corrected) = coverage(&result);
+        let (cov_raw, cov_corrected) = mean_coverage(&result);
         rows.push(RunRow {
             experiment: cell.experiment,
             shape: cell.shape_name(),
@@ -442,7 +443,7 @@ pub fn run_grid(
                     }
                     None => s.tdt.clone(),
                 };
-                let (cov_raw, cov_corrected) = coverage(&result);
+                let (cov_raw, cov_corrected) = mean_coverage(&result);
                 rows.push(GridRow {
                     point: k,
                     values: values.clone(),

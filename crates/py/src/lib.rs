@@ -11,13 +11,15 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use mdl_agents::overrides::{self, Override, OverrideError};
-use mdl_agents::sweep::{no_progress, value_text, GridFile, GridRow, RunRow, SweepError};
+use mdl_agents::sweep::{
+    mean_coverage, no_progress, value_text, GridFile, GridRow, RunRow, SweepError,
+};
 use mdl_agents::{MissionResult, RobotResult, Scenario};
 use mdl_core::log::MdlLog;
 use mdl_core::metrics::{coverage_gain_pct, MapMetrics};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::TdtKind;
-use mdl_core::{ActionReaction, GridSpec, LocalMap, RobotSpec, TruthGrid};
+use mdl_core::{ActionReaction, GridSpec, LocalMap, MapView, RobotSpec, TruthGrid};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -363,21 +365,12 @@ const COVERAGE_AGREE: u8 = 254;
 const COVERAGE_DISAGREE: u8 = 0;
 const COVERAGE_UNKNOWN: u8 = 205;
 
-fn coverage_cells(occupancy: &[u8], known: &[u8], truth: &TruthGrid) -> Vec<u8> {
-    occupancy
-        .iter()
-        .zip(known)
-        .zip(&truth.occupied)
-        .map(|((&o, &k), &t)| {
-            if k == 0 {
-                COVERAGE_UNKNOWN
-            } else if (o >= mdl_core::grid::OCCUPIED_THRESHOLD)
-                == (t >= mdl_core::grid::OCCUPIED_THRESHOLD)
-            {
-                COVERAGE_AGREE
-            } else {
-                COVERAGE_DISAGREE
-            }
+fn coverage_cells(map: MapView<'_>, truth: &TruthGrid) -> Vec<u8> {
+    (0..map.spec.cells())
+        .map(|i| match truth.agreement(map, i) {
+            Some(true) => COVERAGE_AGREE,
+            Some(false) => COVERAGE_DISAGREE,
+            None => COVERAGE_UNKNOWN,
         })
         .collect()
 }
@@ -397,7 +390,7 @@ impl PyRobot {
             "statements": r.log.len(),
         });
         let spec = *r.raw.spec();
-        let coverage = coverage_cells(&r.global.occupancy, &r.global.known, truth);
+        let coverage = coverage_cells(r.global.view(), truth);
         Ok(PyRobot {
             raw_occupancy: grid_array(py, &spec, r.raw.occupancy().to_vec())?,
             raw_known: grid_array(py, &spec, r.raw.known().to_vec())?,
@@ -600,24 +593,6 @@ impl PyMission {
             summary_json: json(&summary)?,
         })
     }
-}
-
-/// Raw and corrected paper coverage, each the mean over the robots' local maps (as the sweep).
-fn mean_coverage(r: &MissionResult) -> (f64, f64) {
-    let n = r.robots.len().max(1) as f64;
-    let raw = r
-        .robots
-        .iter()
-        .map(|x| x.metrics_raw.paper_coverage)
-        .sum::<f64>()
-        / n;
-    let cor = r
-        .robots
-        .iter()
-        .map(|x| x.metrics_corrected.paper_coverage)
-        .sum::<f64>()
-        / n;
-    (raw, cor)
 }
 
 /// The shipped scenario names.
