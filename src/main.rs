@@ -278,6 +278,8 @@ fn run(cli: Cli) -> Result<()> {
                         "corrected": x.metrics_corrected,
                         "global": x.metrics_global,
                         "coverage_gain": x.coverage_gain(),
+                        "position_error_raw": x.position_error_raw,
+                        "position_error_corrected": x.position_error_corrected,
                         "counters": x.counters,
                     })
                 })
@@ -299,16 +301,27 @@ fn run(cli: Cli) -> Result<()> {
                     s.name, r.seed, r.tdt, r.end, r.ticks
                 );
                 println!(
-                    "{:<6} {:>12} {:>12} {:>8} {:>8} {:>7} {:>6}",
-                    "robot", "Cov raw", "Cov corr.", "gain", "moves", "scans", "fixes"
+                    "{:<6} {:>12} {:>12} {:>8} {:>9} {:>9} {:>8} {:>7} {:>6}",
+                    "robot",
+                    "Cov raw",
+                    "Cov corr.",
+                    "gain",
+                    "pos raw",
+                    "pos corr.",
+                    "moves",
+                    "scans",
+                    "fixes"
                 );
+                let units = |e: Option<f64>| e.map_or("-".to_string(), |e| format!("{e:.2}"));
                 for (i, x) in r.robots.iter().enumerate() {
                     println!(
-                        "{:<6} {:>12.1} {:>12.1} {:>8.1} {:>8} {:>7} {:>6}",
+                        "{:<6} {:>12.1} {:>12.1} {:>8.1} {:>9} {:>9} {:>8} {:>7} {:>6}",
                         i,
                         x.metrics_raw.paper_coverage,
                         x.metrics_corrected.paper_coverage,
                         x.coverage_gain(),
+                        units(x.position_error_raw),
+                        units(x.position_error_corrected),
                         x.counters.moves,
                         x.counters.scans,
                         x.counters.fixes

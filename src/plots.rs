@@ -71,7 +71,13 @@ fn figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
                         && (r.movement_error - m).abs() < 1e-9
                         && r.tdt == tdt
                 })
-                .map(|r| if pct { r.gain_pct } else { r.gain_abs })
+                .map(|r| {
+                    if pct {
+                        r.score.gain_pct
+                    } else {
+                        r.score.gain_abs
+                    }
+                })
                 .collect();
             if !v.is_empty() {
                 let (mean, ci) = mean_ci(&v);

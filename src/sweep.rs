@@ -7,7 +7,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use mdl_agents::sweep::{value_text, GridFile, GridRow, Progress, RunRow, MOVEMENT_LEVELS};
+use mdl_agents::sweep::{value_text, GridFile, GridRow, Progress, RunRow, Score, MOVEMENT_LEVELS};
 
 /// The dissertation's numbers, transcribed (Tables 9–13).
 const PAPER_TABLES: &str = include_str!("../data/paper-tables.csv");
@@ -95,7 +95,7 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
             for m in MOVEMENT_LEVELS {
                 let v: Vec<f64> = pick(1, shape, pos_rot, m, "linear")
                     .iter()
-                    .map(|r| r.gain_pct)
+                    .map(|r| r.score.gain_pct)
                     .collect();
                 let (mean, ci) = mean_ci(&v);
                 let paper = paper_value(table, shape, pos_rot, m, "linear")
@@ -127,7 +127,7 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
         for pos_rot in [0.0, 2.0] {
             let v: Vec<f64> = pick(2, "three-objects", pos_rot, m, "linear")
                 .iter()
-                .map(|r| r.gain_abs)
+                .map(|r| r.score.gain_abs)
                 .collect();
             let (mean, ci) = mean_ci(&v);
             let paper = paper_value(12, "three-objects", pos_rot, m, "linear")
@@ -151,7 +151,7 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
         for tdt in ["linear", "stepped", "scaled-stepped"] {
             let v: Vec<f64> = pick(2, "three-objects", 2.0, m, tdt)
                 .iter()
-                .map(|r| r.gain_abs)
+                .map(|r| r.score.gain_abs)
                 .collect();
             let (mean, _) = mean_ci(&v);
             let table = if tdt == "linear" { 12 } else { 13 };
@@ -161,19 +161,65 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
         }
         let _ = writeln!(out, "{line}");
     }
+    out.push('\n');
+    // Cov counts cells, so the TDTs' small differences in where they put the statements barely
+    // move it; the position error measures the correction itself. The engines re-correct the
+    // same raw record, so their difference is taken seed by seed (paired), which is far tighter
+    // than the spread of the error across seeds.
+    let _ = writeln!(
+        out,
+        "Table 13, position error — the same runs: mean distance (world units) from each statement to where the robot was, raw and corrected with linear; then how much nearer stepped and scaled-stepped put them than linear, seed by seed (± 95 % CI; positive is better)"
+    );
+    let _ = writeln!(
+        out,
+        "{:>7}  {:>8} {:>8}  {:>18} {:>18}",
+        "MovE", "raw", "linear", "stepped", "scaled-stepped"
+    );
+    for m in MOVEMENT_LEVELS {
+        let by_seed = |tdt: &str| -> Vec<(u64, Option<f64>, Option<f64>)> {
+            pick(2, "three-objects", 2.0, m, tdt)
+                .iter()
+                .map(|r| (r.seed, r.score.pos_err_raw, r.score.pos_err_corrected))
+                .collect()
+        };
+        let linear = by_seed("linear");
+        let (raw, _) = mean_ci(&linear.iter().filter_map(|r| r.1).collect::<Vec<_>>());
+        let (lin, _) = mean_ci(&linear.iter().filter_map(|r| r.2).collect::<Vec<_>>());
+        let mut line = format!("{m:>7.3}  {raw:>8.3} {lin:>8.3}");
+        for tdt in ["stepped", "scaled-stepped"] {
+            let nearer: Vec<f64> = linear
+                .iter()
+                .zip(by_seed(tdt))
+                .filter(|(l, o)| l.0 == o.0)
+                .filter_map(|(l, o)| Some(l.2? - o.2?))
+                .collect();
+            let (d, ci) = mean_ci(&nearer);
+            let _ = write!(line, "  {d:>+8.4} ± {ci:>6.4}");
+        }
+        let _ = writeln!(out, "{line}");
+    }
     out
+}
+
+/// The score columns of a `runs.json` row, in [`Score::COLUMNS`] order.
+fn score_json(score: &Score) -> Result<serde_json::Map<String, serde_json::Value>> {
+    match serde_json::to_value(score)? {
+        serde_json::Value::Object(map) => Ok(map),
+        _ => unreachable!("a struct serialises to an object"),
+    }
 }
 
 /// Writes `runs.csv` and `runs.json` (every run) and `tables.txt` into `dir`.
 pub fn write_outputs(dir: &Path, rows: &[RunRow], tables: &str) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let mut csv = String::from(
-        "experiment,shape,robots,pos_rot_error,movement_error,seed,tdt,end,ticks,cov_raw,cov_corrected,gain_abs,gain_pct\n",
+    let mut csv = format!(
+        "experiment,shape,robots,pos_rot_error,movement_error,seed,tdt,{}\n",
+        Score::COLUMNS.join(",")
     );
     for r in rows {
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{}",
             r.experiment,
             r.shape,
             r.robots,
@@ -181,12 +227,7 @@ pub fn write_outputs(dir: &Path, rows: &[RunRow], tables: &str) -> Result<()> {
             r.movement_error,
             r.seed,
             r.tdt,
-            r.end,
-            r.ticks,
-            r.cov_raw,
-            r.cov_corrected,
-            r.gain_abs,
-            r.gain_pct
+            r.score.csv_fields().join(",")
         );
     }
     let write = |name: &str, text: &str| {
@@ -233,8 +274,8 @@ pub fn grid_report(grid: &GridFile, rows: &[GridRow], seeds: u64) -> String {
     }
     let _ = writeln!(
         out,
-        "{head}{:<14} {:>20} {:>20}",
-        "tdt", "gain (abs)", "gain (%)"
+        "{head}{:<14} {:>20} {:>20} {:>19}",
+        "tdt", "gain (abs)", "gain (%)", "pos err (corr.)"
     );
     for (point, tdt) in groups {
         let g: Vec<&GridRow> = rows
@@ -245,11 +286,13 @@ pub fn grid_report(grid: &GridFile, rows: &[GridRow], seeds: u64) -> String {
         for (i, w) in widths.iter().enumerate() {
             let _ = write!(line, "{:<w$}  ", cell(g[0], i));
         }
-        let (a, ac) = mean_ci(&g.iter().map(|r| r.gain_abs).collect::<Vec<_>>());
-        let (p, pc) = mean_ci(&g.iter().map(|r| r.gain_pct).collect::<Vec<_>>());
+        let (a, ac) = mean_ci(&g.iter().map(|r| r.score.gain_abs).collect::<Vec<_>>());
+        let (p, pc) = mean_ci(&g.iter().map(|r| r.score.gain_pct).collect::<Vec<_>>());
+        let errors: Vec<f64> = g.iter().filter_map(|r| r.score.pos_err_corrected).collect();
+        let (e, ec) = mean_ci(&errors);
         let _ = writeln!(
             out,
-            "{line}{tdt:<14} {a:>10.2} ± {ac:>7.2} {p:>10.2} ± {pc:>7.2}"
+            "{line}{tdt:<14} {a:>10.2} ± {ac:>7.2} {p:>10.2} ± {pc:>7.2} {e:>10.3} ± {ec:>6.3}"
         );
     }
     out
@@ -276,7 +319,9 @@ pub fn write_grid_outputs(
         csv.push_str(&csv_field(a.key.clone()));
         csv.push(',');
     }
-    csv.push_str("seed,tdt,end,ticks,cov_raw,cov_corrected,gain_abs,gain_pct\n");
+    csv.push_str("seed,tdt,");
+    csv.push_str(&Score::COLUMNS.join(","));
+    csv.push('\n');
     let mut json = Vec::new();
     for r in rows {
         let _ = write!(csv, "{},", r.point);
@@ -288,21 +333,14 @@ pub fn write_grid_outputs(
         }
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{}",
-            r.seed, r.tdt, r.end, r.ticks, r.cov_raw, r.cov_corrected, r.gain_abs, r.gain_pct
+            "{},{},{}",
+            r.seed,
+            r.tdt,
+            r.score.csv_fields().join(",")
         );
         obj.insert("seed".into(), r.seed.into());
         obj.insert("tdt".into(), r.tdt.clone().into());
-        obj.insert("end".into(), r.end.clone().into());
-        obj.insert("ticks".into(), r.ticks.into());
-        for (k, v) in [
-            ("cov_raw", r.cov_raw),
-            ("cov_corrected", r.cov_corrected),
-            ("gain_abs", r.gain_abs),
-            ("gain_pct", r.gain_pct),
-        ] {
-            obj.insert(k.into(), serde_json::to_value(v)?);
-        }
+        obj.extend(score_json(&r.score)?);
         json.push(serde_json::Value::Object(obj));
     }
     let write = |name: &str, text: &str| {

@@ -78,6 +78,9 @@ pub struct MappingAgent {
     spec: RobotSpec,
     painter: Painter,
     log: MdlLog,
+    /// For each statement, how many of this robot's commands had been carried out when it was at
+    /// the pose the statement records: what lets the runner pair the log with the true path.
+    pose_epochs: Vec<u64>,
     raw: LocalMap,
     corrected: LocalMap,
     /// Pure dead reckoning from the start pose.
@@ -114,6 +117,7 @@ impl MappingAgent {
             spec,
             painter,
             log: MdlLog::new(),
+            pose_epochs: Vec::new(),
             dead_reckoned: start,
             tdt,
             counters: AgentCounters::default(),
@@ -251,6 +255,12 @@ impl MappingAgent {
     pub fn log(&self) -> &MdlLog {
         &self.log
     }
+    /// For each statement of the log, the number of commands this robot had carried out when it
+    /// was where the statement says: 0 for the start pose, `k` for the pose right after its `k`th
+    /// command. Only commands move a robot, so this pairs every statement with one true pose.
+    pub fn pose_epochs(&self) -> &[u64] {
+        &self.pose_epochs
+    }
     pub fn raw_map(&self) -> &LocalMap {
         &self.raw
     }
@@ -279,7 +289,13 @@ impl MappingAgent {
         self.dead_reckoned
     }
 
+    /// Records a statement taken at `pose`, the pose before the command just carried out.
     fn record(&mut self, clock: u64, pose: Pose, ar: ActionReaction) -> usize {
+        self.record_at_epoch(clock, pose, ar, self.counters.commands - 1)
+    }
+
+    fn record_at_epoch(&mut self, clock: u64, pose: Pose, ar: ActionReaction, epoch: u64) -> usize {
+        self.pose_epochs.push(epoch);
         let mds = Mds::new(
             Time(clock),
             Position::pose(pose.x, pose.y, pose.heading),
@@ -365,7 +381,13 @@ impl MappingAgent {
                 y: at.y + reported * s,
                 heading: at.heading,
             };
-            self.record(clock, stop, ActionReaction::Contact { hit: true });
+            let after_this_move = self.counters.commands;
+            self.record_at_epoch(
+                clock,
+                stop,
+                ActionReaction::Contact { hit: true },
+                after_this_move,
+            );
         }
         self.dead_reckoned.x += reported * at.heading.cos();
         self.dead_reckoned.y += reported * at.heading.sin();

@@ -22,4 +22,4 @@ pub use overrides::{Override, OverrideError};
 pub use presets::{preset, preset_names, PRESETS};
 pub use runner::{run, EndReason, MissionResult, PathSample, RobotResult};
 pub use scenario::{Scenario, ScenarioError};
-pub use sweep::{run_grid, run_sweep, GridFile, GridRow, Progress, RunRow, SweepError};
+pub use sweep::{run_grid, run_sweep, GridFile, GridRow, Progress, RunRow, Score, SweepError};

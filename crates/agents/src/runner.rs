@@ -2,23 +2,26 @@
 //! once per tick in robot order, and collects what came of it.
 //!
 //! The runner is the only code that holds the simulation's [`TruthAccess`]: it uses ground truth to
-//! kill robots on schedule and to score the maps afterwards, and hands programs nothing but their
-//! agent and their robot's I/O handle. Everything is single-threaded and seeded, so a scenario and
+//! kill robots on schedule, to note each robot's true path as it goes and to score the maps and
+//! logs afterwards, and hands programs nothing but their agent and their robot's I/O handle. Everything is single-threaded and seeded, so a scenario and
 //! seed give bit-identical results on any machine and in any sweep, whatever its thread count.
 
 use serde::{Deserialize, Serialize};
 
 use mdl_core::log::MdlLog;
-use mdl_core::metrics::{coverage_gain_abs, MapMetrics};
+use mdl_core::metrics::{coverage_gain_abs, position_error, MapMetrics};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::{Tdt, TdtKind};
 use mdl_core::{GlobalMap, LocalMap, RobotSpec, TruthGrid};
+use mdl_sim::io::{Command, Message, Reading, RobotIo};
+use mdl_sim::radio::Destination;
 use mdl_sim::radio::{RadioCounters, RadioEvent};
-use mdl_sim::{RobotId, Sim, TruePose};
+use mdl_sim::{RobotId, Sim, TruePose, TruthAccess};
 
 use crate::agent::{AgentCounters, MappingAgent, Pose};
 use crate::programs::{Program, ProgramStatus};
 use crate::scenario::{Completion, Fault, Scenario, ScenarioError};
+use crate::shell::RobotShell;
 
 /// What ended a mission.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -45,8 +48,15 @@ pub struct RobotResult {
     pub raw: LocalMap,
     pub corrected: LocalMap,
     pub log: MdlLog,
+    /// Where the robot truly was at each statement of `log` (ground truth, for scoring).
+    pub true_locations: Vec<[f64; 2]>,
     pub metrics_raw: MapMetrics,
     pub metrics_corrected: MapMetrics,
+    /// Mean distance from each statement's recorded location to its true one, world units
+    /// ([`position_error`]); `None` for an empty log.
+    pub position_error_raw: Option<f64>,
+    /// The same with every correction applied: what the TDT achieved.
+    pub position_error_corrected: Option<f64>,
     pub counters: AgentCounters,
     /// Where the robot really ended (ground truth, for reports).
     pub true_pose: TruePose,
@@ -91,6 +101,20 @@ pub struct MissionResult {
 }
 
 impl MissionResult {
+    /// The statements' position error ([`position_error`]), raw or as corrected now, mean over the
+    /// robots that recorded any; `None` when none did.
+    pub fn mean_position_error(&self, mode: PaintMode) -> Option<f64> {
+        let errors: Vec<f64> = self
+            .robots
+            .iter()
+            .filter_map(|r| match mode {
+                PaintMode::Raw => r.position_error_raw,
+                PaintMode::Corrected => r.position_error_corrected,
+            })
+            .collect();
+        (!errors.is_empty()).then(|| errors.iter().sum::<f64>() / errors.len() as f64)
+    }
+
     /// Re-corrects every robot's log with another TDT (the same raw record), repaints and rescores
     /// the corrected maps. The raw maps do not change.
     pub fn recorrect(&mut self, tdt: &TdtKind) -> Result<(), ScenarioError> {
@@ -104,6 +128,9 @@ impl MissionResult {
             painter.paint_log(&r.log, PaintMode::Corrected, &mut r.corrected);
             r.metrics_corrected =
                 MapMetrics::compute(r.corrected.view(), &self.truth).expect("same grid");
+            r.position_error_corrected =
+                position_error(&r.log, &r.true_locations, PaintMode::Corrected)
+                    .expect("one true location per statement");
         }
         self.tdt = tdt.name().to_string();
         Ok(())
@@ -128,6 +155,33 @@ pub fn free_known_fraction(map: &GlobalMap, truth: &TruthGrid) -> f64 {
 }
 
 /// Runs a scenario to its end.
+/// A robot's I/O handle that notes the robot's true location after every command it carries out,
+/// so the log can be scored against the true path. Programs only see its [`RobotShell`] side.
+struct TracedIo<'a> {
+    io: RobotIo<'a>,
+    truth: &'a TruthAccess,
+    /// Entry `k`: where the robot truly was after its `k`th command (entry 0: its start).
+    path: &'a mut Vec<[f64; 2]>,
+}
+
+impl RobotShell for TracedIo<'_> {
+    fn clock(&self) -> u64 {
+        self.io.clock()
+    }
+    fn execute(&mut self, command: &Command) -> Reading {
+        let reading = self.io.execute(command);
+        let p = self.io.true_pose(self.truth);
+        self.path.push([p.x, p.y]);
+        reading
+    }
+    fn send(&mut self, to: Destination, payload: Vec<u8>) {
+        self.io.send(to, payload)
+    }
+    fn receive(&mut self) -> Vec<Message> {
+        self.io.receive()
+    }
+}
+
 pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
     scenario.validate()?;
     let tdt = scenario.tdt_kind()?;
@@ -157,6 +211,12 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         .collect();
     let mut finished = vec![false; agents.len()];
     let mut paths: Vec<Vec<PathSample>> = vec![Vec::new(); agents.len()];
+    let mut after_commands: Vec<Vec<[f64; 2]>> = (0..agents.len())
+        .map(|i| {
+            let p = sim.true_pose(RobotId(i as u32), &truth_access);
+            vec![[p.x, p.y]]
+        })
+        .collect();
     let mut dead = vec![false; agents.len()];
     let period = scenario.team.exchange_period;
     // The coverage cut-off scores against the world as it starts (moving obstacles aside).
@@ -187,7 +247,11 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
             if dead[i] || finished[i] {
                 continue;
             }
-            let mut io = sim.io(RobotId(i as u32));
+            let mut io = TracedIo {
+                io: sim.io(RobotId(i as u32)),
+                truth: &truth_access,
+                path: &mut after_commands[i],
+            };
             if programs[i].step(&mut agents[i], &mut io) == ProgramStatus::Done {
                 finished[i] = true;
             }
@@ -247,10 +311,24 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
     let robots = agents
         .into_iter()
         .zip(paths)
+        .zip(after_commands)
         .enumerate()
-        .map(|(i, (a, path))| {
+        .map(|(i, ((a, path), after_commands))| {
             let score = |m: &LocalMap| MapMetrics::compute(m.view(), &truth).expect("same grid");
+            // Every command goes through the agent, which counts it, and through the traced handle.
+            debug_assert_eq!(after_commands.len() as u64, a.counters().commands + 1);
+            let true_locations: Vec<[f64; 2]> = a
+                .pose_epochs()
+                .iter()
+                .map(|&k| after_commands[k as usize])
+                .collect();
+            let error = |mode| {
+                position_error(a.log(), &true_locations, mode)
+                    .expect("one true location per statement")
+            };
             RobotResult {
+                position_error_raw: error(PaintMode::Raw),
+                position_error_corrected: error(PaintMode::Corrected),
                 global: a.global_map().clone(),
                 last_best: a.last_best_map().clone(),
                 metrics_global: MapMetrics::compute(a.global_map().view(), &truth)
@@ -265,6 +343,7 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
                 raw: a.raw_map().clone(),
                 corrected: a.corrected_map().clone(),
                 log: a.log().clone(),
+                true_locations,
                 path,
             }
         })

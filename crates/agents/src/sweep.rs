@@ -11,6 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use mdl_core::metrics::coverage_gain_pct;
+use mdl_core::paint::PaintMode;
 use mdl_core::tdt::{TdtError, TdtKind};
 use mdl_sim::world::PaperShape;
 use serde::{Deserialize, Serialize};
@@ -93,6 +94,70 @@ impl Cell {
     }
 }
 
+/// How one mission scored under one TDT: the columns every sweep row ends with.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Score {
+    /// What ended the mission (`Completed`, `TimeLimit`, …).
+    pub end: String,
+    pub ticks: u64,
+    /// Paper coverage (Eq. 36) of the raw local maps, mean over the robots.
+    pub cov_raw: f64,
+    pub cov_corrected: f64,
+    /// `cov_raw − cov_corrected`.
+    pub gain_abs: f64,
+    /// `gain_abs` as a percentage of `cov_raw` (0 when `cov_raw` is 0).
+    pub gain_pct: f64,
+    /// Position error of the raw statements (world units), mean over the robots that recorded
+    /// any ([`mdl_core::metrics::position_error`]).
+    pub pos_err_raw: Option<f64>,
+    pub pos_err_corrected: Option<f64>,
+}
+
+impl Score {
+    /// The column names, in field order.
+    pub const COLUMNS: [&'static str; 8] = [
+        "end",
+        "ticks",
+        "cov_raw",
+        "cov_corrected",
+        "gain_abs",
+        "gain_pct",
+        "pos_err_raw",
+        "pos_err_corrected",
+    ];
+
+    /// The score of `result` as it is corrected now.
+    pub fn of(result: &MissionResult) -> Score {
+        let (cov_raw, cov_corrected) = mean_coverage(result);
+        Score {
+            end: format!("{:?}", result.end),
+            ticks: result.ticks,
+            cov_raw,
+            cov_corrected,
+            gain_abs: cov_raw - cov_corrected,
+            gain_pct: coverage_gain_pct(cov_raw, cov_corrected).unwrap_or(0.0),
+            pos_err_raw: result.mean_position_error(PaintMode::Raw),
+            pos_err_corrected: result.mean_position_error(PaintMode::Corrected),
+        }
+    }
+
+    /// The values as text, in [`Score::COLUMNS`] order (floats in shortest round-trip form, an
+    /// absent value empty): the tail of a `runs.csv` line.
+    pub fn csv_fields(&self) -> [String; 8] {
+        let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+        [
+            self.end.clone(),
+            self.ticks.to_string(),
+            self.cov_raw.to_string(),
+            self.cov_corrected.to_string(),
+            self.gain_abs.to_string(),
+            self.gain_pct.to_string(),
+            opt(self.pos_err_raw),
+            opt(self.pos_err_corrected),
+        ]
+    }
+}
+
 /// One paper-sweep mission under one TDT.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunRow {
@@ -103,13 +168,8 @@ pub struct RunRow {
     pub movement_error: f64,
     pub seed: u64,
     pub tdt: &'static str,
-    pub end: String,
-    pub ticks: u64,
-    /// Mean over the robots' local maps.
-    pub cov_raw: f64,
-    pub cov_corrected: f64,
-    pub gain_abs: f64,
-    pub gain_pct: f64,
+    #[serde(flatten)]
+    pub score: Score,
 }
 
 fn cells() -> Vec<Cell> {
@@ -153,7 +213,7 @@ const ENGINES: [(&str, TdtKind); 3] = [
 
 /// Raw and corrected paper coverage, each the mean over the robots' local maps: the `cov_raw` and
 /// `cov_corrected` of a sweep row.
-pub fn mean_coverage(result: &MissionResult) -> (f64, f64) {
+fn mean_coverage(result: &MissionResult) -> (f64, f64) {
     let n = result.robots.len().max(1) as f64;
     let raw = result
         .robots
@@ -177,7 +237,6 @@ fn rows_of(cell: &Cell, seed: u64, mut result: MissionResult) -> Result<Vec<RunR
         if result.tdt != name {
             result.recorrect(&engine)?;
         }
-        let (cov_raw, cov_corrected) = mean_coverage(&result);
         rows.push(RunRow {
             experiment: cell.experiment,
             shape: cell.shape_name(),
@@ -186,12 +245,7 @@ fn rows_of(cell: &Cell, seed: u64, mut result: MissionResult) -> Result<Vec<RunR
             movement_error: cell.movement,
             seed,
             tdt: name,
-            end: format!("{:?}", result.end),
-            ticks: result.ticks,
-            cov_raw,
-            cov_corrected,
-            gain_abs: cov_raw - cov_corrected,
-            gain_pct: coverage_gain_pct(cov_raw, cov_corrected).unwrap_or(0.0),
+            score: Score::of(&result),
         });
     }
     Ok(rows)
@@ -382,12 +436,7 @@ pub struct GridRow {
     pub values: Vec<toml::Value>,
     pub seed: u64,
     pub tdt: String,
-    pub end: String,
-    pub ticks: u64,
-    pub cov_raw: f64,
-    pub cov_corrected: f64,
-    pub gain_abs: f64,
-    pub gain_pct: f64,
+    pub score: Score,
 }
 
 /// Runs every grid point × seeds `0..seeds` on `threads` threads (0 counts as 1). `set` overrides
@@ -443,18 +492,12 @@ pub fn run_grid(
                     }
                     None => s.tdt.clone(),
                 };
-                let (cov_raw, cov_corrected) = mean_coverage(&result);
                 rows.push(GridRow {
                     point: k,
                     values: values.clone(),
                     seed,
                     tdt: name,
-                    end: format!("{:?}", result.end),
-                    ticks: result.ticks,
-                    cov_raw,
-                    cov_corrected,
-                    gain_abs: cov_raw - cov_corrected,
-                    gain_pct: coverage_gain_pct(cov_raw, cov_corrected).unwrap_or(0.0),
+                    score: Score::of(&result),
                 });
             }
             Ok(rows)

@@ -3,6 +3,7 @@
 
 use mdl_agents::scenario::Fault;
 use mdl_agents::{run, EndReason, MissionResult, Scenario};
+use mdl_core::paint::PaintMode;
 use mdl_core::tdt::TdtKind;
 
 const SEEDS: std::ops::Range<u64> = 200..230;
@@ -40,8 +41,8 @@ fn correction_helps_more_with_more_error_and_scaled_stepped_keeps_up() {
             "pos/rot {pos_rot}: gain {m:.1} ± {se:.1}"
         );
         let (ms, _) = mean_se(&scaled);
-        // As in experiment one, the two agree to within 3 % here (Table 13 has scaled-stepped
-        // clearly ahead; see the README).
+        // As in experiment one, on Cov the two agree to within 3 % (Table 13 has scaled-stepped
+        // clearly ahead); the ordering shows on the position error (the next test, the README).
         assert!(
             ms >= 0.97 * m,
             "pos/rot {pos_rot}: scaled {ms:.1} vs linear {m:.1}"
@@ -54,6 +55,41 @@ fn correction_helps_more_with_more_error_and_scaled_stepped_keeps_up() {
         f - 3.0 * fse > t + 3.0 * tse,
         "traction {t:.1} ± {tse:.1}, full {f:.1} ± {fse:.1}"
     );
+}
+
+/// Mean over the robots of the corrected position error of their statements.
+fn position_error(r: &MissionResult) -> f64 {
+    r.mean_position_error(PaintMode::Corrected)
+        .expect("the robots recorded statements")
+}
+
+#[test]
+fn scaled_stepped_puts_statements_nearer_the_true_path_than_stepped_and_stepped_than_linear() {
+    // Table 13's ordering, linear < stepped < scaled-stepped, on the error the TDTs correct (each
+    // statement's location against the true path), paired by seed over 30 seeds under the full
+    // error set; each step must exceed three standard errors. Moves here are of several lengths
+    // (20-unit sweeps, 15-unit shifts, paths cut into legs of up to 20), which is what lets
+    // scaled-stepped pull ahead of stepped.
+    let (mut stepped, mut scaled) = (Vec::new(), Vec::new());
+    for seed in SEEDS {
+        let mut r = run(&Scenario::paper_experiment_two(
+            2, 2.0, 0.25, "linear", seed,
+        ))
+        .unwrap();
+        let linear = position_error(&r);
+        r.recorrect(&TdtKind::Stepped).unwrap();
+        let s = position_error(&r);
+        r.recorrect(&TdtKind::ScaledStepped).unwrap();
+        stepped.push(linear - s);
+        scaled.push(s - position_error(&r));
+    }
+    for (what, v) in [
+        ("linear − stepped", &stepped),
+        ("stepped − scaled", &scaled),
+    ] {
+        let (m, se) = mean_se(v);
+        assert!(m - 3.0 * se > 0.0, "{what}: {m:.4} ± {se:.4}");
+    }
 }
 
 #[test]

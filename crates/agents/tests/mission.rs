@@ -2,6 +2,7 @@
 //! correction helping where the dissertation says it should (statistics over fixed seed ranges).
 
 use mdl_agents::{run, EndReason, Scenario};
+use mdl_core::paint::PaintMode;
 use mdl_core::tdt::TdtKind;
 use mdl_sim::world::PaperShape;
 
@@ -63,6 +64,9 @@ fn without_error_the_raw_map_matches_the_truth_within_tolerance() {
         .unwrap();
         assert_eq!(r.end, EndReason::Completed);
         let m = &r.robots[0].metrics_raw;
+        // Dead reckoning is exact, so every statement lies on the true path: this also checks
+        // that the runner pairs each statement with the true pose it was taken at.
+        assert_eq!(r.robots[0].position_error_raw, Some(0.0), "{shape:?}");
         assert!(m.known_accuracy.unwrap() >= 0.85, "{shape:?}: {m:?}");
         assert!(m.mean_obstacle_distance.unwrap() <= 3.0, "{shape:?}: {m:?}");
         // It mapped the object's surroundings, not just a corner.
@@ -102,10 +106,49 @@ fn correction_improves_maps_under_the_full_error_set_and_scaled_stepped_keeps_up
             ms - 3.0 * ses > 0.0,
             "{shape:?}: scaled gain {ms:.1} ± {ses:.1}"
         );
-        // The dissertation finds scaled-stepped ahead of linear (Table 13). Here the two agree to
-        // within 3 % of the gain on every shape; on the rectangle linear is slightly ahead (see
-        // the README). The test holds the 3 % bound.
+        // The dissertation finds scaled-stepped ahead of linear (Table 13). On Cov the two agree
+        // to within 3 % of the gain on every shape (on the rectangle linear is slightly ahead);
+        // the ordering shows on the position error instead (the next test; see the README).
         assert!(ms >= 0.97 * m, "{shape:?}: scaled {ms:.1} vs linear {m:.1}");
+    }
+}
+
+/// Mean over the robots of the statements' position error against their true path.
+fn position_error(r: &mdl_agents::MissionResult, mode: PaintMode) -> f64 {
+    r.mean_position_error(mode)
+        .expect("every robot recorded statements")
+}
+
+#[test]
+fn scaled_stepped_and_stepped_put_statements_nearer_the_true_path_than_linear() {
+    // Table 13's ordering, on the error the TDTs correct: each statement's location against where
+    // the robot really was. Paired by seed (the same raw record re-corrected), over 60 seeds per
+    // shape; each engine's mean improvement over linear must exceed three standard errors. (On Cov
+    // the engines tie within 3 %, see above: a wall moved by a fraction of a cell changes no cell.)
+    for shape in PaperShape::ALL {
+        let (mut stepped, mut scaled, mut corrected) = (Vec::new(), Vec::new(), Vec::new());
+        for seed in 100..160 {
+            let mut r = run(&full(shape, seed)).unwrap();
+            let linear = position_error(&r, PaintMode::Corrected);
+            corrected.push(position_error(&r, PaintMode::Raw) - linear);
+            r.recorrect(&TdtKind::Stepped).unwrap();
+            stepped.push(linear - position_error(&r, PaintMode::Corrected));
+            r.recorrect(&TdtKind::ScaledStepped).unwrap();
+            scaled.push(linear - position_error(&r, PaintMode::Corrected));
+        }
+        // Correcting at all halves the error or better.
+        let (c, cse) = mean_se(&corrected);
+        assert!(
+            c - 3.0 * cse > 4.0,
+            "{shape:?}: raw − linear {c:.2} ± {cse:.2}"
+        );
+        for (name, v) in [("stepped", &stepped), ("scaled-stepped", &scaled)] {
+            let (m, se) = mean_se(v);
+            assert!(
+                m - 3.0 * se > 0.0,
+                "{shape:?}: linear − {name} {m:.4} ± {se:.4}"
+            );
+        }
     }
 }
 

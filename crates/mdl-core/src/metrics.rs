@@ -1,9 +1,11 @@
 //! Map quality against ground truth: the dissertation's coverage statistic Cov (Eq. 36) and the
 //! figures derived from it (absolute and percentage gain, normalised gain Eq. 43, NGOTLF Eq. 44),
 //! plus three metrics a reader can interpret directly: accuracy over known cells, occupied-cell
-//! IoU, and the mean distance from mapped obstacle cells to the nearest true obstacle.
+//! IoU, and the mean distance from mapped obstacle cells to the nearest true obstacle. One metric
+//! scores the log rather than a map: [`position_error`], how far each statement's recorded (or
+//! corrected) location is from where the robot really was — the error the TDTs exist to remove.
 //!
-//! Every metric reads a [`MapView`] (local or global map) and a [`TruthGrid`] on the same grid.
+//! Every map metric reads a [`MapView`] (local or global map) and a [`TruthGrid`] on the same grid.
 //! A cell counts as known when b2 ≠ 0 and as mapped occupied when it is known and
 //! b1 ≥ [`OCCUPIED_THRESHOLD`]; a truth cell is occupied when it holds ≥ [`OCCUPIED_THRESHOLD`]
 //! (truth grids hold 0 or 255).
@@ -25,6 +27,8 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::grid::{MapView, TruthGrid, OCCUPIED_THRESHOLD};
+use crate::log::MdlLog;
+use crate::paint::PaintMode;
 
 /// The dissertation's scaling factor R in Eq. 36.
 pub const COVERAGE_SCALE: f64 = 2.0;
@@ -51,6 +55,8 @@ pub enum MetricError {
     BadTractionLossFactor(f64),
     #[error("map size {width} x {height} is empty")]
     ZeroSize { width: u32, height: u32 },
+    #[error("the log has {statements} statements but {truths} true locations were given")]
+    TruthLength { statements: usize, truths: usize },
 }
 
 /// Checks that `map` and `truth` share a grid and that every band has one value per cell.
@@ -219,6 +225,40 @@ pub fn mean_obstacle_distance(
         .map(|(_, &d)| (d as f64).sqrt())
         .sum();
     Ok(Some(total / mapped as f64 * truth.spec.resolution))
+}
+
+/// Mean distance, world units, from where the log places each located statement to where the
+/// robot truly was when it took it (`truth[i]` for statement `i`): the absolute trajectory error
+/// of SLAM evaluation, taken over statements. With [`PaintMode::Corrected`] each location gets the
+/// pose correction painting gives it. `None` when no statement has a location.
+///
+/// Cov counts cells, and a correction that moves a wall by a fraction of a cell changes no cell;
+/// this measures the correction itself, so it tells TDTs apart that Cov scores alike. Statements
+/// without a location (a system event) are skipped.
+pub fn position_error(
+    log: &MdlLog,
+    truth: &[[f64; 2]],
+    mode: PaintMode,
+) -> Result<Option<f64>, MetricError> {
+    if truth.len() != log.len() {
+        return Err(MetricError::TruthLength {
+            statements: log.len(),
+            truths: truth.len(),
+        });
+    }
+    let (mut total, mut located) = (0.0, 0usize);
+    for ((mds, correction), t) in log.corrected(0..log.len()).zip(truth) {
+        let Some(at) = mds.position.location else {
+            continue;
+        };
+        let (x, y) = match mode {
+            PaintMode::Raw => (at.x, at.y),
+            PaintMode::Corrected => (at.x + correction.dx, at.y + correction.dy),
+        };
+        total += (x - t[0]).hypot(y - t[1]);
+        located += 1;
+    }
+    Ok((located > 0).then(|| total / located as f64))
 }
 
 /// All the metrics of one map against the truth.

@@ -11,12 +11,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use mdl_agents::overrides::{self, Override, OverrideError};
-use mdl_agents::sweep::{
-    mean_coverage, no_progress, value_text, GridFile, GridRow, RunRow, SweepError,
-};
+use mdl_agents::sweep::{no_progress, value_text, GridFile, GridRow, RunRow, Score, SweepError};
 use mdl_agents::{MissionResult, RobotResult, Scenario};
 use mdl_core::log::MdlLog;
-use mdl_core::metrics::{coverage_gain_pct, MapMetrics};
+use mdl_core::metrics::{coverage_gain_pct, position_error, MapMetrics};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::TdtKind;
 use mdl_core::{ActionReaction, GridSpec, LocalMap, MapView, RobotSpec, TruthGrid};
@@ -354,6 +352,8 @@ struct PyRobot {
     coverage: Band,
     spec: RobotSpec,
     log: MdlLog,
+    /// Where the robot truly was at each statement.
+    true_locations: Vec<[f64; 2]>,
     truth: Arc<TruthGrid>,
     /// Metrics, counters and poses as JSON (the facade parses it once).
     #[pyo3(get)]
@@ -383,6 +383,8 @@ impl PyRobot {
             "corrected": r.metrics_corrected,
             "global": r.metrics_global,
             "coverage_gain": r.coverage_gain(),
+            "position_error_raw": r.position_error_raw,
+            "position_error_corrected": r.position_error_corrected,
             "counters": r.counters,
             "finished": r.finished,
             "true_pose": r.true_pose,
@@ -401,6 +403,7 @@ impl PyRobot {
             global_known: grid_array(py, &r.global.spec, r.global.known)?,
             spec: r.spec,
             log: r.log,
+            true_locations: r.true_locations,
             truth: Arc::clone(truth),
             summary_json: json(&summary)?,
         })
@@ -421,6 +424,13 @@ impl PyRobot {
     /// The fixes applied to the log as JSON (`mdl_core::log::AppliedFix`).
     fn fixes_json(&self) -> PyResult<String> {
         json(self.log.applied_fixes())
+    }
+
+    /// Where the robot truly was at each statement: float64 (statements, 2), x then y.
+    fn true_locations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let flat: Vec<f64> = self.true_locations.iter().flatten().copied().collect();
+        flat.into_pyarray(py)
+            .reshape([self.true_locations.len(), 2])
     }
 
     /// The log as columns (a dict of equally long numpy arrays and lists; see docs/python.md).
@@ -517,27 +527,35 @@ impl PyRobot {
     }
 
     /// Re-corrects a copy of the log with another TDT and repaints it (GIL released): the
-    /// corrected occupancy and known bands (storage order) and their metrics as JSON. The raw
-    /// record and this robot's own maps do not change.
+    /// corrected occupancy and known bands (storage order) and, as JSON, their metrics with the
+    /// re-corrected statements' `position_error`. The raw record and this robot's own maps do
+    /// not change.
     fn repaint<'py>(&self, py: Python<'py>, tdt: &str) -> PyResult<(Band, Band, String)> {
         let engine = tdt_by_name(tdt)?;
         let mut log = self.log.clone();
         let spec = self.spec.clone();
         let truth = Arc::clone(&self.truth);
+        let true_locations = &self.true_locations;
         let grid = truth.spec;
-        let painted = py.detach(move || -> Result<(LocalMap, MapMetrics), String> {
+        type Repainted = (LocalMap, MapMetrics, Option<f64>);
+        let painted = py.detach(move || -> Result<Repainted, String> {
             log.reapply(&engine).map_err(|e| chain(&e))?;
             let painter = Painter::new(&spec).map_err(|e| chain(&e))?;
             let mut map = LocalMap::new(grid).map_err(|e| chain(&e))?;
             painter.paint_log(&log, PaintMode::Corrected, &mut map);
             let metrics = MapMetrics::compute(map.view(), &truth).map_err(|e| chain(&e))?;
-            Ok((map, metrics))
+            let error = position_error(&log, true_locations, PaintMode::Corrected)
+                .map_err(|e| chain(&e))?;
+            Ok((map, metrics, error))
         });
-        let (map, metrics) = painted.map_err(|e| input_error(format!("tdt = {tdt:?}: {e}")))?;
+        let (map, metrics, error) =
+            painted.map_err(|e| input_error(format!("tdt = {tdt:?}: {e}")))?;
+        let mut scored = serde_json::to_value(&metrics).map_err(|e| input_error(e.to_string()))?;
+        scored["position_error"] = serde_json::json!(error);
         Ok((
             grid_array(py, &grid, map.occupancy().to_vec())?,
             grid_array(py, &grid, map.known().to_vec())?,
-            json(&metrics)?,
+            json(&scored)?,
         ))
     }
 }
@@ -559,7 +577,7 @@ struct PyMission {
 
 impl PyMission {
     fn new(py: Python<'_>, name: &str, r: MissionResult) -> PyResult<Self> {
-        let (cov_raw, cov_corrected) = mean_coverage(&r);
+        let score = Score::of(&r);
         let summary = serde_json::json!({
             "scenario": name,
             "seed": r.seed,
@@ -567,10 +585,13 @@ impl PyMission {
             "end": r.end,
             "ticks": r.ticks,
             "radio": r.radio,
-            "cov_raw": cov_raw,
-            "cov_corrected": cov_corrected,
-            "gain_abs": cov_raw - cov_corrected,
-            "gain_pct": coverage_gain_pct(cov_raw, cov_corrected).ok(),
+            "cov_raw": score.cov_raw,
+            "cov_corrected": score.cov_corrected,
+            "gain_abs": score.gain_abs,
+            // Undefined (not 0, as in a sweep row) when the raw coverage is 0.
+            "gain_pct": coverage_gain_pct(score.cov_raw, score.cov_corrected).ok(),
+            "pos_err_raw": score.pos_err_raw,
+            "pos_err_corrected": score.pos_err_corrected,
         });
         let truth = Arc::new(r.truth.clone());
         let spec = r.truth.spec;
@@ -642,13 +663,21 @@ fn run_row<'py>(py: Python<'py>, r: &RunRow) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("movement_error", r.movement_error)?;
     d.set_item("seed", r.seed)?;
     d.set_item("tdt", r.tdt)?;
-    d.set_item("end", &r.end)?;
-    d.set_item("ticks", r.ticks)?;
-    d.set_item("cov_raw", r.cov_raw)?;
-    d.set_item("cov_corrected", r.cov_corrected)?;
-    d.set_item("gain_abs", r.gain_abs)?;
-    d.set_item("gain_pct", r.gain_pct)?;
+    set_score(&d, &r.score)?;
     Ok(d)
+}
+
+/// The score columns of a sweep row, as `runs.json` has them.
+fn set_score(d: &Bound<'_, PyDict>, s: &Score) -> PyResult<()> {
+    d.set_item("end", &s.end)?;
+    d.set_item("ticks", s.ticks)?;
+    d.set_item("cov_raw", s.cov_raw)?;
+    d.set_item("cov_corrected", s.cov_corrected)?;
+    d.set_item("gain_abs", s.gain_abs)?;
+    d.set_item("gain_pct", s.gain_pct)?;
+    d.set_item("pos_err_raw", s.pos_err_raw)?;
+    d.set_item("pos_err_corrected", s.pos_err_corrected)?;
+    Ok(())
 }
 
 fn grid_row<'py>(py: Python<'py>, grid: &GridFile, r: &GridRow) -> PyResult<Bound<'py, PyDict>> {
@@ -659,12 +688,7 @@ fn grid_row<'py>(py: Python<'py>, grid: &GridFile, r: &GridRow) -> PyResult<Boun
     }
     d.set_item("seed", r.seed)?;
     d.set_item("tdt", &r.tdt)?;
-    d.set_item("end", &r.end)?;
-    d.set_item("ticks", r.ticks)?;
-    d.set_item("cov_raw", r.cov_raw)?;
-    d.set_item("cov_corrected", r.cov_corrected)?;
-    d.set_item("gain_abs", r.gain_abs)?;
-    d.set_item("gain_pct", r.gain_pct)?;
+    set_score(&d, &r.score)?;
     Ok(d)
 }
 

@@ -108,3 +108,26 @@ def test_reported_cov_is_eq_36_of_the_arrays(team):
         for corrected, band in ((False, "raw"), (True, "corrected")):
             cov = paper_coverage(r.local_map(corrected), r.known(corrected), team.truth)
             assert r.metrics[band]["paper_coverage"] == pytest.approx(cov)
+
+
+def test_position_error_is_the_distance_from_the_log_to_the_true_locations(potato, team):
+    for result in (potato, team):
+        for r in result.robots:
+            log, truth = r.log, r.true_locations
+            assert truth.shape == (len(log), 2) and truth.dtype == np.float64
+            assert not truth.flags.writeable
+            raw = np.hypot(log["x"] - truth[:, 0], log["y"] - truth[:, 1]).mean()
+            x, y = log["x"] + log["dx"], log["y"] + log["dy"]
+            corrected = np.hypot(x - truth[:, 0], y - truth[:, 1]).mean()
+            assert r.metrics["position_error_raw"] == pytest.approx(raw)
+            assert r.metrics["position_error_corrected"] == pytest.approx(corrected)
+            # Re-scoring with the mission's own engine gives the mission's number.
+            own = r.rescore(result.metrics["tdt"])["position_error"]
+            assert own == pytest.approx(corrected)
+        # Correction brings the statements nearer the true path (under the full error set).
+        errors = [(r.metrics["position_error_raw"], r.metrics["position_error_corrected"])
+                  for r in result.robots]
+        assert all(c < raw for raw, c in errors), errors
+        means = [sum(e) / len(errors) for e in zip(*errors)]
+        assert result.metrics["pos_err_raw"] == pytest.approx(means[0])
+        assert result.metrics["pos_err_corrected"] == pytest.approx(means[1])

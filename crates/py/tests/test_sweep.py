@@ -22,7 +22,8 @@ key = "radio.loss"
 values = [0.0, 0.2]
 """
 
-NUMBERS = ["seed", "ticks", "cov_raw", "cov_corrected", "gain_abs", "gain_pct"]
+NUMBERS = ["seed", "ticks", "cov_raw", "cov_corrected", "gain_abs", "gain_pct", "pos_err_raw",
+           "pos_err_corrected"]
 
 
 def cli_sweep(mdlsim_bin, tmp_path, *args):

@@ -6,13 +6,14 @@
 //! [`Message`] is what the radio delivered, possibly corrupted, without a flag saying so. The true
 //! pose of a robot is reachable only through [`Sim::true_pose`](crate::Sim::true_pose), which needs a
 //! [`TruthAccess`](crate::TruthAccess) that only the creator of the simulation holds — so a program
-//! handed a [`RobotIo`] cannot see where it really is.
+//! handed a [`RobotIo`] cannot see where it really is. [`RobotIo::true_pose`] needs the same
+//! capability: it is for the runner, which wraps the handle to note the true path as it goes.
 
 use mdl_core::{ConfigId, WaypointAnswer};
 use serde::{Deserialize, Serialize};
 
 use crate::radio::Destination;
-use crate::sim::Sim;
+use crate::sim::{Sim, TruePose, TruthAccess};
 
 /// Index of a robot in its simulation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -137,5 +138,10 @@ impl RobotIo<'_> {
     /// Messages delivered by now, oldest first.
     pub fn receive(&mut self) -> Vec<Message> {
         self.sim.receive(self.robot)
+    }
+
+    /// This robot's true pose, for the holder of the simulation's truth capability.
+    pub fn true_pose(&self, truth: &TruthAccess) -> TruePose {
+        self.sim.true_pose(self.robot, truth)
     }
 }

@@ -301,8 +301,22 @@ class RobotResult:
 
     @property
     def metrics(self) -> Dict[str, Any]:
-        """Raw, corrected and global metrics, counters, poses and whether the program finished."""
+        """Raw, corrected and global metrics, the statements' position error raw and corrected
+        (``position_error_raw``/``position_error_corrected``, world units), counters, poses and
+        whether the program finished."""
         return self._summary
+
+    @property
+    def true_locations(self) -> np.ndarray:
+        """Where the robot truly was at each statement: float64 (statements, 2), x and y.
+
+        Row ``i`` pairs with ``log[i]``: ``hypot(log["x"] - true_locations[:, 0], ...)`` is the
+        raw position error of each statement, and with ``log["dx"]``/``log["dy"]`` added the
+        corrected one (their means are ``metrics["position_error_raw"]``/``["..._corrected"]``).
+        """
+        array = self._native.true_locations()
+        array.flags.writeable = False
+        return array
 
     @property
     def log(self) -> np.ndarray:
@@ -353,7 +367,8 @@ class RobotResult:
         return _view(occupancy), _view(known).view(np.bool_)
 
     def rescore(self, tdt: str = "linear") -> Dict[str, Any]:
-        """The metrics of the local map re-corrected with ``tdt`` (as ``metrics["corrected"]``)."""
+        """The metrics of the local map re-corrected with ``tdt`` (as ``metrics["corrected"]``),
+        and ``position_error``: the statements' mean position error under that correction."""
         _, _, metrics = self._native.repaint(tdt)
         return json.loads(metrics)
 
