@@ -1,6 +1,8 @@
 //! SVG plots of a sweep in the style of the dissertation's Figures 37–39 (experiment one, % improvement
 //! by shape) and 52–53 (experiment two, absolute gain by error set and by TDT): our means as solid
-//! lines with 95 % CI error bars, the dissertation's values as dashed lines.
+//! lines with 95 % CI error bars, the dissertation's values as dashed lines. A sixth figure, beside
+//! Fig. 53, compares the TDTs on the statements' position error, which the dissertation did not
+//! measure.
 //!
 //! Only plotters' SVG backend is used: text is written as SVG `<text>`, so no font files are read.
 //! Plotters' SVG backend has no dash style, so the dissertation's series are drawn in colours of
@@ -14,7 +16,7 @@ use plotters::prelude::*;
 
 use mdl_agents::sweep::{RunRow, MOVEMENT_LEVELS};
 
-use crate::sweep::{mean_ci, paper_value};
+use crate::sweep::{mean_ci, nearer_than_linear, paper_value};
 
 /// Colours of our series; the dissertation's series use the same colour with the blue channel one
 /// lower, so they can be found in the SVG text and dashed.
@@ -39,6 +41,8 @@ struct Figure {
     file: &'static str,
     title: String,
     y_desc: &'static str,
+    /// Decimals of the y axis labels.
+    y_decimals: usize,
     series: Vec<Series>,
 }
 
@@ -101,6 +105,7 @@ fn figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
                 "Fig. {fig}: experiment one, {shape}, linear TDT ({seeds} seeds, 95 % CI)"
             ),
             y_desc: "mean % improvement of coverage",
+            y_decimals: 0,
             series: [0.0, 2.0]
                 .into_iter()
                 .map(|pr| {
@@ -121,6 +126,7 @@ fn figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
         file: "fig52-exp2-error-sets.svg",
         title: format!("Fig. 52: experiment two, 2 robots, linear TDT ({seeds} seeds, 95 % CI)"),
         y_desc: "mean absolute coverage gain per local map",
+        y_decimals: 0,
         series: [(0.0, "traction"), (2.0, "full set")]
             .into_iter()
             .map(|(pr, name)| series(2, "three-objects", pr, "linear", false, 12, name.into()))
@@ -130,11 +136,28 @@ fn figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
         file: "fig53-exp2-tdts.svg",
         title: format!("Fig. 53: experiment two, 2 robots, full error set, by TDT ({seeds} seeds)"),
         y_desc: "mean absolute coverage gain per local map",
+        y_decimals: 0,
         series: ["linear", "stepped", "scaled-stepped"]
             .into_iter()
             .map(|tdt| {
                 let table = if tdt == "linear" { 12 } else { 13 };
                 series(2, "three-objects", 2.0, tdt, false, table, tdt.into())
+            })
+            .collect(),
+    });
+    figs.push(Figure {
+        file: "fig53-exp2-tdts-position.svg",
+        title: format!(
+            "Beside Fig. 53: position error, nearer than linear, paired by seed ({seeds} seeds, 95 % CI)"
+        ),
+        y_desc: "statements nearer the true path than linear (world units)",
+        y_decimals: 3,
+        series: ["linear", "stepped", "scaled-stepped"]
+            .into_iter()
+            .map(|tdt| Series {
+                label: tdt.into(),
+                ours: nearer_than_linear(rows, tdt),
+                paper: Vec::new(),
             })
             .collect(),
     });
@@ -185,7 +208,7 @@ fn render(fig: &Figure) -> Result<String> {
             .y_desc(fig.y_desc)
             .x_labels(6)
             .x_label_formatter(&|x| format!("{x:.3}"))
-            .y_label_formatter(&|y| format!("{y:.0}"))
+            .y_label_formatter(&|y| format!("{y:.*}", fig.y_decimals))
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(|e| err(&e))?;
@@ -240,7 +263,7 @@ fn render(fig: &Figure) -> Result<String> {
     Ok(svg)
 }
 
-/// Writes the five figures into `dir` and returns their paths.
+/// Writes the six figures into `dir` and returns their paths.
 pub fn write_plots(dir: &Path, rows: &[RunRow], seeds: u64) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut paths = Vec::new();

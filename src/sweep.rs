@@ -175,30 +175,56 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
         "{:>7}  {:>8} {:>8}  {:>18} {:>18}",
         "MovE", "raw", "linear", "stepped", "scaled-stepped"
     );
+    let stepped = nearer_than_linear(rows, "stepped");
+    let scaled = nearer_than_linear(rows, "scaled-stepped");
     for m in MOVEMENT_LEVELS {
-        let by_seed = |tdt: &str| -> Vec<(u64, Option<f64>, Option<f64>)> {
-            pick(2, "three-objects", 2.0, m, tdt)
-                .iter()
-                .map(|r| (r.seed, r.score.pos_err_raw, r.score.pos_err_corrected))
-                .collect()
+        let linear = pick(2, "three-objects", 2.0, m, "linear");
+        let errors = |e: &dyn Fn(&RunRow) -> Option<f64>| {
+            mean_ci(&linear.iter().filter_map(|r| e(r)).collect::<Vec<_>>()).0
         };
-        let linear = by_seed("linear");
-        let (raw, _) = mean_ci(&linear.iter().filter_map(|r| r.1).collect::<Vec<_>>());
-        let (lin, _) = mean_ci(&linear.iter().filter_map(|r| r.2).collect::<Vec<_>>());
+        let raw = errors(&|r| r.score.pos_err_raw);
+        let lin = errors(&|r| r.score.pos_err_corrected);
         let mut line = format!("{m:>7.3}  {raw:>8.3} {lin:>8.3}");
-        for tdt in ["stepped", "scaled-stepped"] {
-            let nearer: Vec<f64> = linear
-                .iter()
-                .zip(by_seed(tdt))
-                .filter(|(l, o)| l.0 == o.0)
-                .filter_map(|(l, o)| Some(l.2? - o.2?))
-                .collect();
-            let (d, ci) = mean_ci(&nearer);
-            let _ = write!(line, "  {d:>+8.4} ± {ci:>6.4}");
+        for engine in [&stepped, &scaled] {
+            if let Some(&(_, d, ci)) = engine.iter().find(|e| (e.0 - m).abs() < 1e-9) {
+                let _ = write!(line, "  {d:>+8.4} ± {ci:>6.4}");
+            }
         }
         let _ = writeln!(out, "{line}");
     }
     out
+}
+
+/// Per movement error of experiment two's full-set cells: how much nearer the true path `tdt`
+/// puts the statements than linear does, mean ± 95 % CI of the per-seed differences (linear
+/// itself is the zero line).
+pub(crate) fn nearer_than_linear(rows: &[RunRow], tdt: &str) -> Vec<(f64, f64, f64)> {
+    let cell = |m: f64, tdt: &str| -> Vec<(u64, f64)> {
+        rows.iter()
+            .filter(|r| {
+                r.experiment == 2
+                    && r.pos_rot_error == 2.0
+                    && (r.movement_error - m).abs() < 1e-9
+                    && r.tdt == tdt
+            })
+            .filter_map(|r| Some((r.seed, r.score.pos_err_corrected?)))
+            .collect()
+    };
+    MOVEMENT_LEVELS
+        .into_iter()
+        .filter_map(|m| {
+            let nearer: Vec<f64> = cell(m, "linear")
+                .into_iter()
+                .zip(cell(m, tdt))
+                .filter(|(l, o)| l.0 == o.0)
+                .map(|(l, o)| l.1 - o.1)
+                .collect();
+            (!nearer.is_empty()).then(|| {
+                let (mean, ci) = mean_ci(&nearer);
+                (m, mean, ci)
+            })
+        })
+        .collect()
 }
 
 /// The score columns of a `runs.json` row, in [`Score::COLUMNS`] order.

@@ -105,7 +105,7 @@ fn series_polylines(svg: &str) -> (usize, usize) {
 }
 
 #[test]
-fn sweep_writes_the_five_svg_plots() {
+fn sweep_writes_the_six_svg_plots() {
     let dir = std::env::temp_dir().join(format!("mdlsim-plots-{}", std::process::id()));
     let out = mdlsim(&[
         "sweep",
@@ -139,6 +139,15 @@ fn sweep_writes_the_five_svg_plots() {
         assert!(svg.matches("<line").count() > 10, "{file}");
         assert!(svg.contains("dissertation"), "{file}");
     }
+    // The position-error figure has no dissertation series: ours per TDT, once and in the legend.
+    let file = "fig53-exp2-tdts-position.svg";
+    let svg = std::fs::read_to_string(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+    assert!(svg.trim_end().ends_with("</svg>"), "{file}");
+    assert_eq!(series_polylines(&svg), (3 * 2, 0), "{file}");
+    for tdt in ["linear", "stepped", "scaled-stepped"] {
+        assert!(svg.contains(&format!("\n{tdt}: ours\n")), "{file}: {tdt}");
+    }
+    assert!(!svg.contains("dissertation"), "{file}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
