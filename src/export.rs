@@ -4,14 +4,15 @@
 //! PGM values follow map_server's trinary convention: 0 (black) occupied, 254 (white) free, 205
 //! unknown, rows top first. A cell is occupied when it is known with b1 ≥ 128. The coverage map
 //! (robot's global map against the truth, Fig. 46) is written in the same three values with its
-//! own meaning: 254 the map agrees with the truth, 0 it disagrees, 205 it does not know the cell.
+//! own meaning: 254 the map agrees with the truth, 0 it disagrees, 205 it does not know the cell
+//! (`TruthGrid::coverage_cells` in mdl-core, which the Python module uses too).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::ValueEnum;
-use mdl_core::{GridSpec, MapView, TruthGrid};
+use mdl_core::{GridSpec, MapView};
 
 use crate::render;
 
@@ -57,17 +58,6 @@ pub fn trinary_cells(map: MapView<'_>) -> Vec<u8> {
             } else {
                 PGM_FREE
             }
-        })
-        .collect()
-}
-
-/// The coverage map's cells: 254 agreement with the truth, 0 disagreement, 205 unknown.
-pub fn coverage_cells(map: MapView<'_>, truth: &TruthGrid) -> Vec<u8> {
-    (0..map.spec.cells())
-        .map(|i| match truth.agreement(map, i) {
-            Some(true) => PGM_FREE,
-            Some(false) => PGM_OCCUPIED,
-            None => PGM_UNKNOWN,
         })
         .collect()
 }

@@ -421,7 +421,7 @@ fn export_command(
         export::MapKind::Coverage => (
             x.global.view(),
             render::coverage_picture(x.global.view(), &r.truth),
-            export::coverage_cells(x.global.view(), &r.truth),
+            r.truth.coverage_cells(x.global.view()),
         ),
     };
     let stem = format!("{}-{robot}", map.name());

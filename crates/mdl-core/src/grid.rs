@@ -332,11 +332,31 @@ pub fn cell_agrees(b1: u8, truth: u8) -> bool {
     (b1 >= OCCUPIED_THRESHOLD) == (truth == OCCUPIED)
 }
 
+/// The coverage map's cell values, in ROS map_server's trinary convention (white, black, grey) as
+/// `mdlsim export --map coverage` writes them and the Python module returns them: agreement ...
+pub const COVERAGE_AGREE: u8 = 254;
+/// ... disagreement ...
+pub const COVERAGE_DISAGREE: u8 = 0;
+/// ... and a cell the map does not know.
+pub const COVERAGE_UNKNOWN: u8 = 205;
+
 impl TruthGrid {
     /// Whether `map` agrees with the truth at cell `i` (the coverage map of Fig. 46): `None` where
     /// the map does not know the cell, else [`cell_agrees`].
     pub fn agreement(&self, map: MapView<'_>, i: usize) -> Option<bool> {
         (map.known[i] != 0).then(|| cell_agrees(map.occupancy[i], self.occupied[i]))
+    }
+
+    /// The coverage map of `map` (Fig. 46), one value a cell in storage order:
+    /// [`COVERAGE_AGREE`], [`COVERAGE_DISAGREE`] or [`COVERAGE_UNKNOWN`].
+    pub fn coverage_cells(&self, map: MapView<'_>) -> Vec<u8> {
+        (0..map.spec.cells())
+            .map(|i| match self.agreement(map, i) {
+                Some(true) => COVERAGE_AGREE,
+                Some(false) => COVERAGE_DISAGREE,
+                None => COVERAGE_UNKNOWN,
+            })
+            .collect()
     }
 
     /// Rasterises `is_occupied(x, y)` at every cell centre.
@@ -380,6 +400,8 @@ mod tests {
         };
         let got: Vec<_> = (0..4).map(|i| truth.agreement(map, i)).collect();
         assert_eq!(got, [None, Some(true), Some(false), Some(false)]);
+        // The same cells as map_server values: grey, white, black, black.
+        assert_eq!(truth.coverage_cells(map), [205, 254, 0, 0]);
         assert!(cell_agrees(OCCUPIED_THRESHOLD, OCCUPIED));
         assert!(!cell_agrees(FREE, OCCUPIED));
     }

@@ -17,7 +17,7 @@ use mdl_core::log::MdlLog;
 use mdl_core::metrics::{coverage_gain_pct, position_error, MapMetrics};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::TdtKind;
-use mdl_core::{ActionReaction, GridSpec, LocalMap, MapView, RobotSpec, TruthGrid};
+use mdl_core::{ActionReaction, GridSpec, LocalMap, RobotSpec, TruthGrid};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -360,21 +360,6 @@ struct PyRobot {
     summary_json: String,
 }
 
-/// Map-server coverage values of `export --map coverage`: agreement, disagreement, unknown.
-const COVERAGE_AGREE: u8 = 254;
-const COVERAGE_DISAGREE: u8 = 0;
-const COVERAGE_UNKNOWN: u8 = 205;
-
-fn coverage_cells(map: MapView<'_>, truth: &TruthGrid) -> Vec<u8> {
-    (0..map.spec.cells())
-        .map(|i| match truth.agreement(map, i) {
-            Some(true) => COVERAGE_AGREE,
-            Some(false) => COVERAGE_DISAGREE,
-            None => COVERAGE_UNKNOWN,
-        })
-        .collect()
-}
-
 impl PyRobot {
     fn new(py: Python<'_>, index: usize, r: RobotResult, truth: &Arc<TruthGrid>) -> PyResult<Self> {
         let summary = serde_json::json!({
@@ -392,7 +377,7 @@ impl PyRobot {
             "statements": r.log.len(),
         });
         let spec = *r.raw.spec();
-        let coverage = coverage_cells(r.global.view(), truth);
+        let coverage = truth.coverage_cells(r.global.view());
         Ok(PyRobot {
             raw_occupancy: grid_array(py, &spec, r.raw.occupancy().to_vec())?,
             raw_known: grid_array(py, &spec, r.raw.known().to_vec())?,
