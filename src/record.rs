@@ -7,7 +7,7 @@
 //!
 //! | topic | messages |
 //! |---|---|
-//! | `/robot<i>/statements` | every statement of robot i's log, with its index and the pose correction painting applies to it |
+//! | `/robot<i>/statements` | every statement of robot i's log, with its index, the pose correction painting applies to it and the robot's true location `[x, y]` when it took it (ground truth) |
 //! | `/robot<i>/pose/perceived` | the pose recorded in each statement that has a location (x, y, theta) |
 //! | `/robot<i>/fixes` | each applied fix, at the tick of the statement it was taken at |
 //! | `/robot<i>/pose/true` | the true pose (ground truth) at tick 0 and at every tick it changed |
@@ -53,8 +53,15 @@ fn schema_statement() -> Value {
             "tick": {"type": "integer", "minimum": 0},
             "statement": {"type": "object", "description": "The statement: time, position, action_reaction, brush, corfac"},
             "effective_pose_correction": pose_correction_schema(),
+            "true_location": {
+                "type": "array",
+                "items": {"type": "number"},
+                "minItems": 2,
+                "maxItems": 2,
+                "description": "[x, y]: where the robot truly was when it took the statement (ground truth)",
+            },
         },
-        "required": ["index", "tick", "statement", "effective_pose_correction"],
+        "required": ["index", "tick", "statement", "effective_pose_correction", "true_location"],
     })
 }
 
@@ -367,7 +374,13 @@ pub fn write_recording(path: &Path, s: &Scenario, r: &MissionResult) -> Result<(
         let corrected = rec.channel(&format!("/robot{i}/map/local_corrected"), &grid)?;
         let global = rec.channel(&format!("/robot{i}/map/global"), &grid)?;
         let log = &x.log;
-        for (k, m) in log.statements().iter().enumerate() {
+        anyhow::ensure!(
+            x.true_locations.len() == log.len(),
+            "robot {i} has {} statements but {} true locations",
+            log.len(),
+            x.true_locations.len()
+        );
+        for (k, (m, truth)) in log.statements().iter().zip(&x.true_locations).enumerate() {
             let tick = m.time.0;
             rec.push(
                 statements,
@@ -377,6 +390,7 @@ pub fn write_recording(path: &Path, s: &Scenario, r: &MissionResult) -> Result<(
                     "tick": tick,
                     "statement": m,
                     "effective_pose_correction": log.effective_pose_correction(k),
+                    "true_location": truth,
                 }),
             );
             if let Some(loc) = m.position.location {

@@ -119,7 +119,8 @@ fn run_record_writes_mcap_matching_the_library_run() {
     }
     assert!(x.log.len() > 10 && !x.log.applied_fixes().is_empty());
 
-    // Statements: the right index, tick and correction, in order, each at its tick.
+    // Statements: the right index, tick, correction and true location, in order, each at its tick.
+    assert_eq!(x.true_locations.len(), x.log.len());
     for (k, (log_time, _, body)) in channels["/robot0/statements"].2.iter().enumerate() {
         let m = &x.log.statements()[k];
         assert_eq!(body["index"], k as u64, "statement {k}");
@@ -134,6 +135,11 @@ fn run_record_writes_mcap_matching_the_library_run() {
             &body["effective_pose_correction"],
             &serde_json::to_value(c).unwrap(),
             &format!("correction {k}"),
+        );
+        assert_close(
+            &body["true_location"],
+            &serde_json::json!(x.true_locations[k]),
+            &format!("true location {k}"),
         );
     }
     let fixes = &channels["/robot0/fixes"].2;
