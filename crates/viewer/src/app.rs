@@ -8,7 +8,7 @@ use std::sync::mpsc;
 use egui::{Color32, Pos2, Rect, Sense, Stroke, TextureHandle, TextureOptions, Vec2};
 use mdl_agents::Scenario;
 use mdl_core::fusion::{AgentId, Fusion};
-use mdl_core::metrics::paper_coverage;
+use mdl_core::metrics::{paper_coverage, position_error};
 use mdl_core::paint::PaintMode;
 use mdl_core::tdt::{Tdt as _, TdtKind};
 use mdl_core::{GlobalMap, LocalMap};
@@ -129,12 +129,22 @@ pub struct CoverageRow {
     pub paper_coverage: f64,
     pub known_cells: usize,
     pub agreeing_cells: usize,
+    /// The statements' position error (mdl-core's `metrics::position_error`) of the log as it
+    /// stands at the scrubbed time, in the shown mode: mean distance, world units, from where the
+    /// log places each statement to where the robot truly was. `None` without ground truth (an
+    /// older recording) or before any statement with a location.
+    pub position_error: Option<f64>,
 }
 
 impl CoverageRow {
     /// Scores the shown map of `map` against the truth: Cov from mdl-core, and in one pass the
-    /// known cells and those agreeing with the truth (as the coverage map colours them).
-    fn score(map: &TimedMap, truth: &mdl_core::TruthGrid) -> CoverageRow {
+    /// known cells and those agreeing with the truth (as the coverage map colours them); and the
+    /// position error of the log behind it against the first `log.len()` of `true_locations`.
+    fn score(
+        map: &TimedMap,
+        truth: &mdl_core::TruthGrid,
+        true_locations: Option<&[[f64; 2]]>,
+    ) -> CoverageRow {
         let view = map.map().view();
         let (mut known, mut agreeing) = (0usize, 0usize);
         for ((&b1, &b2), &e) in view.occupancy.iter().zip(view.known).zip(&truth.occupied) {
@@ -148,6 +158,9 @@ impl CoverageRow {
             paper_coverage: paper_coverage(view, truth).unwrap_or(f64::NAN),
             known_cells: known,
             agreeing_cells: agreeing,
+            position_error: true_locations
+                .and_then(|t| t.get(..map.log().len()))
+                .and_then(|t| position_error(map.log(), t, map.mode()).ok().flatten()),
         }
     }
 }
@@ -501,7 +514,8 @@ impl ViewerApp {
                 l.next_score = i;
                 break;
             }
-            l.coverage[i] = Some(CoverageRow::score(map, &l.mission.truth));
+            let true_locations = l.mission.robots[i].true_locations.as_deref();
+            l.coverage[i] = Some(CoverageRow::score(map, &l.mission.truth, true_locations));
             spent = spent.saturating_add(l.mission.grid.cells() as u64);
             l.next_score = (i + 1) % n;
         }
@@ -659,17 +673,26 @@ impl ViewerApp {
         } else {
             "raw".to_string()
         };
-        ui.label(format!("Local maps, {mode}. Cov (Eq. 36) is lower-better."));
+        ui.label(format!(
+            "Local maps, {mode}. Cov (Eq. 36) is lower-better, and so is the position error \
+             (mean distance, world units, from each statement to where the robot truly was)."
+        ));
         if let Some(l) = &self.loaded {
             for (i, row) in l.coverage.iter().enumerate() {
                 // Greyed while the map repaints or its numbers are from an earlier frame.
                 let settled =
                     l.maps[i].is_settled() && row.is_some_and(|c| c.version == l.maps[i].version());
                 let text = match row {
-                    Some(c) => format!(
-                        "robot {i}: Cov {:.1}, known {} cells, {} agree",
-                        c.paper_coverage, c.known_cells, c.agreeing_cells
-                    ),
+                    Some(c) => {
+                        let mut text = format!(
+                            "robot {i}: Cov {:.1}, known {} cells, {} agree",
+                            c.paper_coverage, c.known_cells, c.agreeing_cells
+                        );
+                        if let Some(e) = c.position_error {
+                            text.push_str(&format!(", position error {e:.3}"));
+                        }
+                        text
+                    }
                     None => format!("robot {i}: painting…"),
                 };
                 let text = egui::RichText::new(text).color(robot_colour(i));

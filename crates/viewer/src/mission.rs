@@ -1,6 +1,7 @@
 //! What the viewer shows, whatever it came from: a mission run in the app or a recording. A
 //! [`Mission`] holds each robot's statement log with its registry points (so it can be repainted
-//! at any time and re-corrected with any TDT), its paths, and the ground truth.
+//! at any time and re-corrected with any TDT), its paths, and the ground truth (the truth grid and,
+//! when known, where each robot truly was at each statement).
 
 use mdl_agents::{MissionResult, PathSample, Pose, Scenario};
 use mdl_core::log::MdlLog;
@@ -21,6 +22,9 @@ pub struct RobotTrack {
     pub path: Vec<PathSample>,
     /// The robot's own fused global map at the end of the mission.
     pub global_at_end: Option<GlobalMap>,
+    /// Where the robot truly was at each statement of `log` (ground truth, one per statement), for
+    /// the statements' position error; `None` from a recording that does not carry it.
+    pub true_locations: Option<Vec<[f64; 2]>>,
 }
 
 impl RobotTrack {
@@ -77,6 +81,7 @@ impl Mission {
                     log: r.log,
                     path: r.path,
                     global_at_end: Some(r.global),
+                    true_locations: Some(r.true_locations),
                 })
             })
             .collect::<Result<Vec<_>, String>>()?;

@@ -3,7 +3,9 @@
 //! The recording's chunks are uncompressed, so the `mcap` crate is built without its C compressors
 //! and this works in the browser too. The logs are rebuilt statement by statement and the recorded
 //! fixes re-applied where they were taken, with the scenario's TDT, so a recording can be
-//! re-corrected and repainted at any time exactly like a mission run in the app.
+//! re-corrected and repainted at any time exactly like a mission run in the app. Each statement's
+//! `true_location` (ground truth, for the position error) is read when every statement has one;
+//! recordings written before it existed have none, and show no position error.
 
 use std::collections::BTreeMap;
 
@@ -24,7 +26,8 @@ const NS_PER_TICK: u64 = 1_000_000_000;
 /// What one robot's channels held.
 #[derive(Default)]
 struct RobotChannels {
-    statements: Vec<(u64, Mds)>,
+    /// Each statement with its index and, when recorded, its true location.
+    statements: Vec<(u64, Mds, Option<[f64; 2]>)>,
     fixes: Vec<(usize, FixedPose)>,
     true_poses: Vec<(u64, TruePose)>,
     believed: Vec<(u64, Pose)>,
@@ -46,6 +49,18 @@ fn integer(v: &Value, topic: &str, key: &str) -> Result<u64, String> {
     field(v, topic, key)?
         .as_u64()
         .ok_or_else(|| format!("{topic}: field `{key}` is not a non-negative integer"))
+}
+
+/// The optional field `key`, an `[x, y]` pair of numbers: `None` when absent (older recordings).
+fn point(v: &Value, topic: &str, key: &str) -> Result<Option<[f64; 2]>, String> {
+    let Some(p) = v.get(key) else {
+        return Ok(None);
+    };
+    match p.as_array().map(Vec::as_slice) {
+        Some([x, y]) => x.as_f64().zip(y.as_f64()).map(|(x, y)| Some([x, y])),
+        _ => None,
+    }
+    .ok_or_else(|| format!("{topic}: field `{key}` is not a pair of numbers [x, y]"))
 }
 
 /// A `foxglove.Grid` message as written by the recorder: b1 and b2 interleaved per cell.
@@ -139,7 +154,8 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
                     "statements" => {
                         let m: Mds = serde_json::from_value(field(&v, topic, "statement")?.clone())
                             .map_err(|e| format!("{topic}: bad statement: {e}"))?;
-                        r.statements.push((integer(&v, topic, "index")?, m));
+                        let truth = point(&v, topic, "true_location")?;
+                        r.statements.push((integer(&v, topic, "index")?, m, truth));
                     }
                     "fixes" => {
                         let fixed: FixedPose =
@@ -202,14 +218,20 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
     for (i, (entry, (_, mut ch))) in scenario.robots.iter().zip(robots).enumerate() {
         let spec = entry.robot_spec();
         let painter = Painter::new(&spec).map_err(|e| format!("robot {i}: {e}"))?;
-        ch.statements.sort_by_key(|(index, _)| *index);
+        ch.statements.sort_by_key(|(index, _, _)| *index);
         ch.fixes.sort_by_key(|(at, _)| *at);
         let mut log = MdlLog::new();
         let mut fixes = ch.fixes.iter().peekable();
-        for (k, (index, mut m)) in ch.statements.into_iter().enumerate() {
+        // Ground truth only when every statement carries it (recordings before it carry none).
+        let mut true_locations = Some(Vec::with_capacity(ch.statements.len()));
+        for (k, (index, mut m, truth)) in ch.statements.into_iter().enumerate() {
             if index != k as u64 {
                 return Err(format!("/robot{i}/statements: statement {k} is missing"));
             }
+            true_locations = true_locations.zip(truth).map(|(mut all, t)| {
+                all.push(t);
+                all
+            });
             m.corfac.pose = None;
             log.append(m)
                 .map_err(|e| format!("/robot{i}/statements: {e}"))?;
@@ -239,6 +261,7 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
             log,
             path,
             global_at_end: ch.global,
+            true_locations,
         });
     }
     Ok(Mission {
@@ -251,4 +274,123 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
         end_tick: end_ns / NS_PER_TICK,
         radio_events,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mdl_agents::MissionResult;
+    use serde_json::json;
+
+    /// A recording of `exp1-potato` with the channels the reader needs (the scenario, the truth,
+    /// robot 0's statements), each statement's `true_location` what `truth(k, true location)`
+    /// gives, or no such field for `None`.
+    fn recording(
+        truth: impl Fn(usize, [f64; 2]) -> Option<Value>,
+    ) -> (&'static MissionResult, Vec<u8>) {
+        static RUN: std::sync::OnceLock<(Scenario, MissionResult)> = std::sync::OnceLock::new();
+        let (scenario, result) = RUN.get_or_init(|| {
+            let scenario = mdl_agents::preset("exp1-potato").unwrap().unwrap();
+            let result = mdl_agents::run(&scenario).unwrap();
+            (scenario, result)
+        });
+        let mut w = mcap::WriteOptions::new()
+            .compression(None)
+            .create(std::io::Cursor::new(Vec::new()))
+            .unwrap();
+        let schema = w.add_schema("test", "jsonschema", b"{}").unwrap();
+        let mut messages = Vec::new();
+        messages.push((
+            "/scenario",
+            0,
+            json!({"name": scenario.name, "toml": scenario.to_toml_string()}),
+        ));
+        let spec = result.truth.spec;
+        let data: Vec<u8> = result.truth.occupied.iter().flat_map(|&o| [o, 1]).collect();
+        messages.push((
+            "/truth",
+            result.ticks,
+            json!({
+                "column_count": spec.width,
+                "cell_size": {"x": spec.resolution, "y": spec.resolution},
+                "pose": {"position": {"x": spec.origin_x, "y": spec.origin_y, "z": 0.0}},
+                "data": base64::engine::general_purpose::STANDARD.encode(&data),
+            }),
+        ));
+        let x = &result.robots[0];
+        for (k, (m, t)) in x.log.statements().iter().zip(&x.true_locations).enumerate() {
+            let mut body = json!({"index": k, "tick": m.time.0, "statement": m});
+            if let Some(t) = truth(k, *t) {
+                body["true_location"] = t;
+            }
+            messages.push(("/robot0/statements", m.time.0, body));
+        }
+        let mut channels = BTreeMap::new();
+        for (sequence, (topic, tick, body)) in messages.into_iter().enumerate() {
+            let channel = *channels.entry(topic).or_insert_with(|| {
+                w.add_channel(schema, topic, "json", &BTreeMap::new())
+                    .unwrap()
+            });
+            let t = tick * NS_PER_TICK;
+            w.write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: channel,
+                    sequence: sequence as u32,
+                    log_time: t,
+                    publish_time: t,
+                },
+                serde_json::to_string(&body).unwrap().as_bytes(),
+            )
+            .unwrap();
+        }
+        w.finish().unwrap();
+        (result, w.into_inner().into_inner())
+    }
+
+    #[test]
+    fn true_locations_are_read_when_every_statement_has_one() {
+        let (result, bytes) = recording(|_, t| Some(json!(t)));
+        let m = read("potato.mcap", &bytes).unwrap();
+        let want = &result.robots[0].true_locations;
+        assert!(want.len() > 10);
+        let got = m.robots[0].true_locations.as_ref().expect("read");
+        assert_eq!(got.len(), want.len());
+        for (k, (a, b)) in got.iter().zip(want).enumerate() {
+            for (a, b) in a.iter().zip(b) {
+                // serde_json's default float parser may be one ulp off.
+                assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0), "statement {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_recording_without_true_locations_or_missing_one_has_none() {
+        let (_, older) = recording(|_, _| None);
+        assert_eq!(
+            read("old.mcap", &older).unwrap().robots[0].true_locations,
+            None
+        );
+        let (_, gap) = recording(|k, t| (k != 3).then(|| json!(t)));
+        assert_eq!(
+            read("gap.mcap", &gap).unwrap().robots[0].true_locations,
+            None
+        );
+    }
+
+    #[test]
+    fn a_malformed_true_location_is_an_error_naming_topic_and_field() {
+        for bad in [
+            json!([1.0]),
+            json!([1.0, "y"]),
+            json!({"x": 1.0, "y": 2.0}),
+            json!(null),
+        ] {
+            let (_, bytes) = recording(|k, t| Some(if k == 5 { bad.clone() } else { json!(t) }));
+            let err = read("bad.mcap", &bytes).unwrap_err();
+            assert!(
+                err.contains("/robot0/statements") && err.contains("`true_location`"),
+                "{bad}: {err}"
+            );
+        }
+    }
 }

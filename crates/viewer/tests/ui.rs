@@ -1,12 +1,13 @@
 //! Drives the viewer's UI as a person would (no display needed): run a preset, scrub time, switch
-//! corrections off and on, switch the TDT, and check that the coverage numbers shown are the ones
-//! the core library gives for the same maps, computed here independently of the viewer's code.
+//! corrections off and on, switch the TDT, and check that the coverage numbers and position errors
+//! shown are the ones the core library gives for the same maps and logs, computed here
+//! independently of the viewer's code.
 
 use egui::accesskit::Role;
 use egui_kittest::kittest::{NodeT as _, Queryable};
 use egui_kittest::Harness;
 use mdl_agents::{MissionResult, Scenario};
-use mdl_core::metrics::paper_coverage;
+use mdl_core::metrics::{paper_coverage, position_error};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::TdtKind;
 use mdl_core::LocalMap;
@@ -20,15 +21,28 @@ fn scenario() -> Scenario {
         .expect("the preset parses")
 }
 
-/// Cov of every robot's log in `r` painted in `mode`.
-fn coverages(r: &MissionResult, mode: PaintMode) -> Vec<f64> {
+/// What the side panel should show for one robot.
+#[derive(Debug, Clone, Copy)]
+struct Score {
+    cov: f64,
+    position_error: f64,
+}
+
+/// Cov of every robot's log in `r` painted in `mode`, and the position error of the log in `mode`
+/// against the robot's true locations.
+fn scores(r: &MissionResult, mode: PaintMode) -> Vec<Score> {
     r.robots
         .iter()
         .map(|x| {
             let painter = Painter::new(&x.spec).unwrap();
             let mut map = LocalMap::new(*x.raw.spec()).unwrap();
             painter.paint_log(&x.log, mode, &mut map);
-            paper_coverage(map.view(), &r.truth).unwrap()
+            Score {
+                cov: paper_coverage(map.view(), &r.truth).unwrap(),
+                position_error: position_error(&x.log, &x.true_locations, mode)
+                    .unwrap()
+                    .expect("the robot recorded located statements"),
+            }
         })
         .collect()
 }
@@ -74,7 +88,8 @@ fn settle_counting(h: &mut Harness<'static, ViewerApp>) -> usize {
     panic!("the viewer did not settle in 10,000 frames");
 }
 
-/// The side panel's line for robot `i` ("robot i: Cov …, known … cells, … agree").
+/// The side panel's line for robot `i` ("robot i: Cov …, known … cells, … agree, position error
+/// …").
 fn shown(h: &Harness<'static, ViewerApp>, i: usize) -> String {
     let prefix = format!("robot {i}: Cov ");
     h.query_by_label_contains(&prefix)
@@ -85,25 +100,48 @@ fn shown(h: &Harness<'static, ViewerApp>, i: usize) -> String {
         .unwrap_or_else(|| panic!("no coverage line for robot {i} on screen"))
 }
 
-/// Asserts the side panel shows every robot's coverage as `cov`, and, when `before` (the
-/// library's numbers for the previous screen) is given, that they differ from it for some robot as
-/// shown, so the step really changed what is on screen.
-fn assert_shown(h: &Harness<'static, ViewerApp>, cov: &[f64], before: Option<&[f64]>, what: &str) {
-    for (i, c) in cov.iter().enumerate() {
+/// Cov as the side panel prints it.
+fn cov_text(s: &Score) -> String {
+    format!("{:.1}", s.cov)
+}
+
+/// The position error as the side panel prints it.
+fn error_text(s: &Score) -> String {
+    format!("{:.3}", s.position_error)
+}
+
+/// Asserts the side panel shows every robot's coverage and position error as `want`, and, when
+/// `before` (the library's numbers for the previous screen) is given, that both differ from it for
+/// some robot as shown, so the step really changed what is on screen.
+fn assert_shown(
+    h: &Harness<'static, ViewerApp>,
+    want: &[Score],
+    before: Option<&[Score]>,
+    what: &str,
+) {
+    for (i, s) in want.iter().enumerate() {
         let line = shown(h, i);
-        let text = format!("robot {i}: Cov {c:.1},");
+        let text = format!("robot {i}: Cov {},", cov_text(s));
         assert!(
             line.starts_with(&text),
             "{what}: expected `{text}…` on screen, it shows `{line}`"
         );
+        let text = format!(", position error {}", error_text(s));
+        assert!(
+            line.ends_with(&text),
+            "{what}: expected `…{text}` on screen, it shows `{line}`"
+        );
     }
     if let Some(before) = before {
-        assert!(
-            cov.iter()
-                .zip(before)
-                .any(|(a, b)| format!("{a:.1}") != format!("{b:.1}")),
-            "{what}: the library's Cov {cov:?} shows as before ({before:?}), so this step tests nothing"
-        );
+        for (name, text) in [
+            ("Cov", cov_text as fn(&Score) -> String),
+            ("position error", error_text),
+        ] {
+            assert!(
+                want.iter().zip(before).any(|(a, b)| text(a) != text(b)),
+                "{what}: the library's {name} ({want:?}) shows as before ({before:?}), so this step tests nothing"
+            );
+        }
     }
 }
 
@@ -129,13 +167,13 @@ fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
     );
 
     // At the end, corrected with the mission's own engine: the robots' final corrected logs.
-    let corrected = coverages(&full, PaintMode::Corrected);
+    let corrected = scores(&full, PaintMode::Corrected);
     assert_shown(&h, &corrected, None, "end, corrected");
 
     // Corrections off: the raw logs.
     h.get_by_label("Corrections").click();
     settle(&mut h);
-    let raw = coverages(&full, PaintMode::Raw);
+    let raw = scores(&full, PaintMode::Raw);
     assert_shown(&h, &raw, Some(&corrected), "end, raw");
 
     // Corrections on again, with the stepped engine: the same record re-corrected.
@@ -144,15 +182,20 @@ fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
     settle(&mut h);
     let mut stepped = full.clone();
     stepped.recorrect(&TdtKind::Stepped).unwrap();
-    let stepped_cov = coverages(&stepped, PaintMode::Corrected);
-    assert_shown(&h, &stepped_cov, Some(&raw), "end, stepped");
-    assert_shown(&h, &stepped_cov, Some(&corrected), "end, stepped vs linear");
+    let stepped_scores = scores(&stepped, PaintMode::Corrected);
+    assert_shown(&h, &stepped_scores, Some(&raw), "end, stepped");
+    assert_shown(
+        &h,
+        &stepped_scores,
+        Some(&corrected),
+        "end, stepped vs linear",
+    );
 
     // Back to linear, then scrub to the middle of the mission: the maps are what the robots had
     // then, i.e. the logs of the same mission stopped just after that tick.
     h.get_by_label("linear").click();
     settle(&mut h);
-    assert_shown(&h, &corrected, Some(&stepped_cov), "end, linear again");
+    assert_shown(&h, &corrected, Some(&stepped_scores), "end, linear again");
     let mid = full.ticks / 2;
     h.get_by_role_and_label(Role::Slider, "Tick")
         .set_value_accesskit(mid as f64);
@@ -161,21 +204,27 @@ fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
     let mut short = scenario();
     short.time_limit = mid + 1;
     let then = mdl_agents::run(&short).unwrap();
-    let then_cov = coverages(&then, PaintMode::Corrected);
-    assert_shown(&h, &then_cov, Some(&corrected), "middle, corrected");
+    let then_scores = scores(&then, PaintMode::Corrected);
+    assert_shown(&h, &then_scores, Some(&corrected), "middle, corrected");
 
     // At the middle, corrections off, then the stepped engine.
     h.get_by_label("Corrections").click();
     settle(&mut h);
-    let then_raw = coverages(&then, PaintMode::Raw);
-    assert_shown(&h, &then_raw, Some(&then_cov), "middle, raw");
+    let then_raw = scores(&then, PaintMode::Raw);
+    assert_shown(&h, &then_raw, Some(&then_scores), "middle, raw");
     h.get_by_label("Corrections").click();
     h.get_by_label("stepped").click();
     settle(&mut h);
     let mut then_stepped = then.clone();
     then_stepped.recorrect(&TdtKind::Stepped).unwrap();
-    let then_stepped_cov = coverages(&then_stepped, PaintMode::Corrected);
-    assert_shown(&h, &then_stepped_cov, Some(&then_raw), "middle, stepped");
+    let then_stepped_scores = scores(&then_stepped, PaintMode::Corrected);
+    assert_shown(&h, &then_stepped_scores, Some(&then_raw), "middle, stepped");
+    assert_shown(
+        &h,
+        &then_stepped_scores,
+        Some(&then_scores),
+        "middle, stepped vs linear",
+    );
 
     // Scrub back to the end: the final stepped maps.
     h.get_by_role_and_label(Role::Slider, "Tick")
@@ -183,9 +232,28 @@ fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
     settle(&mut h);
     assert_shown(
         &h,
-        &stepped_cov,
-        Some(&then_stepped_cov),
+        &stepped_scores,
+        Some(&then_stepped_scores),
         "end again, stepped",
+    );
+
+    // The scaled-stepped engine: Cov barely moves, the position error does.
+    h.get_by_label("scaled-stepped").click();
+    settle(&mut h);
+    let mut scaled = full.clone();
+    scaled.recorrect(&TdtKind::ScaledStepped).unwrap();
+    let scaled_scores = scores(&scaled, PaintMode::Corrected);
+    assert_shown(
+        &h,
+        &scaled_scores,
+        Some(&stepped_scores),
+        "end, scaled-stepped",
+    );
+    assert_shown(
+        &h,
+        &scaled_scores,
+        Some(&corrected),
+        "end, scaled-stepped vs linear",
     );
 }
 
@@ -197,7 +265,7 @@ fn a_small_budget_spreads_the_repaint_over_frames_and_ends_on_the_same_numbers()
     h.get_by_label("Run preset").click();
     let frames = settle_counting(&mut h);
     assert!(frames > 10, "the repaint took only {frames} frames");
-    let corrected = coverages(&full, PaintMode::Corrected);
+    let corrected = scores(&full, PaintMode::Corrected);
     assert_shown(&h, &corrected, None, "small budget, end, corrected");
 
     // Mid-repaint the viewer knows its maps and numbers are not final yet.
@@ -210,13 +278,31 @@ fn a_small_budget_spreads_the_repaint_over_frames_and_ends_on_the_same_numbers()
     assert!(frames > 10, "the re-correction took only {frames} frames");
     let mut stepped = full.clone();
     stepped.recorrect(&TdtKind::Stepped).unwrap();
-    let stepped_cov = coverages(&stepped, PaintMode::Corrected);
+    let stepped_scores = scores(&stepped, PaintMode::Corrected);
     assert_shown(
         &h,
-        &stepped_cov,
+        &stepped_scores,
         Some(&corrected),
         "small budget, end, stepped",
     );
+}
+
+#[test]
+fn without_ground_truth_no_position_error_is_shown() {
+    // As from a recording written before statements carried their true location.
+    let mut mission = mdl_viewer::Mission::run(PRESET, scenario()).unwrap();
+    for r in &mut mission.robots {
+        r.true_locations = None;
+    }
+    let n = mission.robots.len();
+    let mut h = harness();
+    h.state_mut().open(mission);
+    settle(&mut h);
+    for i in 0..n {
+        let line = shown(&h, i);
+        assert!(line.ends_with(" agree"), "{line}");
+        assert_eq!(h.state().coverage(i).unwrap().position_error, None);
+    }
 }
 
 #[test]
