@@ -136,7 +136,7 @@ fn scaled_stepped_and_stepped_put_statements_nearer_the_true_path_than_linear() 
             r.recorrect(&TdtKind::ScaledStepped).unwrap();
             scaled.push(linear - position_error(&r, PaintMode::Corrected));
         }
-        // Correcting at all halves the error or better.
+        // Correcting at all takes more than 4 units off the mean position error (of 10–13 raw).
         let (c, cse) = mean_se(&corrected);
         assert!(
             c - 3.0 * cse > 4.0,
