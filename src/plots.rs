@@ -16,7 +16,7 @@ use plotters::prelude::*;
 
 use mdl_agents::sweep::{RunRow, MOVEMENT_LEVELS};
 
-use crate::sweep::{mean_ci, nearer_than_linear, paper_value};
+use crate::sweep::{mean_ci, nearer_than, paper_value};
 
 /// Colours of our series; the dissertation's series use the same colour with the blue channel one
 /// lower, so they can be found in the SVG text and dashed.
@@ -156,7 +156,7 @@ fn figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
             .into_iter()
             .map(|tdt| Series {
                 label: tdt.into(),
-                ours: nearer_than_linear(rows, tdt),
+                ours: nearer_than(rows, "linear", tdt),
                 paper: Vec::new(),
             })
             .collect(),

@@ -2,6 +2,7 @@
 //! summary, the CSV and JSON of every run, and the progress bar. The missions themselves are run
 //! by the sweep engine of `mdl-agents`.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -168,15 +169,16 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
     // than the spread of the error across seeds.
     let _ = writeln!(
         out,
-        "Table 13, position error — the same runs: mean distance (world units) from each statement to where the robot was, raw and corrected with linear; then how much nearer stepped and scaled-stepped put them than linear, seed by seed (± 95 % CI; positive is better)"
+        "Table 13, position error — the same runs: mean distance (world units) from each statement to where the robot was, raw and corrected with linear; then how much nearer the true path one engine puts the statements than another, seed by seed (± 95 % CI; positive is better)"
     );
     let _ = writeln!(
         out,
-        "{:>7}  {:>8} {:>8}  {:>18} {:>18}",
-        "MovE", "raw", "linear", "stepped", "scaled-stepped"
+        "{:>7}  {:>8} {:>8}  {:>18} {:>18} {:>18}",
+        "MovE", "raw", "linear", "stepped vs linear", "scaled vs linear", "scaled vs stepped"
     );
-    let stepped = nearer_than_linear(rows, "stepped");
-    let scaled = nearer_than_linear(rows, "scaled-stepped");
+    let stepped = nearer_than(rows, "linear", "stepped");
+    let scaled = nearer_than(rows, "linear", "scaled-stepped");
+    let scaled_stepped = nearer_than(rows, "stepped", "scaled-stepped");
     for m in MOVEMENT_LEVELS {
         let linear = pick(2, "three-objects", 2.0, m, "linear");
         let errors = |e: &dyn Fn(&RunRow) -> Option<f64>| {
@@ -185,7 +187,7 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
         let raw = errors(&|r| r.score.pos_err_raw);
         let lin = errors(&|r| r.score.pos_err_corrected);
         let mut line = format!("{m:>7.3}  {raw:>8.3} {lin:>8.3}");
-        for engine in [&stepped, &scaled] {
+        for engine in [&stepped, &scaled, &scaled_stepped] {
             if let Some(&(_, d, ci)) = engine.iter().find(|e| (e.0 - m).abs() < 1e-9) {
                 let _ = write!(line, "  {d:>+8.4} ± {ci:>6.4}");
             }
@@ -196,10 +198,11 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
 }
 
 /// Per movement error of experiment two's full-set cells: how much nearer the true path `tdt`
-/// puts the statements than linear does, mean ± 95 % CI of the per-seed differences (linear
-/// itself is the zero line).
-pub(crate) fn nearer_than_linear(rows: &[RunRow], tdt: &str) -> Vec<(f64, f64, f64)> {
-    let cell = |m: f64, tdt: &str| -> Vec<(u64, f64)> {
+/// puts the statements than `reference` does, mean ± 95 % CI of the per-seed differences (the
+/// reference itself is the zero line). Seeds are paired by number; a seed missing on either side
+/// is left out.
+pub(crate) fn nearer_than(rows: &[RunRow], reference: &str, tdt: &str) -> Vec<(f64, f64, f64)> {
+    let cell = |m: f64, tdt: &str| -> BTreeMap<u64, f64> {
         rows.iter()
             .filter(|r| {
                 r.experiment == 2
@@ -213,11 +216,10 @@ pub(crate) fn nearer_than_linear(rows: &[RunRow], tdt: &str) -> Vec<(f64, f64, f
     MOVEMENT_LEVELS
         .into_iter()
         .filter_map(|m| {
-            let nearer: Vec<f64> = cell(m, "linear")
+            let other = cell(m, tdt);
+            let nearer: Vec<f64> = cell(m, reference)
                 .into_iter()
-                .zip(cell(m, tdt))
-                .filter(|(l, o)| l.0 == o.0)
-                .map(|(l, o)| l.1 - o.1)
+                .filter_map(|(seed, r)| Some(r - other.get(&seed)?))
                 .collect();
             (!nearer.is_empty()).then(|| {
                 let (mean, ci) = mean_ci(&nearer);
@@ -227,7 +229,7 @@ pub(crate) fn nearer_than_linear(rows: &[RunRow], tdt: &str) -> Vec<(f64, f64, f
         .collect()
 }
 
-/// The score columns of a `runs.json` row, in [`Score::COLUMNS`] order.
+/// The score columns of a `runs.json` row (serde_json sorts an object's keys).
 fn score_json(score: &Score) -> Result<serde_json::Map<String, serde_json::Value>> {
     match serde_json::to_value(score)? {
         serde_json::Value::Object(map) => Ok(map),
@@ -266,13 +268,14 @@ pub fn write_outputs(dir: &Path, rows: &[RunRow], tables: &str) -> Result<()> {
     Ok(())
 }
 
-/// Mean gain (absolute and %) ± 95 % CI per grid point and TDT.
+/// Mean coverage gain (absolute and %) and mean corrected position error, ± 95 % CI, per grid
+/// point and TDT.
 pub fn grid_report(grid: &GridFile, rows: &[GridRow], seeds: u64) -> String {
     let mut out = String::new();
     let n_points = rows.iter().map(|r| r.point + 1).max().unwrap_or(0);
     let _ = writeln!(
         out,
-        "Grid over {}: {n_points} points × {seeds} seeds — mean coverage gain per local map (± 95 % CI)",
+        "Grid over {}: {n_points} points × {seeds} seeds — mean coverage gain per local map and mean corrected position error (± 95 % CI)",
         grid.base
     );
     let mut groups: Vec<(usize, &str)> = Vec::new();
@@ -377,4 +380,53 @@ pub fn write_grid_outputs(
     write("runs.json", &serde_json::to_string_pretty(&json)?)?;
     write("tables.txt", tables)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A full-set experiment-two row at movement error 0.150 with a corrected position error.
+    fn row(seed: u64, tdt: &'static str, pos_err_corrected: f64) -> RunRow {
+        RunRow {
+            experiment: 2,
+            shape: "three-objects",
+            robots: 2,
+            pos_rot_error: 2.0,
+            movement_error: 0.15,
+            seed,
+            tdt,
+            score: Score {
+                end: "Completed".into(),
+                ticks: 1,
+                cov_raw: 0.0,
+                cov_corrected: 0.0,
+                gain_abs: 0.0,
+                gain_pct: 0.0,
+                pos_err_raw: Some(10.0),
+                pos_err_corrected: Some(pos_err_corrected),
+            },
+        }
+    }
+
+    #[test]
+    fn nearer_than_pairs_by_seed_and_skips_a_seed_one_side_lacks() {
+        let rows = [
+            row(0, "linear", 5.0),
+            row(1, "linear", 6.0),
+            row(2, "linear", 7.0),
+            // Seed 1 is missing for stepped; seed 2 comes before seed 0.
+            row(2, "stepped", 6.0),
+            row(0, "stepped", 4.0),
+        ];
+        let got = nearer_than(&rows, "linear", "stepped");
+        // Other movement errors have no rows. At 0.150 the pairs are seed 0 (5 − 4) and seed 2
+        // (7 − 6): both 1 nearer, so the mean is 1 and the spread 0.
+        assert_eq!(got, vec![(0.15, 1.0, 0.0)]);
+        // Against itself, nothing is nearer.
+        assert_eq!(
+            nearer_than(&rows, "linear", "linear"),
+            vec![(0.15, 0.0, 0.0)]
+        );
+    }
 }

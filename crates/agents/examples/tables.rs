@@ -56,14 +56,15 @@ fn mean_gains(rows: &[([f64; 3], [f64; 4])]) -> [f64; 3] {
 }
 
 /// Raw and linear position error, then how much nearer stepped and scaled-stepped put the
-/// statements than linear, paired by seed, with the standard error.
+/// statements than linear, and scaled-stepped than stepped, paired by seed, ± standard error.
 fn error_line(label: &str, rows: &[[f64; 4]]) -> String {
     let raw = mean(rows.iter().map(|e| e[3]));
     let linear = mean(rows.iter().map(|e| e[0]));
-    let nearer = |k: usize| mean_se(&rows.iter().map(|e| e[0] - e[k]).collect::<Vec<_>>());
-    let ((s, sse), (c, cse)) = (nearer(1), nearer(2));
+    let nearer =
+        |than: usize, k: usize| mean_se(&rows.iter().map(|e| e[than] - e[k]).collect::<Vec<_>>());
+    let ((s, sse), (c, cse), (cs, csse)) = (nearer(0, 1), nearer(0, 2), nearer(1, 2));
     format!(
-        "{label}: raw {raw:.2} linear {linear:.3} | stepped nearer by {s:.4} ± {sse:.4} | scaled-stepped nearer by {c:.4} ± {cse:.4} ({:.1} % of linear)",
+        "{label}: raw {raw:.2} linear {linear:.3} | stepped nearer by {s:.4} ± {sse:.4} | scaled-stepped nearer by {c:.4} ± {cse:.4} ({:.1} % of linear) | scaled-stepped nearer than stepped by {cs:.4} ± {csse:.4}",
         100.0 * c / linear
     )
 }

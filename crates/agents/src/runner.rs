@@ -3,8 +3,9 @@
 //!
 //! The runner is the only code that holds the simulation's [`TruthAccess`]: it uses ground truth to
 //! kill robots on schedule, to note each robot's true path as it goes and to score the maps and
-//! logs afterwards, and hands programs nothing but their agent and their robot's I/O handle. Everything is single-threaded and seeded, so a scenario and
-//! seed give bit-identical results on any machine and in any sweep, whatever its thread count.
+//! logs afterwards, and hands programs nothing but their agent and their robot's I/O handle.
+//! Everything is single-threaded and seeded, so a scenario and seed give bit-identical results on
+//! any machine and in any sweep, whatever its thread count.
 
 use serde::{Deserialize, Serialize};
 
@@ -154,7 +155,6 @@ pub fn free_known_fraction(map: &GlobalMap, truth: &TruthGrid) -> f64 {
     }
 }
 
-/// Runs a scenario to its end.
 /// A robot's I/O handle that notes the robot's true location after every command it carries out,
 /// so the log can be scored against the true path. Programs only see its [`RobotShell`] side.
 struct TracedIo<'a> {
@@ -182,6 +182,7 @@ impl RobotShell for TracedIo<'_> {
     }
 }
 
+/// Runs a scenario to its end.
 pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
     scenario.validate()?;
     let tdt = scenario.tdt_kind()?;
@@ -315,8 +316,9 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         .enumerate()
         .map(|(i, ((a, path), after_commands))| {
             let score = |m: &LocalMap| MapMetrics::compute(m.view(), &truth).expect("same grid");
-            // Every command goes through the agent, which counts it, and through the traced handle.
-            debug_assert_eq!(after_commands.len() as u64, a.counters().commands + 1);
+            // Every command goes through the agent, which counts it, and through the traced handle;
+            // if not, statements would be paired with the wrong true poses.
+            assert_eq!(after_commands.len() as u64, a.counters().commands + 1);
             let true_locations: Vec<[f64; 2]> = a
                 .pose_epochs()
                 .iter()

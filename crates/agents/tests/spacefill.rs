@@ -72,6 +72,25 @@ fn one_robot_without_error_fills_the_three_object_world_and_completes() {
 }
 
 #[test]
+fn without_error_every_statement_lies_on_the_true_path_bumps_included() {
+    // Dead reckoning is exact, so each statement's recorded location is where the robot was: the
+    // runner's pairing of statements with true poses must find a distance of 0 everywhere. The
+    // space-fill bumps into things (the trace does not), and a bump's contact statement is taken
+    // after its move, not before; the test needs some. (Not exactly 0: a bumped move's encoder
+    // reading d·(moved/d) can round in the last bit.)
+    let mut bumps = 0;
+    for seed in 1..=3 {
+        let r = run(&Scenario::paper_experiment_two(2, 0.0, 0.0, "linear", seed)).unwrap();
+        for (i, robot) in r.robots.iter().enumerate() {
+            bumps += robot.counters.bumps;
+            let e = robot.position_error_raw.unwrap();
+            assert!(e < 1e-9, "seed {seed} robot {i}: raw position error {e}");
+        }
+    }
+    assert!(bumps > 0, "no bumps: the contact statements went untested");
+}
+
+#[test]
 fn two_robots_with_the_full_error_set_complete_and_know_most_free_space() {
     for seed in 1..=3 {
         let r = run(&pair(seed)).unwrap();

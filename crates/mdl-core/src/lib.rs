@@ -2,8 +2,9 @@
 //! 5-tuple statements (Eq. 19), the append-only statement log with its block pointer, the Time
 //! Dependent Transforms that turn a detected position error into correction factors (§4.7), the
 //! painter Ψ that turns a log into a three-band local map (Eq. 18), fusion Γ of local maps into a
-//! global map (Eq. 16), the dissertation's coverage metric and better ones, and the tiled,
-//! checksummed map messages robots broadcast (§4.8).
+//! global map (Eq. 16), the dissertation's coverage metric and better ones (among them the
+//! position error of a log against the robot's true path, which scores a correction itself), and
+//! the tiled, checksummed map messages robots broadcast (§4.8).
 //!
 //! It must never depend on physics, I/O, threads or anything heavier than serde: the simulator, the
 //! agents, the CLI, the viewer (also in wasm32) and the Python module all build on it.

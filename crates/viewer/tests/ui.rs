@@ -237,7 +237,8 @@ fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
         "end again, stepped",
     );
 
-    // The scaled-stepped engine: Cov barely moves, the position error does.
+    // The scaled-stepped engine: on this preset both numbers move for some robot, Cov by a few
+    // cells; the position error is what the engine is for.
     h.get_by_label("scaled-stepped").click();
     settle(&mut h);
     let mut scaled = full.clone();
