@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds and looks at both viewers, installing what a fresh machine lacks first:
-#   (a) the native `mdlview` under Xvfb, a screenshot of the screen it fills;
+#   (a) the native `mdlview` under Xvfb, a screenshot of the screen it fills, twice: running the
+#       preset itself, and opening the MCAP recording `mdlsim run --record` writes of it;
 #   (b) the WASM page built by trunk, served on 127.0.0.1 and opened in headless Chromium.
 # Each screenshot must show the maps, not a blank or half-drawn window (see check_picture). Exits
 # non-zero on any failure and stops every background process it started.
@@ -142,29 +143,55 @@ for _ in $(seq 1 50); do
   [ -e "/tmp/.X11-unix/X${display#:}" ] && break
   sleep 0.2
 done
-DISPLAY=$display XDG_RUNTIME_DIR=$runtime "$target/debug/mdlview" "$preset" \
-  >"$out/mdlview.log" 2>&1 &
-viewer=$!
-pids+=($viewer)
-# The mission runs in the app; wait until the window shows its maps (or give up after 2 min).
-shot="$out/viewer-native.png"
-ok=0
-for _ in $(seq 1 60); do
-  sleep 2
-  if ! kill -0 "$viewer" 2>/dev/null; then
-    echo "FAIL: mdlview exited early; its log:" >&2
-    cat "$out/mdlview.log" >&2
-    exit 1
-  fi
+# Starts `mdlview ARG`, waits until the window shows its maps (or gives up after 2 min), saves the
+# screen as SHOT and closes the viewer again.
+native_shot() {
+  local arg=$1 shot=$2 what=$3 log="$out/mdlview-$(basename "$2" .png).log" viewer ok=0
+  DISPLAY=$display XDG_RUNTIME_DIR=$runtime "$target/debug/mdlview" "$arg" >"$log" 2>&1 &
+  viewer=$!
+  pids+=($viewer)
+  for _ in $(seq 1 60); do
+    sleep 2
+    if ! kill -0 "$viewer" 2>/dev/null; then
+      echo "FAIL: mdlview $arg exited early; its log:" >&2
+      cat "$log" >&2
+      exit 1
+    fi
+    DISPLAY=$display import -window root "$shot"
+    if check_picture "$shot" "$what" >/dev/null 2>&1; then
+      ok=1
+      break
+    fi
+  done
+  [ "$ok" -eq 1 ] || { check_picture "$shot" "$what"; cat "$log" >&2; exit 1; }
+  # Maps are up; let the last repaints and scores settle, then take the picture that counts.
+  sleep 3
   DISPLAY=$display import -window root "$shot"
-  if check_picture "$shot" "native screenshot" >/dev/null 2>&1; then
-    ok=1
-    break
-  fi
-done
-check_picture "$shot" "native screenshot" || ok=0
-[ "$ok" -eq 1 ] || { cat "$out/mdlview.log" >&2; exit 1; }
+  check_picture "$shot" "$what" || { cat "$log" >&2; exit 1; }
+  kill "$viewer" 2>/dev/null || true
+  wait "$viewer" 2>/dev/null || true
+}
+# The mission runs in the app.
+shot="$out/viewer-native.png"
+native_shot "$preset" "$shot" "native screenshot"
 took "native viewer run and screenshot"
+# The same mission recorded by the CLI (target/debug/mdlsim, built for its own tests) and opened
+# from the file: the viewer's reader of real recordings, end to end.
+recording="$out/$preset.mcap"
+"$target/debug/mdlsim" run "$preset" --record "$recording" >"$out/mdlsim-run.log" 2>&1 ||
+  { cat "$out/mdlsim-run.log" >&2; exit 1; }
+native_shot "$recording" "$out/viewer-native-recording.png" "native screenshot of the recording"
+# Below the title and control rows (which name the source), the recording must show exactly what
+# the run in the app showed: the same maps, paths, statements, Cov and position errors.
+convert "$shot" -crop 1280x705+0+95 +repage "$out/run-body.png"
+convert "$out/viewer-native-recording.png" -crop 1280x705+0+95 +repage "$out/recording-body.png"
+differ=$(compare -metric AE "$out/run-body.png" "$out/recording-body.png" "$out/run-vs-recording.png" 2>&1 || true)
+echo "the recording against the run in the app: $differ pixels differ"
+if [ "$differ" != 0 ]; then
+  echo "FAIL: the recording does not show what the run showed (differences in $out/run-vs-recording.png)" >&2
+  exit 1
+fi
+took "mdlsim run --record, the recording opened in the native viewer"
 
 step "(b) WASM page: trunk build, served on 127.0.0.1, headless Chromium"
 # --offline: trunk uses the wasm-bindgen on PATH and downloads nothing (index.html turns wasm-opt
@@ -215,4 +242,4 @@ if [ "${UPDATE_SCREENSHOTS:-0}" = 1 ]; then
   echo "copied the screenshots to docs/"
 fi
 echo
-echo "viewer checks: 2 passed, 0 failed in $((SECONDS - started)) s (screenshots in $out)"
+echo "viewer checks: 3 passed, 0 failed in $((SECONDS - started)) s (screenshots in $out)"
