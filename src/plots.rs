@@ -16,7 +16,7 @@ use plotters::prelude::*;
 
 use mdl_agents::sweep::{RunRow, MOVEMENT_LEVELS};
 
-use crate::sweep::{mean_ci, nearer_than, paper_value};
+use crate::sweep::{cell_rows, mean_ci, nearer_than, paper_value};
 
 /// Colours of our series; the dissertation's series use the same colour with the blue channel one
 /// lower, so they can be found in the SVG text and dashed.
@@ -66,15 +66,8 @@ fn figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
         let mut ours = Vec::new();
         let mut paper = Vec::new();
         for m in MOVEMENT_LEVELS {
-            let v: Vec<f64> = rows
-                .iter()
-                .filter(|r| {
-                    r.experiment == exp
-                        && r.shape == shape
-                        && r.pos_rot_error == pos_rot
-                        && (r.movement_error - m).abs() < 1e-9
-                        && r.tdt == tdt
-                })
+            let v: Vec<f64> = cell_rows(rows, exp, shape, pos_rot, m, tdt)
+                .into_iter()
                 .map(|r| {
                     if pct {
                         r.score.gain_pct

@@ -68,19 +68,31 @@ pub(crate) fn paper_value(
     })
 }
 
+/// The rows of one sweep cell under one TDT, in seed order.
+pub(crate) fn cell_rows<'a>(
+    rows: &'a [RunRow],
+    experiment: u8,
+    shape: &str,
+    pos_rot: f64,
+    movement: f64,
+    tdt: &str,
+) -> Vec<&'a RunRow> {
+    rows.iter()
+        .filter(|r| {
+            r.experiment == experiment
+                && r.shape == shape
+                && r.pos_rot_error == pos_rot
+                && (r.movement_error - movement).abs() < 1e-9
+                && r.tdt == tdt
+        })
+        .collect()
+}
+
 /// The tables, ours beside the dissertation's.
 pub fn report(rows: &[RunRow], seeds: u64) -> String {
     let mut out = String::new();
-    let pick = |exp: u8, shape: &str, pos_rot: f64, movement: f64, tdt: &str| -> Vec<&RunRow> {
-        rows.iter()
-            .filter(|r| {
-                r.experiment == exp
-                    && r.shape == shape
-                    && r.pos_rot_error == pos_rot
-                    && (r.movement_error - movement).abs() < 1e-9
-                    && r.tdt == tdt
-            })
-            .collect()
+    let pick = |exp: u8, shape: &str, pos_rot: f64, movement: f64, tdt: &str| {
+        cell_rows(rows, exp, shape, pos_rot, movement, tdt)
     };
     for (table, shape) in [(9u8, "rectangle"), (10, "ellipse"), (11, "triangle")] {
         let _ = writeln!(
@@ -203,13 +215,8 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
 /// is left out.
 pub(crate) fn nearer_than(rows: &[RunRow], reference: &str, tdt: &str) -> Vec<(f64, f64, f64)> {
     let cell = |m: f64, tdt: &str| -> BTreeMap<u64, f64> {
-        rows.iter()
-            .filter(|r| {
-                r.experiment == 2
-                    && r.pos_rot_error == 2.0
-                    && (r.movement_error - m).abs() < 1e-9
-                    && r.tdt == tdt
-            })
+        cell_rows(rows, 2, "three-objects", 2.0, m, tdt)
+            .into_iter()
             .filter_map(|r| Some((r.seed, r.score.pos_err_corrected?)))
             .collect()
     };

@@ -215,19 +215,11 @@ const ENGINES: [(&str, TdtKind); 3] = [
 /// `cov_corrected` of a sweep row.
 fn mean_coverage(result: &MissionResult) -> (f64, f64) {
     let n = result.robots.len().max(1) as f64;
-    let raw = result
-        .robots
-        .iter()
-        .map(|r| r.metrics_raw.paper_coverage)
-        .sum::<f64>()
-        / n;
-    let corrected = result
-        .robots
-        .iter()
-        .map(|r| r.metrics_corrected.paper_coverage)
-        .sum::<f64>()
-        / n;
-    (raw, corrected)
+    let mean = |cov: fn(&crate::RobotResult) -> f64| result.robots.iter().map(cov).sum::<f64>() / n;
+    (
+        mean(|r| r.metrics_raw.paper_coverage),
+        mean(|r| r.metrics_corrected.paper_coverage),
+    )
 }
 
 fn rows_of(cell: &Cell, seed: u64, mut result: MissionResult) -> Result<Vec<RunRow>, SweepError> {
