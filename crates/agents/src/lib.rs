@@ -8,6 +8,7 @@
 //! get typed errors and a progress callback.
 
 pub mod agent;
+pub mod limits;
 pub mod overrides;
 pub mod presets;
 pub mod programs;

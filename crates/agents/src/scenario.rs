@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use mdl_core::bounds::{Bound, MAX_SENSORS};
 use mdl_core::tdt::{TdtError, TdtKind};
 use mdl_core::{GridSpec, RobotSpec};
 use mdl_sim::errors::ErrorModel;
@@ -12,6 +13,7 @@ use mdl_sim::radio::RadioConfig;
 use mdl_sim::world::{PaperShape, WorldSpec};
 use mdl_sim::{RobotDef, SimConfig, StartPose, WaypointConfig};
 
+use crate::limits::{Limits, MAX_TIME_LIMIT};
 use crate::programs::spacefill::SpaceFillParams;
 use crate::programs::{ProgramName, ProgramSpec};
 
@@ -25,8 +27,20 @@ pub enum ScenarioError {
         value: String,
         why: String,
     },
-    #[error("{0}")]
+    #[error(transparent)]
     Sim(#[from] mdl_sim::SimError),
+    /// The scenario is larger than a limit ([`crate::limits`]).
+    #[error("{what} is {size}, more than the limit of {limit}; {raise}")]
+    TooLarge {
+        what: String,
+        size: String,
+        limit: String,
+        /// How to raise the limit.
+        raise: String,
+    },
+    /// A scenario file could not be read.
+    #[error("{path}: {why}")]
+    Read { path: String, why: String },
 }
 
 /// A ring robot described by its few numbers (the dissertation's robot by default).
@@ -188,6 +202,9 @@ pub struct Scenario {
     pub faults: Vec<Fault>,
     #[serde(default)]
     pub team: TeamConfig,
+    /// How big the scenario may be ([`crate::limits`]).
+    #[serde(default, skip_serializing_if = "Limits::is_default")]
+    pub limits: Limits,
 }
 
 fn default_time_limit() -> u64 {
@@ -256,12 +273,29 @@ fn suggest(message: &str) -> String {
 }
 
 impl Scenario {
-    /// Parses and validates a scenario file's text.
+    /// Parses and validates a scenario file's text, which must be within
+    /// [`crate::limits::scenario_bytes_limit`].
     pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
+        crate::limits::check_scenario_bytes(text.len() as u64)?;
         let s: Scenario = toml::from_str(text)
             .map_err(|e| ScenarioError::Parse(suggest(&e.to_string()).trim_end().to_string()))?;
         s.validate()?;
         Ok(s)
+    }
+
+    /// Reads, parses and validates a scenario file. Its size is checked before it is read
+    /// ([`crate::limits::scenario_bytes_limit`]); errors name the path.
+    pub fn from_file(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
+        let read = |why: String| ScenarioError::Read {
+            path: path.display().to_string(),
+            why,
+        };
+        let size = std::fs::metadata(path)
+            .map_err(|e| read(e.to_string()))?
+            .len();
+        crate::limits::check_scenario_bytes(size)?;
+        let text = std::fs::read_to_string(path).map_err(|e| read(e.to_string()))?;
+        Scenario::from_toml_str(&text).map_err(|e| read(e.to_string()))
     }
 
     pub fn to_toml_string(&self) -> String {
@@ -331,14 +365,16 @@ impl Scenario {
     /// Checks everything a mission would trip over, naming the key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.tdt_kind()?;
-        self.grid()?;
-        if self.time_limit == 0 {
+        let grid = self.grid()?;
+        if !(1..=MAX_TIME_LIMIT).contains(&self.time_limit) {
             return Err(ScenarioError::Invalid {
                 field: "time_limit".into(),
-                value: "0".into(),
-                why: "must be at least 1 tick".into(),
+                value: self.time_limit.to_string(),
+                why: format!("must be from 1 to {MAX_TIME_LIMIT} ticks"),
             });
         }
+        // Before anything is built in proportion to the scenario's size.
+        self.check_limits(grid.cells() as u64)?;
         if let Completion::Coverage { free_known } = self.completion {
             if !(free_known.is_finite() && free_known > 0.0 && free_known <= 1.0) {
                 return Err(ScenarioError::Invalid {
@@ -363,23 +399,30 @@ impl Scenario {
         }
         for (i, r) in self.robots.iter().enumerate() {
             let b = &r.body;
-            for (name, v, ok) in [
-                ("radius", b.radius, b.radius > 0.0),
-                (
+            // Before the ring robot is built from it: the spec holds one mount per sonar.
+            if b.sonars > MAX_SENSORS {
+                return Err(ScenarioError::Invalid {
+                    field: format!("robots[{i}].body.sonars"),
+                    value: b.sonars.to_string(),
+                    why: format!("must be from 0 to {MAX_SENSORS}"),
+                });
+            }
+            let invalid = |name: &str, v: f64, why: String| ScenarioError::Invalid {
+                field: format!("robots[{i}].body.{name}"),
+                value: mdl_core::bounds::show(v),
+                why,
+            };
+            for (name, v) in [("radius", b.radius), ("max_range", b.max_range)] {
+                Bound::LENGTH
+                    .check(v)
+                    .map_err(|why| invalid(name, v, why))?;
+            }
+            if !(b.beam_width_deg > 0.0 && b.beam_width_deg < 180.0) {
+                return Err(invalid(
                     "beam_width_deg",
                     b.beam_width_deg,
-                    b.beam_width_deg > 0.0 && b.beam_width_deg < 180.0,
-                ),
-                ("max_range", b.max_range, b.max_range > 0.0),
-            ] {
-                if !(v.is_finite() && ok) {
-                    return Err(ScenarioError::Invalid {
-                        field: format!("robots[{i}].body.{name}"),
-                        value: v.to_string(),
-                        why: "out of range (radius and max_range > 0, beam width in (0, 180))"
-                            .into(),
-                    });
-                }
+                    "must be a finite number in (0, 180)".into(),
+                ));
             }
         }
         self.program.validate()?;
@@ -432,6 +475,7 @@ impl Scenario {
             completion: Completion::Coverage { free_known: 0.95 },
             faults: vec![],
             team: TeamConfig::default(),
+            limits: Limits::default(),
         }
     }
 
@@ -496,6 +540,7 @@ impl Scenario {
             completion: Completion::Program,
             faults: vec![],
             team: TeamConfig::default(),
+            limits: Limits::default(),
         }
     }
 
@@ -529,6 +574,7 @@ impl Scenario {
             completion: Completion::Program,
             faults: vec![],
             team: TeamConfig::default(),
+            limits: Limits::default(),
         }
     }
 }

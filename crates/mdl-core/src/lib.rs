@@ -9,6 +9,7 @@
 //! It must never depend on physics, I/O, threads or anything heavier than serde: the simulator, the
 //! agents, the CLI, the viewer (also in wasm32) and the Python module all build on it.
 
+pub mod bounds;
 pub mod fusion;
 pub mod grid;
 pub mod log;

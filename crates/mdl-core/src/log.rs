@@ -33,11 +33,12 @@ pub enum LogError {
     FixWithoutLocation { at: usize },
     #[error("fix at statement {at}: fixed pose `{field}` is not a finite number")]
     FixNonFinite { at: usize, field: &'static str },
-    #[error("TDT `{engine}` failed: {source}")]
+    /// The engine's error is part of the message, so it is not also the source (an error chain
+    /// would print it twice).
+    #[error("TDT `{engine}` failed: {error}")]
     Tdt {
         engine: &'static str,
-        #[source]
-        source: TdtError,
+        error: TdtError,
     },
 }
 
@@ -272,9 +273,9 @@ impl MdlLog {
         };
         let block = &self.statements[start..=at];
         let mut fractions = Vec::with_capacity(block.len());
-        let tdt_err = |source| LogError::Tdt {
+        let tdt_err = |error| LogError::Tdt {
             engine: engine.name(),
-            source,
+            error,
         };
         engine.fractions(block, &mut fractions).map_err(tdt_err)?;
         check_fractions(block.len(), &fractions).map_err(tdt_err)?;

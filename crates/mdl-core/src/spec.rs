@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::bounds::{Bound, MAX_CONFIGS, MAX_SENSORS};
 use crate::statement::ConfigId;
 
 /// A sonar transducer: where it sits on the body and how it sees.
@@ -71,11 +72,11 @@ pub struct RobotSpec {
 pub enum SpecError {
     #[error("robot spec has no configurations")]
     NoConfigs,
-    #[error("robot spec field `{field}` is {value}: {why}")]
+    #[error("robot spec field `{field}` is {}: {why}", crate::bounds::show(*value))]
     Invalid {
         field: String,
         value: f64,
-        why: &'static str,
+        why: String,
     },
 }
 
@@ -125,86 +126,61 @@ impl RobotSpec {
         self.configs.get(id.map_or(0, |c| c.0 as usize))
     }
 
-    /// Checks every number is finite and in range, naming the first bad field.
+    /// Checks every number is finite and in range ([`crate::bounds`]), and that the spec is
+    /// not larger than [`MAX_CONFIGS`] configurations of [`MAX_SENSORS`] sonars and lasers each,
+    /// naming the first bad field.
     pub fn validate(&self) -> Result<(), SpecError> {
         if self.configs.is_empty() {
             return Err(SpecError::NoConfigs);
         }
-        let bad = |field: String, value: f64, why: &'static str| {
-            Err(SpecError::Invalid { field, value, why })
+        let bad =
+            |field: String, value: f64, why: String| Err(SpecError::Invalid { field, value, why });
+        let check = |field: String, value: f64, bound: Bound| match bound.check(value) {
+            Ok(()) => Ok(()),
+            Err(why) => bad(field, value, why),
         };
+        let count = |field: String, n: usize, max: usize| {
+            if n > max {
+                bad(field, n as f64, format!("at most {max} are allowed"))
+            } else {
+                Ok(())
+            }
+        };
+        count("configs".into(), self.configs.len(), MAX_CONFIGS)?;
         for (ci, c) in self.configs.iter().enumerate() {
             let p = format!("configs[{ci}]");
-            if !(c.radius.is_finite() && c.radius > 0.0) {
-                return bad(format!("{p}.radius"), c.radius, "must be finite and > 0");
-            }
-            if !(c.echo_half_thickness.is_finite() && c.echo_half_thickness >= 0.0) {
-                return bad(
-                    format!("{p}.echo_half_thickness"),
-                    c.echo_half_thickness,
-                    "must be finite and >= 0",
-                );
-            }
+            check(format!("{p}.radius"), c.radius, Bound::LENGTH)?;
+            check(
+                format!("{p}.echo_half_thickness"),
+                c.echo_half_thickness,
+                Bound::LENGTH_OR_ZERO,
+            )?;
+            count(format!("{p}.sonars"), c.sonars.len(), MAX_SENSORS)?;
+            count(format!("{p}.lasers"), c.lasers.len(), MAX_SENSORS)?;
             for (si, s) in c.sonars.iter().enumerate() {
                 let q = format!("{p}.sonars[{si}]");
-                for (name, v) in [
-                    ("offset_x", s.offset_x),
-                    ("offset_y", s.offset_y),
-                    ("heading", s.heading),
-                ] {
-                    if !v.is_finite() {
-                        return bad(format!("{q}.{name}"), v, "must be finite");
-                    }
-                }
+                check(format!("{q}.offset_x"), s.offset_x, Bound::COORDINATE)?;
+                check(format!("{q}.offset_y"), s.offset_y, Bound::COORDINATE)?;
+                check(format!("{q}.heading"), s.heading, Bound::ANGLE_RAD)?;
                 if !(s.beam_width > 0.0 && s.beam_width < std::f64::consts::PI) {
                     return bad(
                         format!("{q}.beam_width"),
                         s.beam_width,
-                        "must be in (0, π) radians",
+                        "must be in (0, π) radians".into(),
                     );
                 }
-                if !(s.max_range.is_finite() && s.max_range > 0.0) {
-                    return bad(
-                        format!("{q}.max_range"),
-                        s.max_range,
-                        "must be finite and > 0",
-                    );
-                }
+                check(format!("{q}.max_range"), s.max_range, Bound::LENGTH)?;
             }
             for (li, l) in c.lasers.iter().enumerate() {
                 let q = format!("{p}.lasers[{li}]");
-                for (name, v) in [
-                    ("offset_x", l.offset_x),
-                    ("offset_y", l.offset_y),
-                    ("heading", l.heading),
-                ] {
-                    if !v.is_finite() {
-                        return bad(format!("{q}.{name}"), v, "must be finite");
-                    }
-                }
-                if !(l.max_range.is_finite() && l.max_range > 0.0) {
-                    return bad(
-                        format!("{q}.max_range"),
-                        l.max_range,
-                        "must be finite and > 0",
-                    );
-                }
+                check(format!("{q}.offset_x"), l.offset_x, Bound::COORDINATE)?;
+                check(format!("{q}.offset_y"), l.offset_y, Bound::COORDINATE)?;
+                check(format!("{q}.heading"), l.heading, Bound::ANGLE_RAD)?;
+                check(format!("{q}.max_range"), l.max_range, Bound::LENGTH)?;
             }
             if let Some(k) = &c.contact {
-                if !(k.width.is_finite() && k.width > 0.0) {
-                    return bad(
-                        format!("{p}.contact.width"),
-                        k.width,
-                        "must be finite and > 0",
-                    );
-                }
-                if !(k.depth.is_finite() && k.depth > 0.0) {
-                    return bad(
-                        format!("{p}.contact.depth"),
-                        k.depth,
-                        "must be finite and > 0",
-                    );
-                }
+                check(format!("{p}.contact.width"), k.width, Bound::LENGTH)?;
+                check(format!("{p}.contact.depth"), k.depth, Bound::LENGTH)?;
             }
         }
         Ok(())

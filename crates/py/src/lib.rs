@@ -193,10 +193,8 @@ fn load_scenario(name: &str, dir: Option<&Path>) -> PyResult<Scenario> {
             mdl_agents::preset_names().join(", ")
         )));
     };
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| input_error(format!("cannot read scenario file {}: {e}", path.display())))?;
-    Scenario::from_toml_str(&text)
-        .map_err(|e| input_error(format!("scenario {}: {}", path.display(), chain(&e))))
+    // Sized before it is read: a huge file is refused, not loaded.
+    Scenario::from_file(&path).map_err(|e| input_error(format!("scenario {}", chain(&e))))
 }
 
 /// A mission's setting: everything `run()` needs, as the scenario file format describes it.

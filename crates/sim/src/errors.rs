@@ -27,6 +27,7 @@
 //! holds: `0·g` with `g ≥ 0` is `+0.0`, and `+0.0 − +0.0` is `+0.0` (never `−0.0`, never NaN, as all
 //! samples are finite).
 
+use mdl_core::bounds::Bound;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -176,16 +177,20 @@ impl Default for ErrorModel {
 /// A field of an [`ErrorModel`] that cannot be used.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ErrorModelError {
-    #[error("{field} is {value}: {why}")]
+    #[error("{field} is {}: {why}", mdl_core::bounds::show(*value))]
     Invalid {
         field: &'static str,
         value: f64,
-        why: &'static str,
+        why: String,
     },
 }
 
-fn invalid(field: &'static str, value: f64, why: &'static str) -> ErrorModelError {
-    ErrorModelError::Invalid { field, value, why }
+fn invalid(field: &'static str, value: f64, why: &str) -> ErrorModelError {
+    ErrorModelError::Invalid {
+        field,
+        value,
+        why: why.to_string(),
+    }
 }
 
 impl ErrorModel {
@@ -210,16 +215,22 @@ impl ErrorModel {
         }
     }
 
-    /// Checks every field; the error names the field and its value.
+    /// Checks every field; the error names the field and its value. The ranges
+    /// ([`mdl_core::bounds`]) keep every error, and every move shortened by one, finite: `P` a
+    /// length, `R` at most a full turn (a wider range only wraps round), `M` a factor.
     pub fn validate(&self) -> Result<(), ErrorModelError> {
-        for (field, value) in [
-            ("position_error", self.position_error),
-            ("rotation_error_deg", self.rotation_error_deg),
-            ("movement_error", self.movement_error),
+        for (field, value, bound) in [
+            ("position_error", self.position_error, Bound::LENGTH_OR_ZERO),
+            (
+                "rotation_error_deg",
+                self.rotation_error_deg,
+                Bound::from(0.0, 360.0),
+            ),
+            ("movement_error", self.movement_error, Bound::FACTOR_OR_ZERO),
         ] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(invalid(field, value, "must be finite and >= 0"));
-            }
+            bound
+                .check(value)
+                .map_err(|why| ErrorModelError::Invalid { field, value, why })?;
         }
         self.base.validate()
     }
@@ -604,7 +615,7 @@ mod tests {
         m.movement_error = -0.1;
         assert_eq!(
             message(&m),
-            "movement_error is -0.1: must be finite and >= 0"
+            "movement_error is -0.1: must be a finite number in [0, 1000]"
         );
         let mut m = ErrorModel::none();
         m.position_error = f64::NAN;

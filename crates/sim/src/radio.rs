@@ -22,6 +22,7 @@
 
 use std::collections::BTreeMap;
 
+use mdl_core::bounds::Bound;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -30,6 +31,9 @@ use crate::rng::{splitmix64, Stream, StreamRng};
 /// How many draws of the sender's radio stream each (message, candidate recipient) consumes: one
 /// for loss, one for corruption, one seeding the byte flips.
 pub const DRAWS_PER_RECIPIENT: usize = 3;
+
+/// The longest latency a radio may have, in ticks (10⁶, the longest mission's time limit).
+pub const MAX_LATENCY_TICKS: u64 = 1_000_000;
 
 /// The radio channel's properties.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -100,12 +104,19 @@ impl RadioConfig {
         if self.corrupt_bytes == 0 {
             return Err(invalid("corrupt_bytes", self.corrupt_bytes, "must be >= 1"));
         }
+        if self.latency_ticks > MAX_LATENCY_TICKS {
+            return Err(invalid(
+                "latency_ticks",
+                self.latency_ticks,
+                "must be at most 1000000 ticks",
+            ));
+        }
         if let Some(r) = self.range {
-            if !(r.is_finite() && r > 0.0) {
+            if !Bound::LENGTH.contains(r) {
                 return Err(invalid(
                     "range",
-                    r,
-                    "must be finite and > 0 (omit it for no limit)",
+                    mdl_core::bounds::show(r),
+                    "must be a finite number in (0, 1e6] (omit it for no limit)",
                 ));
             }
         }

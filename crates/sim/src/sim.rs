@@ -12,6 +12,7 @@
 //! a time in id order. So all robots sense the same world, and the result is the same for any thread
 //! count.
 
+use mdl_core::bounds::Bound;
 use mdl_core::{ConfigId, GridError, GridSpec, RobotSpec, SpecError, TruthGrid, WaypointAnswer};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -113,21 +114,19 @@ pub struct SimConfig {
     pub seed: u64,
 }
 
+/// Why a simulation cannot be built or stepped. Each message is complete on its own: a variant
+/// that wraps another error prints it inside its own text (naming where it happened) and so does
+/// not also report it as its `source`, or an error chain would print it twice.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SimError {
     #[error("world.{0}")]
-    World(#[from] WorldError),
-    #[error("robots[{robot}].spec: {source}")]
-    Spec {
-        robot: usize,
-        #[source]
-        source: SpecError,
-    },
-    #[error("{field}.{source}")]
+    World(WorldError),
+    #[error("robots[{robot}].spec: {error}")]
+    Spec { robot: usize, error: SpecError },
+    #[error("{field}.{error}")]
     Errors {
         field: String,
-        #[source]
-        source: ErrorModelError,
+        error: ErrorModelError,
     },
     #[error(transparent)]
     Radio(#[from] RadioError),
@@ -135,7 +134,7 @@ pub enum SimError {
     Invalid {
         field: String,
         value: String,
-        why: &'static str,
+        why: String,
     },
     #[error("robots[{a}] and robots[{b}] overlap at their start poses")]
     RobotsOverlap { a: usize, b: usize },
@@ -152,6 +151,12 @@ pub enum SimError {
     CommandCount { given: usize, robots: usize },
     #[error(transparent)]
     Grid(#[from] GridError),
+}
+
+impl From<WorldError> for SimError {
+    fn from(e: WorldError) -> Self {
+        SimError::World(e)
+    }
 }
 
 /// The capability to read ground truth. Only [`Sim::new`] makes one, and it is handed to whoever
@@ -212,28 +217,13 @@ pub struct Sim {
     tick: u64,
 }
 
-fn check_finite(field: String, v: f64) -> Result<(), SimError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(SimError::Invalid {
-            field,
-            value: v.to_string(),
-            why: "must be a finite number",
-        })
-    }
-}
-
-fn check_positive(field: String, v: f64) -> Result<(), SimError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::Invalid {
-            field,
-            value: v.to_string(),
-            why: "must be a finite number > 0",
-        })
-    }
+/// Errors unless `v` lies in `bound` ([`mdl_core::bounds`]), naming `field`.
+fn check(field: String, v: f64, bound: Bound) -> Result<(), SimError> {
+    bound.check(v).map_err(|why| SimError::Invalid {
+        field,
+        value: mdl_core::bounds::show(v),
+        why,
+    })
 }
 
 /// The bounding wall as boxes: the wall band inside the bounds plus a margin outside, so a robot
@@ -256,23 +246,18 @@ impl Sim {
         if config.robots.is_empty() {
             return Err(SimError::NoRobots);
         }
-        config
-            .errors
-            .validate()
-            .map_err(|source| SimError::Errors {
-                field: "errors".into(),
-                source,
-            })?;
+        config.errors.validate().map_err(|error| SimError::Errors {
+            field: "errors".into(),
+            error,
+        })?;
         let radio = Radio::new(config.radio.clone(), config.seed)?;
         let wp = &config.waypoints;
-        check_positive("waypoints.range".into(), wp.range)?;
-        if !(wp.ranging_error.is_finite() && wp.ranging_error >= 0.0) {
-            return Err(SimError::Invalid {
-                field: "waypoints.ranging_error".into(),
-                value: wp.ranging_error.to_string(),
-                why: "must be a finite number >= 0",
-            });
-        }
+        check("waypoints.range".into(), wp.range, Bound::LENGTH)?;
+        check(
+            "waypoints.ranging_error".into(),
+            wp.ranging_error,
+            Bound::LENGTH_OR_ZERO,
+        )?;
         let (w, h) = (config.world.width, config.world.height);
         let inside = |p: [f64; 2]| p[0] > 0.0 && p[0] < w && p[1] > 0.0 && p[1] < h;
         for (name, p) in config
@@ -287,31 +272,32 @@ impl Sim {
                     .map(|(i, p)| (format!("waypoints.placed[{i}]"), *p)),
             )
         {
-            check_finite(format!("{name}[0]"), p[0])?;
-            check_finite(format!("{name}[1]"), p[1])?;
+            check(format!("{name}[0]"), p[0], Bound::COORDINATE)?;
+            check(format!("{name}[1]"), p[1], Bound::COORDINATE)?;
             if !inside(p) || config.world.is_occupied(p[0], p[1], 0.0) {
                 return Err(SimError::Invalid {
                     field: name,
                     value: format!("({}, {})", p[0], p[1]),
-                    why: "must lie in free space inside the world",
+                    why: "must lie in free space inside the world".into(),
                 });
             }
         }
         for (i, r) in config.robots.iter().enumerate() {
             r.spec
                 .validate()
-                .map_err(|source| SimError::Spec { robot: i, source })?;
-            check_finite(format!("robots[{i}].start.x"), r.start.x)?;
-            check_finite(format!("robots[{i}].start.y"), r.start.y)?;
-            check_finite(
+                .map_err(|error| SimError::Spec { robot: i, error })?;
+            check(format!("robots[{i}].start.x"), r.start.x, Bound::COORDINATE)?;
+            check(format!("robots[{i}].start.y"), r.start.y, Bound::COORDINATE)?;
+            check(
                 format!("robots[{i}].start.heading_deg"),
                 r.start.heading_deg,
+                Bound::ANGLE_DEG,
             )?;
-            check_positive(format!("robots[{i}].speed"), r.speed)?;
+            check(format!("robots[{i}].speed"), r.speed, Bound::LENGTH)?;
             if let Some(e) = &r.errors {
-                e.validate().map_err(|source| SimError::Errors {
+                e.validate().map_err(|error| SimError::Errors {
                     field: format!("robots[{i}].errors"),
-                    source,
+                    error,
                 })?;
             }
         }

@@ -67,6 +67,7 @@
 use crate::geometry::{
     cross, first_self_intersection, make_ccw, signed_area, transform_all, Point, PreparedPolygon,
 };
+use mdl_core::bounds::{Bound, MAX_PATH_TIME};
 use mdl_core::{GridError, GridSpec, TruthGrid};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
@@ -514,7 +515,7 @@ impl WorldSpec {
     pub fn validate(&self) -> Result<(), WorldError> {
         positive("width", self.width)?;
         positive("height", self.height)?;
-        finite("wall_thickness", self.wall_thickness)?;
+        within("wall_thickness", self.wall_thickness, Bound::LENGTH_OR_ZERO)?;
         let max_wall = self.width.min(self.height) / 2.0;
         if !(self.wall_thickness >= 0.0 && self.wall_thickness < max_wall) {
             return Err(WorldError::new(
@@ -529,15 +530,19 @@ impl WorldSpec {
         for (i, o) in self.obstacles.iter().enumerate() {
             let at = format!("obstacles[{i}]");
             validate_shape(&at, &o.shape)?;
-            finite(&format!("{at}.x"), o.x)?;
-            finite(&format!("{at}.y"), o.y)?;
-            finite(&format!("{at}.rotation_deg"), o.rotation_deg)?;
+            within(&format!("{at}.x"), o.x, Bound::COORDINATE)?;
+            within(&format!("{at}.y"), o.y, Bound::COORDINATE)?;
+            within(
+                &format!("{at}.rotation_deg"),
+                o.rotation_deg,
+                Bound::ANGLE_DEG,
+            )?;
             self.within_bounds(&at, &self.obstacle_outline(i), "")?;
         }
         for (i, p) in self.terrain.iter().enumerate() {
             let at = format!("terrain[{i}]");
             for (name, v) in [("x0", p.x0), ("y0", p.y0), ("x1", p.x1), ("y1", p.y1)] {
-                finite(&format!("{at}.{name}"), v)?;
+                within(&format!("{at}.{name}"), v, Bound::COORDINATE)?;
             }
             for (lo, hi, lo_name, hi_name) in [(p.x0, p.x1, "x0", "x1"), (p.y0, p.y1, "y0", "y1")] {
                 if hi <= lo {
@@ -552,13 +557,7 @@ impl WorldSpec {
                 }
             }
             let field = format!("{at}.traction");
-            finite(&field, p.traction)?;
-            if p.traction < 0.0 {
-                return Err(WorldError::new(
-                    field,
-                    format!("must be ≥ 0, got {}", show(p.traction)),
-                ));
-            }
+            within(&field, p.traction, Bound::FACTOR_OR_ZERO)?;
         }
         for (i, m) in self.moving.iter().enumerate() {
             self.validate_moving(i, m)?;
@@ -583,13 +582,13 @@ impl WorldSpec {
         }
         for (j, p) in m.path.iter().enumerate() {
             let pt = format!("{at}.path[{j}]");
-            for (name, v) in [
-                ("t", p.t),
-                ("x", p.x),
-                ("y", p.y),
-                ("rotation_deg", p.rotation_deg),
+            for (name, v, bound) in [
+                ("t", p.t, Bound::from(-MAX_PATH_TIME, MAX_PATH_TIME)),
+                ("x", p.x, Bound::COORDINATE),
+                ("y", p.y, Bound::COORDINATE),
+                ("rotation_deg", p.rotation_deg, Bound::ANGLE_DEG),
             ] {
-                finite(&format!("{pt}.{name}"), v)?;
+                within(&format!("{pt}.{name}"), v, bound)?;
             }
             if j > 0 && p.t <= m.path[j - 1].t {
                 return Err(WorldError::new(
@@ -663,7 +662,7 @@ fn validate_shape(at: &str, shape: &Shape) -> Result<(), WorldError> {
         Shape::Potato { radius, dent } => {
             positive(&format!("{at}.radius"), *radius)?;
             let field = format!("{at}.dent");
-            finite(&field, *dent)?;
+            within(&field, *dent, Bound::FACTOR_OR_ZERO)?;
             if !(*dent >= 0.0 && *dent < MAX_POTATO_DENT) {
                 return Err(WorldError::new(
                     field,
@@ -724,11 +723,12 @@ fn validate_shape(at: &str, shape: &Shape) -> Result<(), WorldError> {
 
 fn finite_points(at: &str, points: &[[f64; 2]]) -> Result<(), WorldError> {
     for (j, p) in points.iter().enumerate() {
-        if !(p[0].is_finite() && p[1].is_finite()) {
+        if !(Bound::COORDINATE.contains(p[0]) && Bound::COORDINATE.contains(p[1])) {
             return Err(WorldError::new(
                 format!("{at}.points[{j}]"),
                 format!(
-                    "must be finite numbers, got [{}, {}]",
+                    "must be finite numbers in {}, got [{}, {}]",
+                    Bound::COORDINATE,
                     show(p[0]),
                     show(p[1])
                 ),
@@ -738,33 +738,28 @@ fn finite_points(at: &str, points: &[[f64; 2]]) -> Result<(), WorldError> {
     Ok(())
 }
 
-fn finite(field: &str, v: f64) -> Result<(), WorldError> {
-    if v.is_finite() {
+/// Errors unless `v` lies in `bound` ([`mdl_core::bounds`]), which also means finite.
+fn within(field: &str, v: f64, bound: Bound) -> Result<(), WorldError> {
+    if bound.contains(v) {
         Ok(())
     } else {
         Err(WorldError::new(
             field,
-            format!("must be a finite number, got {}", show(v)),
+            format!("must be a finite number in {bound}, got {}", show(v)),
         ))
     }
 }
 
+/// A length: > 0 and at most [`mdl_core::bounds::MAX_LENGTH`].
 fn positive(field: &str, v: f64) -> Result<(), WorldError> {
-    finite(field, v)?;
-    if v > 0.0 {
-        Ok(())
-    } else {
-        Err(WorldError::new(
-            field,
-            format!("must be greater than 0, got {}", show(v)),
-        ))
-    }
+    within(field, v, Bound::LENGTH)
 }
 
 /// A number for an error message: at most four decimals, trailing zeros dropped.
 fn show(v: f64) -> String {
-    if !v.is_finite() {
-        return format!("{v}");
+    // Huge values in full would be hundreds of digits.
+    if !v.is_finite() || v.abs() >= 1e9 {
+        return mdl_core::bounds::show(v);
     }
     let s = format!("{v:.4}");
     let s = s.trim_end_matches('0').trim_end_matches('.');

@@ -5,6 +5,7 @@ pub mod spacefill;
 pub mod trace;
 pub mod wander;
 
+use mdl_core::bounds::{Bound, MAX_ANGLE_DEG};
 use serde::{Deserialize, Serialize};
 
 use crate::agent::MappingAgent;
@@ -61,48 +62,56 @@ impl ProgramSpec {
         }
     }
 
-    /// Every parameter of the named program must be a finite number > 0.
+    /// Every parameter of the named program must lie in its range ([`mdl_core::bounds`]):
+    /// lengths in (0, 1e6], angles as documented in docs/scenarios.md.
     pub fn validate(&self) -> Result<(), crate::ScenarioError> {
         let t = &self.trace;
         let w = &self.wander;
-        let params: Vec<(&str, f64)> = match self.name {
+        let params: Vec<(&str, f64, Bound)> = match self.name {
             ProgramName::Trace => vec![
-                ("program.trace.standoff", t.standoff),
-                ("program.trace.step", t.step),
-                ("program.trace.fix_range", t.fix_range),
-                ("program.trace.min_loop", t.min_loop),
-                ("program.trace.close_radius", t.close_radius),
+                ("program.trace.standoff", t.standoff, Bound::LENGTH),
+                ("program.trace.step", t.step, Bound::LENGTH),
+                ("program.trace.fix_range", t.fix_range, Bound::LENGTH),
+                ("program.trace.min_loop", t.min_loop, Bound::LENGTH),
+                ("program.trace.close_radius", t.close_radius, Bound::LENGTH),
                 (
                     "program.trace.close_waypoint_margin",
                     t.close_waypoint_margin,
+                    Bound::LENGTH,
                 ),
-                ("program.trace.gain_deg", t.gain_deg),
-                ("program.trace.max_turn_deg", t.max_turn_deg),
+                (
+                    "program.trace.gain_deg",
+                    t.gain_deg,
+                    Bound::above(0.0, MAX_ANGLE_DEG),
+                ),
+                (
+                    "program.trace.max_turn_deg",
+                    t.max_turn_deg,
+                    Bound::above(0.0, 360.0),
+                ),
+                (
+                    "program.trace.approach_heading_deg",
+                    t.approach_heading_deg,
+                    Bound::ANGLE_DEG,
+                ),
             ],
             ProgramName::Wander | ProgramName::AttractedWander => vec![
-                ("program.wander.step", w.step),
-                ("program.wander.clearance", w.clearance),
+                ("program.wander.step", w.step, Bound::LENGTH),
+                ("program.wander.clearance", w.clearance, Bound::LENGTH),
             ],
             ProgramName::SpaceFill => {
                 self.space_fill.validate()?;
                 vec![]
             }
         };
-        for (field, v) in params {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(crate::ScenarioError::Invalid {
+        for (field, v, bound) in params {
+            bound
+                .check(v)
+                .map_err(|why| crate::ScenarioError::Invalid {
                     field: field.into(),
-                    value: v.to_string(),
-                    why: "must be a finite number > 0".into(),
-                });
-            }
-        }
-        if !t.approach_heading_deg.is_finite() {
-            return Err(crate::ScenarioError::Invalid {
-                field: "program.trace.approach_heading_deg".into(),
-                value: t.approach_heading_deg.to_string(),
-                why: "must be a finite number".into(),
-            });
+                    value: mdl_core::bounds::show(v),
+                    why,
+                })?;
         }
         Ok(())
     }

@@ -66,6 +66,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use mdl_core::bounds::Bound;
 use mdl_core::grid::{MapView, OCCUPIED_THRESHOLD};
 use mdl_core::WaypointAnswer;
 use mdl_sim::rng::{Stream, StreamRng};
@@ -148,43 +149,41 @@ impl Default for SpaceFillParams {
 }
 
 impl SpaceFillParams {
-    /// Every length must be a finite number > 0, `max_attempts` at least 1 and `smear_reach` a
-    /// finite number ≥ 0; the error names the scenario key.
+    /// Every length must lie in (0, 1e6] (`smear_reach` and `tunnel_probe_radius` may be 0),
+    /// the steps in radii in (0, 1000] and `max_attempts` must be at least 1, so every move and
+    /// every reach stays finite ([`mdl_core::bounds`]); the error names the scenario key.
     pub fn validate(&self) -> Result<(), crate::ScenarioError> {
-        let invalid = |field: &str, value: f64, why: &str| crate::ScenarioError::Invalid {
-            field: format!("program.space_fill.{field}"),
-            value: value.to_string(),
-            why: why.into(),
-        };
-        for (field, v) in [
-            ("deploy_spacing", self.deploy_spacing),
-            ("deploy_step", self.deploy_step),
-            ("deploy_clearance", self.deploy_clearance),
-            ("fix_range", self.fix_range),
-            ("fill_step_radii", self.fill_step_radii),
-            ("fill_shift_radii", self.fill_shift_radii),
-            ("gap", self.gap),
-            ("segment_max", self.segment_max),
-            ("tunnel_reach", self.tunnel_reach),
-            ("max_attempts", self.max_attempts as f64),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(invalid(field, v, "must be a finite number > 0"));
-            }
-        }
-        if !(self.tunnel_probe_radius.is_finite() && self.tunnel_probe_radius >= 0.0) {
-            return Err(invalid(
+        for (field, v, bound) in [
+            ("deploy_spacing", self.deploy_spacing, Bound::LENGTH),
+            ("deploy_step", self.deploy_step, Bound::LENGTH),
+            ("deploy_clearance", self.deploy_clearance, Bound::LENGTH),
+            ("fix_range", self.fix_range, Bound::LENGTH),
+            ("fill_step_radii", self.fill_step_radii, Bound::FACTOR),
+            ("fill_shift_radii", self.fill_shift_radii, Bound::FACTOR),
+            ("gap", self.gap, Bound::LENGTH),
+            ("segment_max", self.segment_max, Bound::LENGTH),
+            ("tunnel_reach", self.tunnel_reach, Bound::LENGTH),
+            (
                 "tunnel_probe_radius",
                 self.tunnel_probe_radius,
-                "must be a finite number >= 0",
-            ));
+                Bound::LENGTH_OR_ZERO,
+            ),
+            ("smear_reach", self.smear_reach, Bound::LENGTH_OR_ZERO),
+        ] {
+            bound
+                .check(v)
+                .map_err(|why| crate::ScenarioError::Invalid {
+                    field: format!("program.space_fill.{field}"),
+                    value: mdl_core::bounds::show(v),
+                    why,
+                })?;
         }
-        if !(self.smear_reach.is_finite() && self.smear_reach >= 0.0) {
-            return Err(invalid(
-                "smear_reach",
-                self.smear_reach,
-                "must be a finite number >= 0",
-            ));
+        if self.max_attempts == 0 {
+            return Err(crate::ScenarioError::Invalid {
+                field: "program.space_fill.max_attempts".into(),
+                value: "0".into(),
+                why: "must be at least 1".into(),
+            });
         }
         Ok(())
     }
@@ -239,6 +238,40 @@ pub struct SpaceFill {
     tunnel_cell: Option<(u32, u32)>,
     /// The robot has moved clear of the queued tunnels (or found it need not) once.
     cleared_tunnels: bool,
+    /// While waiting for tunnels: what the last FindRegion planned on, so the next one is skipped
+    /// when nothing it depends on has changed (it would plan the same nothing again).
+    waited_on: Option<WaitSignature>,
+}
+
+/// Everything FindRegion's outcome depends on while the robot waits for tunnels: the maps it
+/// plans on (checksummed), its pose, the tunnel queue and whom it has heard from. A waiting robot
+/// issues no commands, so only fusion, the radio and the queue can change these.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct WaitSignature {
+    planning: u32,
+    own: u32,
+    pose: [u64; 3],
+    tunnels: usize,
+    heard_from: usize,
+}
+
+impl WaitSignature {
+    fn of(agent: &MappingAgent) -> Self {
+        let checksum = |view: MapView<'_>| {
+            let mut h = crc32fast::Hasher::new();
+            h.update(view.occupancy);
+            h.update(view.known);
+            h.finalize()
+        };
+        let pose = agent.pose();
+        WaitSignature {
+            planning: checksum(planning_map(agent)),
+            own: checksum(agent.corrected_map().view()),
+            pose: [pose.x.to_bits(), pose.y.to_bits(), pose.heading.to_bits()],
+            tunnels: agent.tunnels().len(),
+            heard_from: agent.heard_from().len(),
+        }
+    }
 }
 
 /// Index of the sonar nearest to `deg` degrees off the robot's heading, in a ring of `n`.
@@ -377,7 +410,9 @@ impl<'a> Planner<'a> {
                 view.known[i] == 1 && view.occupancy[i] < OCCUPIED_THRESHOLD
             }
         };
-        let smear = (smear_reach / res).ceil() as i64;
+        // No cell beyond the grid is free, so looking farther than the grid's longer side finds
+        // nothing more: the reach in cells is bounded by the grid, whatever smear_reach says.
+        let smear = ((smear_reach / res).ceil() as i64).min(w.max(h));
         // An echo arc is painted across the beam's whole width, so it leaves thin occupied lines
         // in open space; such a cell has known free space on both sides across the line and
         // along both diagonals. A real edge has free space on one side only (an object's inside
@@ -655,6 +690,7 @@ impl SpaceFill {
             visited_tunnels: Vec::new(),
             tunnel_cell: None,
             cleared_tunnels: false,
+            waited_on: None,
         }
     }
 
@@ -1102,7 +1138,17 @@ impl Program for SpaceFill {
             }
             Phase::Fill => self.fill_step(agent, shell),
             Phase::MoveTo { .. } => self.move_to_step(agent, shell),
-            Phase::WaitForTunnels => self.find_region(agent),
+            Phase::WaitForTunnels => {
+                // Planning costs O(cells × radius²); with nothing changed it would find nothing
+                // again, so a long tunnel_wait costs a checksum an iteration, not a plan.
+                let signature = WaitSignature::of(agent);
+                if self.waited_on == Some(signature) {
+                    self.nothing_left(agent)
+                } else {
+                    self.waited_on = Some(signature);
+                    self.find_region(agent)
+                }
+            }
             Phase::Done => ProgramStatus::Done,
         }
     }
