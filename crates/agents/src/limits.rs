@@ -33,6 +33,9 @@ pub const MAX_TIME_LIMIT: u64 = 1_000_000;
 /// and pose epoch of each statement, and a path sample.
 const HISTORY_BYTES_PER_ROBOT_TICK: u128 = 2048;
 
+/// Bytes of one radio event in the mission's event log (`mdl_sim::radio::RadioEvent`).
+const RADIO_EVENT_BYTES: u128 = std::mem::size_of::<mdl_sim::radio::RadioEvent>() as u128;
+
 /// The largest scenario text accepted: [`DEFAULT_SCENARIO_BYTES`], unless
 /// `MDLSIM_MAX_SCENARIO_MIB` holds a whole number of MiB. (An unreadable value is ignored: it can
 /// only have been meant to raise the limit, and the error for a too-large file names the
@@ -104,7 +107,8 @@ pub struct MemoryEstimate {
     /// With the map exchange on, each robot's copy of every other robot's newest local map
     /// (3 bytes a cell each), and one map message per robot on the air.
     pub received_maps: u128,
-    /// Statements, true path and path samples up to the time limit.
+    /// Statements, true path and path samples up to the time limit, and the radio's event log
+    /// (with the exchange on, a broadcast and a delivery per pair of robots per exchange).
     pub history: u128,
     /// Truth grids and planning buffers.
     pub scratch: u128,
@@ -122,7 +126,15 @@ impl MemoryEstimate {
             } else {
                 0
             },
-            history: robots * u128::from(scenario.time_limit) * HISTORY_BYTES_PER_ROBOT_TICK,
+            history: robots * u128::from(scenario.time_limit) * HISTORY_BYTES_PER_ROBOT_TICK
+                + if exchange {
+                    let exchanges = u128::from(scenario.time_limit)
+                        / u128::from(scenario.team.exchange_period)
+                        + 1;
+                    exchanges * robots * robots * RADIO_EVENT_BYTES
+                } else {
+                    0
+                },
             scratch: cells * 4,
         }
     }
