@@ -84,7 +84,7 @@ impl Default for Limits {
             obstacles: 10_000,
             outline_points: 1_000_000,
             robots: 1_000,
-            waypoints: 10_000,
+            waypoints: 1_000,
             memory_mib: 4096,
         }
     }

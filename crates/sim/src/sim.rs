@@ -259,6 +259,8 @@ impl Sim {
             Bound::LENGTH_OR_ZERO,
         )?;
         let (w, h) = (config.world.width, config.world.height);
+        // Prepared once: every start and waypoint is tested against it.
+        let occupancy = config.world.occupancy_at(0.0);
         let inside = |p: [f64; 2]| p[0] > 0.0 && p[0] < w && p[1] > 0.0 && p[1] < h;
         for (name, p) in config
             .waypoints
@@ -274,7 +276,7 @@ impl Sim {
         {
             check(format!("{name}[0]"), p[0], Bound::COORDINATE)?;
             check(format!("{name}[1]"), p[1], Bound::COORDINATE)?;
-            if !inside(p) || config.world.is_occupied(p[0], p[1], 0.0) {
+            if !inside(p) || occupancy.is_occupied(p[0], p[1]) {
                 return Err(SimError::Invalid {
                     field: name,
                     value: format!("({}, {})", p[0], p[1]),
@@ -331,7 +333,7 @@ impl Sim {
         for (i, &(x, y, radius)) in discs.iter().enumerate() {
             // A disc wholly inside a (hollow) obstacle outline touches no edge: test its centre too.
             if physics.disc_touches(x, y, radius, Hits::Scenery, Some(i))
-                || config.world.is_occupied(x, y, 0.0)
+                || occupancy.is_occupied(x, y)
             {
                 return Err(SimError::RobotInObstacle {
                     robot: i,
