@@ -2,6 +2,7 @@
 //! library crates. Nothing here is needed to use the library.
 
 mod export;
+mod output;
 mod paint_example;
 mod plots;
 mod record;
@@ -19,6 +20,7 @@ use mdl_core::metrics::MapMetrics;
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::{Tdt, TdtKind};
 use mdl_core::{GridSpec, LocalMap, RobotSpec};
+use output::outln;
 
 #[derive(Parser)]
 #[command(
@@ -127,8 +129,17 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader of our output went away (`mdlsim … | head`): nothing is wrong on our side and
+        // nobody is left to tell. 141 is what a shell reports for a program ended by SIGPIPE, the
+        // conventional way out of this (a pipeline under `pipefail` still sees the cut).
+        Err(e)
+            if e.downcast_ref::<output::StdoutError>()
+                .is_some_and(output::StdoutError::is_broken_pipe) =>
+        {
+            ExitCode::from(141)
+        }
         Err(e) => {
-            eprintln!("error: {e:#}");
+            output::note(&format!("error: {e:#}"));
             ExitCode::FAILURE
         }
     }
@@ -144,7 +155,20 @@ fn clap_error(e: clap::Error) -> ExitCode {
             | ErrorKind::DisplayVersion
             | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
     ) {
-        let _ = e.print();
+        // Help or version that cannot be written to stdout is handled as any other result (a
+        // broken pipe quietly, anything else as an error); the usage on a missing subcommand
+        // goes to stderr, where a failure has nowhere to be reported.
+        match e.print() {
+            Err(err) if !e.use_stderr() => {
+                let err = output::StdoutError(err);
+                if err.is_broken_pipe() {
+                    return ExitCode::from(141);
+                }
+                output::note(&format!("error: {:#}", anyhow::Error::new(err)));
+                return ExitCode::FAILURE;
+            }
+            _ => {}
+        }
         return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
             ExitCode::from(2)
         } else {
@@ -160,7 +184,7 @@ fn clap_error(e: clap::Error) -> ExitCode {
         .collect::<Vec<_>>()
         .join(" ");
     let line = line.trim_start_matches("error: ");
-    eprintln!("error: {line} (see `mdlsim --help`)");
+    output::note(&format!("error: {line} (see `mdlsim --help`)"));
     ExitCode::from(2)
 }
 
@@ -221,14 +245,16 @@ fn run(cli: Cli) -> Result<()> {
                 bar.finish_and_clear();
                 let rows = rows?;
                 let tables = sweep::grid_report(&g, &rows, seeds);
-                println!("{tables}");
+                // Files first: they are what a sweep is for, and they must not be lost because
+                // nobody reads the tables (`mdlsim sweep | head`).
                 sweep::write_grid_outputs(&out, &g, &rows, &tables)?;
-                println!(
+                outln!("{tables}")?;
+                outln!(
                     "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",
                     rows.len() / g.tdts.len().max(1),
                     started.elapsed().as_secs_f64(),
                     out.join("runs.csv").display()
-                );
+                )?;
                 return Ok(());
             }
             let seeds = seeds.unwrap_or(30);
@@ -237,15 +263,15 @@ fn run(cli: Cli) -> Result<()> {
             bar.finish_and_clear();
             let rows = rows?;
             let tables = sweep::report(&rows, seeds);
-            println!("{tables}");
             sweep::write_outputs(&out, &rows, &tables)?;
             plots::write_plots(&out, &rows, seeds)?;
-            println!(
+            outln!("{tables}")?;
+            outln!(
                 "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",
                 rows.len() / 3,
                 started.elapsed().as_secs_f64(),
                 out.join("runs.csv").display()
-            );
+            )?;
             Ok(())
         }
         Command::Run {
@@ -294,13 +320,17 @@ fn run(cli: Cli) -> Result<()> {
                     "radio": r.radio,
                     "robots": robots,
                 });
-                println!("{summary}");
+                outln!("{summary}")?;
             } else {
-                println!(
+                outln!(
                     "{}: seed {}, TDT {}, ended {:?} after {} ticks",
-                    s.name, r.seed, r.tdt, r.end, r.ticks
-                );
-                println!(
+                    s.name,
+                    r.seed,
+                    r.tdt,
+                    r.end,
+                    r.ticks
+                )?;
+                outln!(
                     "{:<6} {:>12} {:>12} {:>8} {:>9} {:>9} {:>8} {:>7} {:>6}",
                     "robot",
                     "Cov raw",
@@ -311,10 +341,10 @@ fn run(cli: Cli) -> Result<()> {
                     "moves",
                     "scans",
                     "fixes"
-                );
+                )?;
                 let units = |e: Option<f64>| e.map_or("-".to_string(), |e| format!("{e:.2}"));
                 for (i, x) in r.robots.iter().enumerate() {
-                    println!(
+                    outln!(
                         "{:<6} {:>12.1} {:>12.1} {:>8.1} {:>9} {:>9} {:>8} {:>7} {:>6}",
                         i,
                         x.metrics_raw.paper_coverage,
@@ -325,14 +355,14 @@ fn run(cli: Cli) -> Result<()> {
                         x.counters.moves,
                         x.counters.scans,
                         x.counters.fixes
-                    );
+                    )?;
                 }
             }
             if let Some(dir) = &png {
-                eprintln!("wrote pictures into {}", dir.display());
+                output::note(&format!("wrote pictures into {}", dir.display()));
             }
             if let Some(file) = &record {
-                eprintln!("wrote recording {}", file.display());
+                output::note(&format!("wrote recording {}", file.display()));
             }
             Ok(())
         }
@@ -345,7 +375,7 @@ fn run(cli: Cli) -> Result<()> {
         } => export_command(&scenario, map, robot, &out, &set),
         Command::Presets => {
             for (name, _) in PRESETS {
-                println!("{name}");
+                outln!("{name}")?;
             }
             Ok(())
         }
@@ -426,7 +456,7 @@ fn export_command(
     };
     let stem = format!("{}-{robot}", map.name());
     let [pgm, yaml, png] = export::write_map(out, &stem, view.spec, &cells, &picture)?;
-    println!(
+    outln!(
         "{}: seed {}, ended {:?} after {} ticks; wrote {}, {} and {}",
         s.name,
         r.seed,
@@ -435,7 +465,7 @@ fn export_command(
         pgm.display(),
         yaml.display(),
         png.display()
-    );
+    )?;
     Ok(())
 }
 
@@ -477,44 +507,47 @@ fn paint_example_command(out: PathBuf, drift: f64, cells: u32, tdt: &str) -> Res
         .applied_fixes()
         .last()
         .expect("the journey ends with a fix");
-    println!(
+    outln!(
         "rectangle journey of §4.9: {} statements, drift x{drift}, {cells}x{cells} map, TDT {}",
         log.len(),
         engine.name()
-    );
-    println!(
+    )?;
+    outln!(
         "detected error at the fix: dx {:+.3}, dy {:+.3}",
-        fix.delta.dx, fix.delta.dy
-    );
+        fix.delta.dx,
+        fix.delta.dy
+    )?;
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
-    println!("{:<34} {:>12} {:>12}", "metric", "raw", "corrected");
-    println!(
+    outln!("{:<34} {:>12} {:>12}", "metric", "raw", "corrected")?;
+    outln!(
         "{:<34} {:>12.1} {:>12.1}",
-        "coverage Cov (Eq. 36, lower=better)", m_raw.paper_coverage, m_cor.paper_coverage
-    );
-    println!(
+        "coverage Cov (Eq. 36, lower=better)",
+        m_raw.paper_coverage,
+        m_cor.paper_coverage
+    )?;
+    outln!(
         "{:<34} {:>12} {:>12}",
         "known-cell accuracy",
         opt(m_raw.known_accuracy),
         opt(m_cor.known_accuracy)
-    );
-    println!(
+    )?;
+    outln!(
         "{:<34} {:>12} {:>12}",
         "occupied IoU",
         opt(m_raw.occupied_iou),
         opt(m_cor.occupied_iou)
-    );
-    println!(
+    )?;
+    outln!(
         "{:<34} {:>12} {:>12}",
         "mean obstacle-to-truth distance",
         opt(m_raw.mean_obstacle_distance),
         opt(m_cor.mean_obstacle_distance)
-    );
-    println!(
+    )?;
+    outln!(
         "wrote {}, {} and {}",
         out.join("raw.png").display(),
         out.join("corrected.png").display(),
         out.join("overlay.png").display()
-    );
+    )?;
     Ok(())
 }

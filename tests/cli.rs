@@ -187,3 +187,138 @@ fn run_png_writes_every_picture_and_a_clean_run_covers_dark() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A fresh directory for one test's files.
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("mdlsim-cli-{name}-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs mdlsim with the given stdout and stderr (whichever is not given is captured).
+fn mdlsim_to(
+    args: &[&str],
+    stdout: Option<std::process::Stdio>,
+    stderr: Option<std::process::Stdio>,
+) -> std::process::Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_mdlsim"));
+    cmd.args(args);
+    if let Some(s) = stdout {
+        cmd.stdout(s);
+    }
+    if let Some(s) = stderr {
+        cmd.stderr(s);
+    }
+    cmd.output().expect("mdlsim runs")
+}
+
+/// The write end of a pipe whose read end is already closed: every write to it fails with
+/// EPIPE, as when `| head` has read what it wanted and gone.
+fn closed_pipe() -> std::process::Stdio {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    writer.into()
+}
+
+/// A device that accepts the open and refuses every write with ENOSPC.
+fn dev_full() -> std::process::Stdio {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full")
+        .into()
+}
+
+/// Every subcommand that prints results, each as short as it can be.
+fn printing_commands(dir: &Path) -> Vec<Vec<String>> {
+    let d = |s: &str| dir.join(s).to_str().unwrap().to_string();
+    let v = |a: &[&str]| a.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    vec![
+        v(&["run", "exp1-potato", "--json"]),
+        v(&["run", "exp1-potato", "--png", &d("png")]),
+        v(&["presets"]),
+        v(&[
+            "export",
+            "exp1-potato",
+            "--map",
+            "local",
+            "--out",
+            &d("export"),
+        ]),
+        v(&["paint-example", "--cells", "50", "--out", &d("paint")]),
+        v(&["sweep", "--seeds", "1", "--quiet", "--out", &d("sweep")]),
+        v(&["--help"]),
+        v(&["--version"]),
+    ]
+}
+
+#[test]
+fn a_closed_stdout_ends_every_command_quietly() {
+    let dir = temp_dir("pipe");
+    for args in printing_commands(&dir) {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = mdlsim_to(&args, Some(closed_pipe()), None);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        // 141 is the status a shell shows for a program SIGPIPE ended: quiet, and still a cut
+        // for `set -o pipefail`.
+        assert_eq!(out.status.code(), Some(141), "{args:?}: {stderr}");
+        assert!(
+            !stderr.contains("error") && !stderr.contains("panicked"),
+            "{args:?}: {stderr}"
+        );
+    }
+    // The sweep wrote its files before it tried to print the tables nobody read.
+    assert!(dir.join("sweep/runs.csv").is_file());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_full_stdout_fails_every_command_with_one_line() {
+    let dir = temp_dir("full");
+    for args in printing_commands(&dir) {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = mdlsim_to(&args, Some(dev_full()), None);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert_eq!(
+            stderr.trim(),
+            "error: writing to standard output: No space left on device (os error 28)",
+            "{args:?}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_full_stderr_does_not_panic() {
+    let dir = temp_dir("stderr");
+    let png = dir.join("png");
+    // Success with a note on stderr ("wrote pictures into …") that cannot be written.
+    let out = mdlsim_to(
+        &["run", "exp1-potato", "--png", png.to_str().unwrap()],
+        None,
+        Some(dev_full()),
+    );
+    assert_eq!(out.status.code(), Some(0));
+    assert!(png.join("truth.png").is_file());
+    // A failure whose message cannot be written still fails, with its own status, not a panic's.
+    let out = mdlsim_to(&["run", "no-such-preset"], None, Some(dev_full()));
+    assert_eq!(out.status.code(), Some(1));
+    let out = mdlsim_to(&["run"], None, Some(dev_full()));
+    assert_eq!(out.status.code(), Some(2));
+    // The sweep's progress bar writes to stderr too.
+    let out = mdlsim_to(
+        &[
+            "sweep",
+            "--seeds",
+            "1",
+            "--out",
+            dir.join("sweep").to_str().unwrap(),
+        ],
+        None,
+        Some(dev_full()),
+    );
+    assert_eq!(out.status.code(), Some(0));
+    std::fs::remove_dir_all(&dir).ok();
+}
