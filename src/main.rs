@@ -20,7 +20,7 @@ use mdl_core::metrics::MapMetrics;
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::{Tdt, TdtKind};
 use mdl_core::{GridSpec, LocalMap, RobotSpec};
-use output::outln;
+use output::{outln, prepare_dir, prepare_file};
 
 #[derive(Parser)]
 #[command(
@@ -240,6 +240,7 @@ fn run(cli: Cli) -> Result<()> {
                     _ => load_scenario(&g.base)?,
                 };
                 let seeds = seeds.or(g.seeds).unwrap_or(30);
+                prepare_dir("--out", &out)?;
                 let (bar, tick) = sweep::progress_bar(!quiet);
                 let rows = mdl_agents::run_grid(&g, &base, seeds, threads, &tick, &overrides);
                 bar.finish_and_clear();
@@ -258,6 +259,7 @@ fn run(cli: Cli) -> Result<()> {
                 return Ok(());
             }
             let seeds = seeds.unwrap_or(30);
+            prepare_dir("--out", &out)?;
             let (bar, tick) = sweep::progress_bar(!quiet);
             let rows = mdl_agents::run_sweep(seeds, threads, &tick, &overrides);
             bar.finish_and_clear();
@@ -285,6 +287,13 @@ fn run(cli: Cli) -> Result<()> {
             let mut s = load_with(&scenario, &set)?;
             if let Some(seed) = seed {
                 s.seed = seed;
+            }
+            // Every output is checked before the mission, which may take minutes.
+            if let Some(dir) = &png {
+                prepare_dir("--png", dir)?;
+            }
+            if let Some(file) = &record {
+                prepare_file("--record", file)?;
             }
             let r = mdl_agents::run(&s)?;
             if let Some(dir) = &png {
@@ -430,6 +439,7 @@ fn export_command(
             s.robots.len()
         );
     }
+    prepare_dir("--out", out)?;
     let r = mdl_agents::run(&s)?;
     let x = &r.robots[robot];
     let (view, picture, cells) = match map {
@@ -475,6 +485,7 @@ fn paint_example_command(out: PathBuf, drift: f64, cells: u32, tdt: &str) -> Res
     }
     let engine = TdtKind::from_name(tdt).context("--tdt")?;
     let grid = GridSpec::square(100.0, cells).context("--cells")?;
+    prepare_dir("--out", &out)?;
     let robot = RobotSpec::paper_robot();
     let painter = Painter::new(&robot)?;
     let truth = paint_example::truth(grid);
@@ -488,7 +499,6 @@ fn paint_example_command(out: PathBuf, drift: f64, cells: u32, tdt: &str) -> Res
     let m_raw = MapMetrics::compute(raw.view(), &truth)?;
     let m_cor = MapMetrics::compute(corrected.view(), &truth)?;
 
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let k = (400 / cells as usize).max(1);
     let raw_pic = render::map_picture(raw.view()).scaled(k);
     let cor_pic = render::map_picture(corrected.view()).scaled(k);

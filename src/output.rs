@@ -5,9 +5,15 @@
 //! gone away (a broken pipe, e.g. `mdlsim run … --json | head -c 100`) and with a one-line error
 //! for anything else (e.g. `> /dev/full`). Notes and errors go to standard error through [`note`],
 //! which drops a failed write: there is nowhere left to report it.
+//!
+//! Output paths are checked by [`prepare_dir`] and [`prepare_file`] before a mission runs, so a
+//! path that cannot be written fails in milliseconds instead of after the whole mission.
 
 use std::fmt;
 use std::io::{self, Write as _};
+use std::path::Path;
+
+use anyhow::{anyhow, Result};
 
 /// A write to standard output failed.
 #[derive(Debug)]
@@ -55,4 +61,76 @@ pub fn note(text: &str) {
     let mut stderr = io::stderr().lock();
     let _ = writeln!(stderr, "{text}");
     let _ = stderr.flush();
+}
+
+/// `create_dir_all`, with a reason that says what is wrong when the path is taken by a file (the
+/// OS says only "File exists").
+fn create_dir(dir: &Path) -> io::Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        if dir.exists() && !dir.is_dir() {
+            io::Error::new(
+                e.kind(),
+                "a file of that name exists and is not a directory",
+            )
+        } else {
+            e
+        }
+    })
+}
+
+/// Creates `dir` (and its parents) and proves it writable by creating and removing a probe file.
+/// `flag` names the option the path came from, for the message.
+pub fn prepare_dir(flag: &str, dir: &Path) -> Result<()> {
+    create_dir(dir)
+        .map_err(|e| anyhow!("{flag} {}: cannot create the directory: {e}", dir.display()))?;
+    // The process id keeps two runs writing into one directory from removing each other's probe.
+    let probe = dir.join(format!(".mdlsim-write-probe-{}", std::process::id()));
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .map_err(|e| {
+            anyhow!(
+                "{flag} {}: the directory is not writable: {e}",
+                dir.display()
+            )
+        })?;
+    std::fs::remove_file(&probe).map_err(|e| {
+        anyhow!(
+            "{flag} {}: cannot remove the probe file {}: {e}",
+            dir.display(),
+            probe.display()
+        )
+    })
+}
+
+/// Creates `file`'s parent directory and proves the file can be opened for writing, without
+/// truncating it (an existing file keeps its contents until the new one is written) and without
+/// leaving an empty file behind if it did not exist.
+pub fn prepare_file(flag: &str, file: &Path) -> Result<()> {
+    if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
+        create_dir(dir).map_err(|e| {
+            anyhow!(
+                "{flag} {}: cannot create the directory {}: {e}",
+                file.display(),
+                dir.display()
+            )
+        })?;
+    }
+    let existed = file.exists();
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(file)
+        .map_err(|e| anyhow!("{flag} {}: cannot open for writing: {e}", file.display()))?;
+    if !existed {
+        std::fs::remove_file(file).map_err(|e| {
+            anyhow!(
+                "{flag} {}: cannot remove the probe file: {e}",
+                file.display()
+            )
+        })?;
+    }
+    Ok(())
 }

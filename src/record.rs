@@ -335,6 +335,12 @@ impl<W: std::io::Write + std::io::Seek> Recorder<W> {
             *seq += 1;
         }
         self.writer.finish()?;
+        // The last buffered bytes reach the file only here; dropping the buffer instead would
+        // lose a write error (a full disk) and leave a truncated recording behind a success.
+        self.writer
+            .into_inner()
+            .flush()
+            .context("cannot flush the recording")?;
         Ok(())
     }
 }
@@ -346,13 +352,17 @@ pub fn write_recording(path: &Path, s: &Scenario, r: &MissionResult) -> Result<(
     }
     let file =
         std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    // Any failed write below (a full disk) names the file.
+    record_into(file, s, r).with_context(|| format!("cannot write {}", path.display()))
+}
+
+fn record_into(file: std::fs::File, s: &Scenario, r: &MissionResult) -> Result<()> {
     // Uncompressed chunks: the browser viewer reads recordings with the mcap crate built without
     // its C compression libraries, which do not build for wasm32.
     let writer = mcap::WriteOptions::new()
         .compression(None)
         .library(concat!("mdlsim ", env!("CARGO_PKG_VERSION")))
-        .create(BufWriter::new(file))
-        .with_context(|| format!("cannot write {}", path.display()))?;
+        .create(BufWriter::new(file))?;
     let mut rec = Recorder {
         writer,
         pending: Vec::new(),
@@ -456,5 +466,4 @@ pub fn write_recording(path: &Path, s: &Scenario, r: &MissionResult) -> Result<(
         rec.push(radio_events, e.tick, radio_event_message(e));
     }
     rec.finish()
-        .with_context(|| format!("cannot write {}", path.display()))
 }

@@ -71,23 +71,25 @@ impl Picture {
         }
     }
 
+    /// Encodes in memory and writes the file in one call: the encoder's own writer drops its
+    /// last write errors (the PNG trailer is written on drop, through a buffer flushed on drop),
+    /// so a full disk would leave a truncated picture behind a success.
     pub fn write_png(&self, path: &Path) -> Result<()> {
-        let file = std::fs::File::create(path)
-            .with_context(|| format!("cannot create {}", path.display()))?;
-        let mut enc = png::Encoder::new(
-            std::io::BufWriter::new(file),
-            self.width as u32,
-            self.height as u32,
-        );
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut w = enc
-            .write_header()
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        let bytes: Vec<u8> = self.pixels.iter().flatten().copied().collect();
-        w.write_image_data(&bytes)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-        Ok(())
+        let mut encoded = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut encoded, self.width as u32, self.height as u32);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut w = enc
+                .write_header()
+                .with_context(|| format!("cannot encode {}", path.display()))?;
+            let bytes: Vec<u8> = self.pixels.iter().flatten().copied().collect();
+            w.write_image_data(&bytes)
+                .with_context(|| format!("cannot encode {}", path.display()))?;
+            w.finish()
+                .with_context(|| format!("cannot encode {}", path.display()))?;
+        }
+        std::fs::write(path, encoded).with_context(|| format!("cannot write {}", path.display()))
     }
 }
 

@@ -291,6 +291,15 @@ fn a_full_stdout_fails_every_command_with_one_line() {
 }
 
 #[test]
+fn a_full_disk_under_the_recording_fails_naming_it() {
+    // /dev/full opens like a file and refuses every write, as a full disk does.
+    fails_with(
+        &["run", "exp1-potato", "--record", "/dev/full"],
+        &["cannot write /dev/full", "No space left on device"],
+    );
+}
+
+#[test]
 fn a_full_stderr_does_not_panic() {
     let dir = temp_dir("stderr");
     let png = dir.join("png");
@@ -320,5 +329,81 @@ fn a_full_stderr_does_not_panic() {
         Some(dev_full()),
     );
     assert_eq!(out.status.code(), Some(0));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn output_paths_are_checked_before_the_mission() {
+    let dir = temp_dir("paths");
+    // A regular file where a directory should be: nothing can be created below it.
+    let blocker = dir.join("blocker");
+    std::fs::write(&blocker, "").unwrap();
+    let bad = blocker.join("x");
+    let bad = bad.to_str().unwrap();
+    let bad_mcap = format!("{bad}/r.mcap");
+    for (args, flag, path) in [
+        (vec!["run", "exp1-potato", "--png", bad], "--png", bad),
+        (
+            vec!["run", "exp1-potato", "--record", &bad_mcap],
+            "--record",
+            &bad_mcap,
+        ),
+        (
+            vec!["export", "exp1-potato", "--map", "local", "--out", bad],
+            "--out",
+            bad,
+        ),
+        (
+            vec!["sweep", "--seeds", "1", "--quiet", "--out", bad],
+            "--out",
+            bad,
+        ),
+        (vec!["paint-example", "--out", bad], "--out", bad),
+    ] {
+        let e = fails_with(&args, &[&format!("{flag} {path}:"), "Not a directory"]);
+        assert!(!e.contains("(os error 20): "), "{e}");
+    }
+    // The path itself is a file, or a directory where a file should be.
+    let blocker = blocker.to_str().unwrap();
+    fails_with(
+        &["run", "exp1-potato", "--png", blocker],
+        &["--png", blocker, "is not a directory"],
+    );
+    let d = dir.to_str().unwrap();
+    fails_with(
+        &["run", "exp1-potato", "--record", d],
+        &["--record", d, "Is a directory"],
+    );
+    // The pictures' directory was fine, the recording's was not: no mission ran, so no
+    // pictures were written before the failure.
+    let png = dir.join("png");
+    fails_with(
+        &[
+            "run",
+            "exp1-potato",
+            "--png",
+            png.to_str().unwrap(),
+            "--record",
+            &bad_mcap,
+        ],
+        &["--record", &bad_mcap],
+    );
+    assert!(!png.join("truth.png").exists());
+    // A good recording path is probed without leaving a file behind when the run fails later,
+    // and an existing file is not truncated by the probe.
+    let existing = dir.join("old.mcap");
+    std::fs::write(&existing, "old").unwrap();
+    fails_with(
+        &[
+            "run",
+            "exp1-potato",
+            "--record",
+            existing.to_str().unwrap(),
+            "--set",
+            "radio.loss=2",
+        ],
+        &["radio.loss"],
+    );
+    assert_eq!(std::fs::read_to_string(&existing).unwrap(), "old");
     std::fs::remove_dir_all(&dir).ok();
 }
