@@ -139,7 +139,7 @@ fn main() -> ExitCode {
             ExitCode::from(141)
         }
         Err(e) => {
-            output::note(&format!("error: {e:#}"));
+            output::note(&format!("error: {}", output::error_text(&e)));
             ExitCode::FAILURE
         }
     }
@@ -164,7 +164,7 @@ fn clap_error(e: clap::Error) -> ExitCode {
                 if err.is_broken_pipe() {
                     return ExitCode::from(141);
                 }
-                output::note(&format!("error: {:#}", anyhow::Error::new(err)));
+                output::note(&format!("error: {}", output::error_text(&err.into())));
                 return ExitCode::FAILURE;
             }
             _ => {}

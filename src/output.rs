@@ -134,3 +134,54 @@ pub fn prepare_file(flag: &str, file: &Path) -> Result<()> {
     }
     Ok(())
 }
+
+/// The error and its causes on one line, `outer: inner: …`, each said once. A library error often
+/// repeats its source in its own message (thiserror's `#[error("world.{0}")]` on a `#[from]`
+/// field) while also handing it out as its `source()`, so anyhow's `{:#}` would print it twice or
+/// three times; a cause whose text the previous message already contains adds nothing and is
+/// left out.
+pub fn error_text(e: &anyhow::Error) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if parts.last().is_some_and(|last| last.contains(&text)) {
+            continue;
+        }
+        parts.push(text);
+    }
+    parts.join(": ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug)]
+    struct Quoting(std::io::Error);
+
+    impl fmt::Display for Quoting {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            write!(f, "world.{}", self.0)
+        }
+    }
+
+    impl std::error::Error for Quoting {
+        fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+            Some(&self.0)
+        }
+    }
+
+    #[test]
+    fn a_cause_the_message_already_quotes_is_said_once() {
+        let inner = std::io::Error::other("width is -1");
+        let e = anyhow::Error::new(Quoting(inner)).context("scenario f.toml");
+        assert_eq!(
+            format!("{e:#}"),
+            "scenario f.toml: world.width is -1: width is -1"
+        );
+        assert_eq!(error_text(&e), "scenario f.toml: world.width is -1");
+        // Causes that add something are all kept.
+        let e = anyhow::Error::new(std::io::Error::other("disk full")).context("cannot write x");
+        assert_eq!(error_text(&e), "cannot write x: disk full");
+    }
+}

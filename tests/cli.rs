@@ -407,3 +407,67 @@ fn output_paths_are_checked_before_the_mission() {
     assert_eq!(std::fs::read_to_string(&existing).unwrap(), "old");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The paper's potato scenario with `from` replaced by `to` (which must occur once).
+fn potato_with(dir: &Path, name: &str, from: &str, to: &str) -> String {
+    let text = include_str!("../scenarios/paper/exp1-potato.toml");
+    assert_eq!(text.matches(from).count(), 1, "{from}");
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+#[test]
+fn validation_errors_say_each_part_once() {
+    let dir = temp_dir("twice");
+    // (file edit, the message's own words, which must appear exactly once)
+    for (from, to, words) in [
+        (
+            "wall_thickness = 1.0",
+            "wall_thickness = -1.0",
+            "must be in [0, 50)",
+        ),
+        ("loss = 0.0", "loss = 2.0", "must be a probability"),
+        (
+            "position_error = 2.0",
+            "position_error = -1.0",
+            "must be finite and >= 0",
+        ),
+        ("sd = 0.2", "sd = -1.0", "must be > 0 and <= 1"),
+        ("radius = 18.0", "radius = -1.0", "must be greater than 0"),
+        ("dent = 0.3", "dent = 5.0", "must be in [0, 0.6)"),
+        (
+            "\nrange = 30.0",
+            "\nrange = 0.0",
+            "must be a finite number > 0",
+        ),
+        ("speed = 1.0", "speed = -1.0", "must be a finite number > 0"),
+        (
+            "placed = [[50.0, 80.0]]",
+            "placed = [[500.0, 80.0]]",
+            "must lie in free space",
+        ),
+        (
+            "x = 50.0\ny = 15.0",
+            "x = 500.0\ny = 15.0",
+            "overlaps a wall or obstacle",
+        ),
+    ] {
+        let file = potato_with(&dir, "bad", from, to);
+        let e = fails_with(&["run", &file], &[words]);
+        assert_eq!(e.matches(words).count(), 1, "{to}: {e}");
+    }
+    // The same through `--set`.
+    for (set, words) in [
+        ("radio.loss=2", "must be a probability"),
+        ("errors.position_error=-1", "must be finite and >= 0"),
+        ("world.wall_thickness=-1", "must be in [0, 50)"),
+        ("waypoints.range=0", "must be a finite number > 0"),
+        ("map.cells_per_unit=0", "must be a finite number > 0"),
+        ("robots.0.body.radius=-1", "out of range"),
+    ] {
+        let e = fails_with(&["run", "exp1-potato", "--set", set], &[set, words]);
+        assert_eq!(e.matches(words).count(), 1, "{set}: {e}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
