@@ -1,5 +1,6 @@
-//! End to end: `--set` overrides on `run`, `run --png` pictures, and one-line errors for every
-//! kind of bad input.
+//! End to end: `--set` overrides on `run`, `run --png` pictures, one-line errors for every kind
+//! of bad input (each part said once), output paths checked before the mission, a closed or full
+//! stdout or stderr, and the whole u64 range of seeds.
 
 use std::path::Path;
 use std::process::Command;
@@ -469,5 +470,51 @@ fn validation_errors_say_each_part_once() {
         let e = fails_with(&["run", "exp1-potato", "--set", set], &[set, words]);
         assert_eq!(e.matches(words).count(), 1, "{set}: {e}");
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_largest_seed_runs_from_a_file_and_from_seed() {
+    let dir = temp_dir("seed");
+    let file = potato_with(&dir, "seed", "seed = 0", "seed = 18446744073709551615");
+    let a = run_json(&["run", &file, "--json"]);
+    let b = run_json(&[
+        "run",
+        "exp1-potato",
+        "--json",
+        "--seed",
+        "18446744073709551615",
+    ]);
+    assert_eq!(a["seed"].as_u64(), Some(u64::MAX));
+    assert_eq!(a["robots"], b["robots"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+#[ignore = "needs `--set` to take the whole u64 range of seeds (crates/agents/src/overrides.rs \
+            goes through toml::Value, whose integers are i64); un-ignore once that lands"]
+fn set_seed_takes_the_largest_seed() {
+    let a = run_json(&[
+        "run",
+        "exp1-potato",
+        "--json",
+        "--set",
+        "seed=18446744073709551615",
+    ]);
+    let b = run_json(&[
+        "run",
+        "exp1-potato",
+        "--json",
+        "--seed",
+        "18446744073709551615",
+    ]);
+    assert_eq!(a["seed"].as_u64(), Some(u64::MAX));
+    assert_eq!(a["robots"], b["robots"]);
+    // Any override on a scenario whose seed is above i64::MAX (which the file accepts).
+    let dir = temp_dir("set-seed");
+    let file = potato_with(&dir, "seed", "seed = 0", "seed = 18446744073709551615");
+    let c = run_json(&["run", &file, "--json", "--set", "tdt=stepped"]);
+    assert_eq!(c["seed"].as_u64(), Some(u64::MAX));
+    assert_eq!(c["tdt"], "stepped");
     std::fs::remove_dir_all(&dir).ok();
 }
