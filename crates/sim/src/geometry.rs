@@ -309,17 +309,407 @@ fn edges_offend(poly: &[Point], i: usize, j: usize) -> bool {
     }
 }
 
-/// The first pair of edges (i, j), i < j, that makes the polygon non-simple, or `None` if it is
-/// simple. Edge i runs from vertex i to vertex i + 1 (cyclically). Non-adjacent edges must not
-/// touch at all; adjacent edges may share only their common vertex, so an outline that doubles
-/// back on itself along a line is caught as well. The predicates are exact (see [`orient`]), so
-/// the answer is the true geometric one for every finite input. O(n²), which is fine for
-/// hand-written outlines.
-pub fn first_self_intersection(poly: &[Point]) -> Option<(usize, usize)> {
+/// The first offending pair in (i, j) order, comparing every pair: O(n²). The reference that the
+/// sweep in [`first_self_intersection`] is tested against, and what it uses below four vertices.
+fn first_offending_pair_brute_force(poly: &[Point]) -> Option<(usize, usize)> {
     let n = poly.len();
     (0..n)
         .flat_map(|i| ((i + 1)..n).map(move |j| (i, j)))
         .find(|&(i, j)| edges_offend(poly, i, j))
+}
+
+/// A pair of edges (i, j), i < j, that makes the polygon non-simple, or `None` if it is simple.
+/// Edge i runs from vertex i to vertex i + 1 (cyclically). Non-adjacent edges must not touch at
+/// all; adjacent edges may share only their common vertex, so an outline that doubles back on
+/// itself along a line is caught as well. The predicates are exact (see [`orient`]), so the answer
+/// is the true geometric one for every finite input.
+///
+/// O(n log n): a Shamos–Hoey sweep (`Sweep` below explains it, and why it misses nothing). Whether
+/// `Some` is returned is exactly what comparing every pair gives; *which* pair is returned when
+/// several offend is not necessarily the lowest (i, j) but whichever the checks meet first:
+/// adjacent pairs, then two vertices at one point, then the sweep from left to right. It is
+/// always a pair that really offends. Fewer than three points are no polygon (world validation
+/// refuses them first); for them the pair rules apply as written (two points: the edges fold).
+pub fn first_self_intersection(poly: &[Point]) -> Option<(usize, usize)> {
+    let n = poly.len();
+    if n < 4 {
+        return first_offending_pair_brute_force(poly); // at most three pairs
+    }
+    // Adjacent pairs first, in O(n): afterwards every edge has length > 0 and adjacent edges share
+    // exactly their common vertex, which the sweep relies on.
+    if let Some(i) = (0..n - 1).find(|&i| edges_offend(poly, i, i + 1)) {
+        return Some((i, i + 1));
+    }
+    if edges_offend(poly, 0, n - 1) {
+        return Some((0, n - 1));
+    }
+    Sweep::new(poly).run()
+}
+
+/// Lexicographic order of points by (x, y), the sweep's event order. −0.0 counts as 0.0 (adding
+/// +0.0 turns −0.0 into +0.0), as in the predicates; `total_cmp` keeps this a total order even on
+/// NaN, so sorting with it cannot panic.
+fn lex(p: Point, q: Point) -> Ordering {
+    let key = |v: f64| v + 0.0;
+    key(p[0])
+        .total_cmp(&key(q[0]))
+        .then(key(p[1]).total_cmp(&key(q[1])))
+}
+
+/// The Shamos–Hoey sweep behind [`first_self_intersection`], run once the adjacent pairs are known
+/// to be fine (every edge has positive length; adjacent edges share only their common vertex).
+///
+/// Events are the vertices in [`lex`] order. Edge e is *active* from its lexicographically
+/// smaller end L(e) to its larger end R(e); the active edges are kept bottom to top. At vertex X,
+/// of its two edges (the one ending there and the one starting there, by index):
+///  1. those with R = X leave; the two edges that become neighbours are checked;
+///  2. those with L = X enter, placed by the side of X each active edge t lies on
+///     (`orient(L(t), R(t), X)`); an active edge with X on it offends unless it is the other edge
+///     starting at X, and then the two are ordered by their directions out of X. Each entering
+///     edge is checked against its new neighbours.
+///
+/// Before all that, two vertices at the same point mean two non-adjacent edges starting there;
+/// they are reported at once, so the sweep sees every point as a vertex at most once. Every pair
+/// reported is confirmed by [`edges_offend`], so a report is never false.
+///
+/// Why nothing is missed. Think of the event order as the x order after an infinitesimal rotation
+/// (x′ = x + εy): orientations are unchanged, no edge is vertical and no two vertices share x′
+/// (a vertical edge's rotated copy is steep, and an event on it is "on" it, as `orient` says), so
+/// between consecutive events the active edges cross the sweep line in a well-defined bottom-to-top
+/// order. Let X* be a leftmost (smallest x′) point shared by an offending pair s, t. Up to X* no
+/// two active edges cross, so the kept order is the true one at every event up to X*, and, with
+/// respect to an event point, the active edges run: those below it, those through it (one
+/// contiguous run), those above it — a search down the tree that meets an edge through it stops
+/// there. Also, any two edges neighbouring in the kept order were checked when they became
+/// neighbours (on an insertion, or on the removal of what lay between). The two edges at a vertex
+/// are adjacent, and an edge t through vertex X in its interior offends with both (were t the
+/// next edge by index after one of them, it would contain both ends of that one: a fold).
+///  - X* an endpoint of both s and t: two vertices at X* — reported before the sweep.
+///  - X* a vertex (of s) inside t, and an edge at X* starts there: inserting the first such edge,
+///    after the removals at X*, the search meets an edge through X*, which offends with it.
+///  - X* a vertex inside t, and both edges at X* end there: just left of X* the edges running
+///    into X* (both edges at X*, t, and whatever lies between — it is squeezed through X*) form a
+///    contiguous run in which some edge ending at X* neighbours one through X*: an offending pair,
+///    neighbours since the event before X*, so already checked.
+///  - X* inside both: they are not collinear (the leftmost point of a collinear overlap is an
+///    endpoint), so they cross at X*, which is no vertex (else the cases above apply to it). The
+///    edges running into X* form a contiguous run of ≥ 2 just left of it, all with X* in their
+///    interior, so any two offend (adjacent edges share only an endpoint); two consecutive ones
+///    have been neighbours since the event before X*, so they were checked.
+///
+/// Hence the sweep stops at or before the event where an undetected crossing would first make the
+/// kept order wrong, and every comparison it makes is with a correctly ordered set. It does not
+/// lean on that for safety, though: the active set is a [`Treap`] whose every operation follows
+/// parent/child links of a finite tree that comparisons cannot corrupt, and removal goes by handle
+/// without comparing, so even an inconsistent comparator could only give a wrong order, never a
+/// panic or a loop (std's BTreeSet promises neither under an inconsistent `Ord`).
+struct Sweep<'a> {
+    poly: &'a [Point],
+    active: Treap,
+    /// The treap node of each active edge.
+    node_of: Vec<usize>,
+    /// Seeds the treap priorities (see [`Sweep::new`]).
+    seed: u64,
+}
+
+impl<'a> Sweep<'a> {
+    fn new(poly: &'a [Point]) -> Self {
+        // Priorities from a hash of the outline itself: deterministic, yet a depth-degenerate
+        // treap would need an outline whose own hash lines its edges' priorities up with their
+        // vertical order — the chance of that for any outline shrinks exponentially with depth.
+        let seed = poly.iter().fold(0x6d64_6c73_696d_u64, |h, p| {
+            splitmix64(splitmix64(h ^ p[0].to_bits()) ^ p[1].to_bits())
+        });
+        Sweep {
+            poly,
+            active: Treap::with_capacity(poly.len()),
+            node_of: vec![NIL; poly.len()],
+            seed,
+        }
+    }
+
+    /// Edge e's ends as (L, R) in sweep order.
+    fn ends(&self, e: usize) -> (Point, Point) {
+        let n = self.poly.len();
+        let (p, q) = (self.poly[e], self.poly[(e + 1) % n]);
+        if lex(p, q) == Ordering::Greater {
+            (q, p)
+        } else {
+            (p, q)
+        }
+    }
+
+    /// The pair (low, high) if edges e and f offend.
+    fn offending(&self, e: usize, f: usize) -> Option<(usize, usize)> {
+        let pair = (e.min(f), e.max(f));
+        (e != f && edges_offend(self.poly, pair.0, pair.1)).then_some(pair)
+    }
+
+    fn run(mut self) -> Option<(usize, usize)> {
+        let poly = self.poly;
+        let n = poly.len();
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_unstable_by(|&a, &b| lex(poly[a], poly[b]).then(a.cmp(&b)));
+        for w in order.windows(2) {
+            if lex(poly[w[0]], poly[w[1]]) == Ordering::Equal {
+                // Edges w[0] and w[1] both start at this point; they are not adjacent, as that
+                // would need a zero-length edge.
+                if let Some(pair) = self.offending(w[0], w[1]) {
+                    return Some(pair);
+                }
+            }
+        }
+        for &k in &order {
+            let x = poly[k];
+            let at_x = [(k + n - 1) % n, k];
+            let starts = |e: usize| {
+                let other = if e == k { poly[(k + 1) % n] } else { poly[e] };
+                lex(other, x) == Ordering::Greater
+            };
+            for &e in at_x.iter().filter(|&&e| !starts(e)) {
+                if let Some(pair) = self.remove(e) {
+                    return Some(pair);
+                }
+            }
+            for &e in at_x.iter().filter(|&&e| starts(e)) {
+                if let Some(pair) = self.insert(e) {
+                    return Some(pair);
+                }
+            }
+        }
+        None
+    }
+
+    /// Takes edge e out of the active set and checks the two edges that become neighbours.
+    fn remove(&mut self, e: usize) -> Option<(usize, usize)> {
+        let node = std::mem::replace(&mut self.node_of[e], NIL);
+        if node == NIL {
+            return None; // never inserted; cannot happen, as L(e) comes before R(e)
+        }
+        let (below, above) = (self.active.prev(node), self.active.next(node));
+        self.active.remove(node);
+        if below != NIL && above != NIL {
+            return self.offending(self.active.edge(below), self.active.edge(above));
+        }
+        None
+    }
+
+    /// Puts edge s (starting at the current event) into the active set and checks it against its
+    /// new neighbours.
+    fn insert(&mut self, s: usize) -> Option<(usize, usize)> {
+        let (x, s_far) = self.ends(s);
+        let prio = splitmix64(self.seed ^ (s as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let placed = self.active.find_slot(|t| {
+            let (l, r) = self.ends(t);
+            match orient(l, r, x) {
+                Ordering::Greater => Ok(true), // x above t
+                Ordering::Less => Ok(false),
+                Ordering::Equal => {
+                    // x is on t. Unless t is the other edge starting at x, they offend (see
+                    // [`Sweep`]); otherwise order by direction out of x.
+                    if let Some(pair) = self.offending(s, t) {
+                        return Err(pair);
+                    }
+                    Ok(match orient(l, r, s_far) {
+                        Ordering::Greater => true,
+                        Ordering::Less => false,
+                        Ordering::Equal => s > t, // would be a fold, reported above
+                    })
+                }
+            }
+        });
+        let (parent, above) = match placed {
+            Ok(slot) => slot,
+            Err(pair) => return Some(pair),
+        };
+        let node = self.active.attach(s, prio, parent, above);
+        self.node_of[s] = node;
+        for neighbour in [self.active.prev(node), self.active.next(node)] {
+            if neighbour != NIL {
+                if let Some(pair) = self.offending(s, self.active.edge(neighbour)) {
+                    return Some(pair);
+                }
+            }
+        }
+        None
+    }
+}
+
+/// No node.
+const NIL: usize = usize::MAX;
+
+/// SplitMix64's output function: a cheap, well-mixed deterministic hash of a 64-bit word.
+fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+#[derive(Debug, Clone, Copy)]
+struct TreapNode {
+    edge: usize,
+    prio: u64,
+    left: usize,
+    right: usize,
+    parent: usize,
+}
+
+/// A treap (binary search tree by position, max-heap by priority) over an arena of nodes, with
+/// parent links so that a node can be removed, and its neighbours found, from its handle alone.
+/// Only placing a new node compares anything, and it only picks a left/right path down a finite
+/// tree; rotations keep the in-order sequence and the tree shape whatever the comparisons said.
+/// So no operation can loop or index out of bounds; the depth is that of a random treap whose
+/// expected value is O(log n) for priorities unrelated to the order.
+#[derive(Debug, Default)]
+struct Treap {
+    nodes: Vec<TreapNode>,
+    root: usize,
+}
+
+impl Treap {
+    fn with_capacity(n: usize) -> Self {
+        Treap {
+            nodes: Vec::with_capacity(n),
+            root: NIL,
+        }
+    }
+
+    fn edge(&self, node: usize) -> usize {
+        self.nodes[node].edge
+    }
+
+    /// Walks down from the root, going right where `go_right(edge at node)` says so, to the free
+    /// slot (parent, as its right child?) where a new node would hang. An `Err` from the callback
+    /// stops the walk.
+    fn find_slot<E>(
+        &self,
+        mut go_right: impl FnMut(usize) -> Result<bool, E>,
+    ) -> Result<(usize, bool), E> {
+        let (mut parent, mut right, mut node) = (NIL, false, self.root);
+        while node != NIL {
+            parent = node;
+            right = go_right(self.nodes[node].edge)?;
+            node = if right {
+                self.nodes[node].right
+            } else {
+                self.nodes[node].left
+            };
+        }
+        Ok((parent, right))
+    }
+
+    /// Hangs a new node at a slot from [`Treap::find_slot`] and rotates it up to its heap place.
+    fn attach(&mut self, edge: usize, prio: u64, parent: usize, right: bool) -> usize {
+        let node = self.nodes.len();
+        self.nodes.push(TreapNode {
+            edge,
+            prio,
+            left: NIL,
+            right: NIL,
+            parent,
+        });
+        if parent == NIL {
+            self.root = node;
+        } else if right {
+            self.nodes[parent].right = node;
+        } else {
+            self.nodes[parent].left = node;
+        }
+        while self.nodes[node].parent != NIL && self.nodes[self.nodes[node].parent].prio < prio {
+            self.rotate_up(node);
+        }
+        node
+    }
+
+    /// Rotates `node` above its parent, keeping the in-order sequence.
+    fn rotate_up(&mut self, node: usize) {
+        let parent = self.nodes[node].parent;
+        let grand = self.nodes[parent].parent;
+        if self.nodes[parent].left == node {
+            let moved = self.nodes[node].right;
+            self.nodes[parent].left = moved;
+            if moved != NIL {
+                self.nodes[moved].parent = parent;
+            }
+            self.nodes[node].right = parent;
+        } else {
+            let moved = self.nodes[node].left;
+            self.nodes[parent].right = moved;
+            if moved != NIL {
+                self.nodes[moved].parent = parent;
+            }
+            self.nodes[node].left = parent;
+        }
+        self.nodes[parent].parent = node;
+        self.nodes[node].parent = grand;
+        if grand == NIL {
+            self.root = node;
+        } else if self.nodes[grand].left == parent {
+            self.nodes[grand].left = node;
+        } else {
+            self.nodes[grand].right = node;
+        }
+    }
+
+    /// Unlinks `node`: rotates it down below its higher-priority child until it is a leaf, then
+    /// cuts it off. Each rotation moves it one level down, so this ends.
+    fn remove(&mut self, node: usize) {
+        loop {
+            let TreapNode { left, right, .. } = self.nodes[node];
+            let child = match (left != NIL, right != NIL) {
+                (false, false) => break,
+                (true, false) => left,
+                (false, true) => right,
+                (true, true) if self.nodes[left].prio > self.nodes[right].prio => left,
+                (true, true) => right,
+            };
+            self.rotate_up(child);
+        }
+        let parent = self.nodes[node].parent;
+        if parent == NIL {
+            self.root = NIL;
+        } else if self.nodes[parent].left == node {
+            self.nodes[parent].left = NIL;
+        } else {
+            self.nodes[parent].right = NIL;
+        }
+        self.nodes[node].parent = NIL;
+    }
+
+    /// The in-order predecessor of `node`, or NIL.
+    fn prev(&self, node: usize) -> usize {
+        self.step(node, |n| n.left, |n| n.right)
+    }
+
+    /// The in-order successor of `node`, or NIL.
+    fn next(&self, node: usize) -> usize {
+        self.step(node, |n| n.right, |n| n.left)
+    }
+
+    /// The in-order neighbour on the `toward` side: the nearest node of `node`'s `toward` subtree
+    /// if it has one, else the lowest ancestor that has `node` in its `back` subtree.
+    fn step(
+        &self,
+        node: usize,
+        toward: impl Fn(&TreapNode) -> usize,
+        back: impl Fn(&TreapNode) -> usize,
+    ) -> usize {
+        let sub = toward(&self.nodes[node]);
+        if sub != NIL {
+            let mut m = sub;
+            while back(&self.nodes[m]) != NIL {
+                m = back(&self.nodes[m]);
+            }
+            return m;
+        }
+        let (mut child, mut up) = (node, self.nodes[node].parent);
+        while up != NIL && toward(&self.nodes[up]) == child {
+            child = up;
+            up = self.nodes[up].parent;
+        }
+        up
+    }
 }
 
 /// Distance from point p to the closed segment ab.
@@ -485,6 +875,36 @@ mod tests {
         None
     }
 
+    /// The pair rules once more, written independently in integer arithmetic (exact on a lattice).
+    fn lattice_offends(p: &[[i64; 2]], i: usize, j: usize) -> bool {
+        let n = p.len();
+        let turn = |a: [i64; 2], b: [i64; 2], c: [i64; 2]| {
+            ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).signum()
+        };
+        let touches = |a: [i64; 2], b: [i64; 2], q: [i64; 2]| {
+            turn(a, b, q) == 0
+                && (a[0].min(b[0])..=a[0].max(b[0])).contains(&q[0])
+                && (a[1].min(b[1])..=a[1].max(b[1])).contains(&q[1])
+        };
+        let (a, b, c, d) = (p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]);
+        if j == i + 1 {
+            touches(c, d, a) || touches(a, b, d)
+        } else if i == 0 && j == n - 1 {
+            touches(c, d, b) || touches(a, b, c)
+        } else {
+            (turn(c, d, a) * turn(c, d, b) < 0 && turn(a, b, c) * turn(a, b, d) < 0)
+                || touches(c, d, a)
+                || touches(c, d, b)
+                || touches(a, b, c)
+                || touches(a, b, d)
+        }
+    }
+
+    fn lattice_simple(p: &[[i64; 2]]) -> bool {
+        let n = p.len();
+        !(0..n).any(|i| ((i + 1)..n).any(|j| lattice_offends(p, i, j)))
+    }
+
     /// 2^k exactly, for −1074 ≤ k ≤ 1023 (`powi` goes through 1 / 2^−k, which overflows).
     fn pow2(k: i32) -> f64 {
         if k >= -1022 {
@@ -492,6 +912,139 @@ mod tests {
         } else {
             f64::from_bits(1u64 << (k + 1074))
         }
+    }
+
+    /// A lattice polygon as floats scaled by 2^scale (exact, so the geometry is unchanged); zeros
+    /// become −0.0 where `negative_zero` says so.
+    fn lattice_to_points(p: &[[i64; 2]], negative_zero: &[[bool; 2]], scale: i32) -> Vec<Point> {
+        let factor = pow2(scale);
+        p.iter()
+            .zip(negative_zero)
+            .map(|(q, z)| {
+                let f = |v: i64, neg: bool| {
+                    if v == 0 && neg {
+                        -0.0
+                    } else {
+                        v as f64 * factor
+                    }
+                };
+                [f(q[0], z[0]), f(q[1], z[1])]
+            })
+            .collect()
+    }
+
+    /// Checks the sweep against the brute force and that its pair really offends.
+    fn check_against_brute_force(poly: &[Point]) -> Result<(), TestCaseError> {
+        let fast = first_self_intersection(poly);
+        let slow = first_offending_pair_brute_force(poly);
+        prop_assert_eq!(
+            fast.is_some(),
+            slow.is_some(),
+            "{:?}: {:?} vs {:?}",
+            poly,
+            fast,
+            slow
+        );
+        if let Some((i, j)) = fast {
+            prop_assert!(i < j && j < poly.len(), "{:?}", (i, j));
+            prop_assert!(edges_offend(poly, i, j), "{:?} on {:?}", (i, j), poly);
+        }
+        Ok(())
+    }
+
+    fn lattice_polygon(side: i64) -> impl Strategy<Value = (Vec<[i64; 2]>, Vec<[bool; 2]>)> {
+        (3usize..=40).prop_flat_map(move |n| {
+            (
+                proptest::collection::vec([0..side, 0..side], n),
+                proptest::collection::vec([any::<bool>(), any::<bool>()], n),
+            )
+        })
+    }
+
+    /// Lattice points in angular order about a lattice centre: mostly simple or nearly so, with
+    /// collinear runs, points on the centre's rays and repeated points.
+    fn star_lattice_polygon() -> impl Strategy<Value = Vec<[i64; 2]>> {
+        (
+            proptest::collection::vec([0i64..9, 0i64..9], 3..=40),
+            [0i64..9, 0i64..9],
+        )
+            .prop_map(|(mut p, c)| {
+                let angle = |q: &[i64; 2]| ((q[1] - c[1]) as f64).atan2((q[0] - c[0]) as f64);
+                p.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
+                p
+            })
+    }
+
+    /// x-monotone lattice polygons: a lower chain left to right, then an upper one back, their
+    /// y ranges overlapping by a row so that they sometimes touch or cross; repeated x values
+    /// give vertical edges and collinear runs.
+    fn monotone_lattice_polygon() -> impl Strategy<Value = Vec<[i64; 2]>> {
+        (
+            proptest::collection::vec([0i64..12, 0i64..4], 2..=20),
+            proptest::collection::vec([0i64..12, 3i64..7], 2..=20),
+        )
+            .prop_map(|(mut lower, mut upper)| {
+                lower.sort_unstable();
+                upper.sort_unstable_by(|a, b| b.cmp(a));
+                lower.extend(upper);
+                lower.dedup();
+                lower
+            })
+    }
+
+    /// Float star-shaped polygons (simple), with one vertex perhaps moved anywhere.
+    fn float_polygon() -> impl Strategy<Value = Vec<Point>> {
+        (
+            proptest::collection::vec((0.0f64..1.0, 0.1f64..10.0), 3..=40),
+            proptest::option::of((
+                any::<proptest::sample::Index>(),
+                [-10.0f64..10.0, -10.0..10.0],
+            )),
+            prop_oneof![
+                Just(1.0),
+                Just(1e-300),
+                Just(1e300),
+                Just(3e-160),
+                Just(7e153)
+            ],
+        )
+            .prop_map(|(mut polar, moved, scale)| {
+                polar.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let mut p: Vec<Point> = polar
+                    .iter()
+                    .map(|&(t, r)| {
+                        let t = t * std::f64::consts::TAU;
+                        [r * t.cos(), r * t.sin()]
+                    })
+                    .collect();
+                if let Some((k, q)) = moved {
+                    let n = p.len();
+                    p[k.index(n)] = q;
+                }
+                p.iter().map(|q| [q[0] * scale, q[1] * scale]).collect()
+            })
+    }
+
+    /// A pool of awkward coordinates: zeros of both signs, extremes, subnormals, near-ties.
+    fn nasty_polygon() -> impl Strategy<Value = Vec<Point>> {
+        let v = prop_oneof![
+            Just(0.0),
+            Just(-0.0),
+            Just(1.0),
+            Just(-1.0),
+            Just(0.1),
+            Just(0.3),
+            Just(1.0 / 3.0),
+            Just(1e-300),
+            Just(-1e-300),
+            Just(5e-324),
+            Just(1e300),
+            Just(-1e300),
+            Just(f64::MAX),
+            Just(-f64::MAX),
+            Just(1.0 + f64::EPSILON),
+        ];
+        proptest::collection::vec([v.clone(), v], 3..=20)
     }
 
     /// Any finite double, zeros and subnormals included.
@@ -502,6 +1055,53 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(6000))]
+
+        #[test]
+        fn sweep_matches_brute_force_on_a_small_lattice(
+            (p, zeros) in lattice_polygon(7),
+            scale in prop_oneof![Just(0), -1070i32..-1000, 900i32..1018],
+        ) {
+            let poly = lattice_to_points(&p, &zeros, scale);
+            check_against_brute_force(&poly)?;
+            // The independent integer rules agree, including on the pair returned; so does the old
+            // rounded function wherever rounding cannot matter (unscaled small integers).
+            let fast = first_self_intersection(&poly);
+            prop_assert_eq!(fast.is_none(), lattice_simple(&p), "{:?}", p);
+            if let Some((i, j)) = fast {
+                prop_assert!(lattice_offends(&p, i, j));
+            }
+            if scale == 0 {
+                prop_assert_eq!(fast.is_some(), rounded_brute_force(&poly).is_some());
+            }
+        }
+
+        #[test]
+        fn sweep_matches_brute_force_on_lattice_stars(p in star_lattice_polygon()) {
+            let zeros = vec![[false; 2]; p.len()];
+            let poly = lattice_to_points(&p, &zeros, 0);
+            check_against_brute_force(&poly)?;
+            prop_assert_eq!(first_self_intersection(&poly).is_none(), lattice_simple(&p));
+        }
+
+        #[test]
+        fn sweep_matches_brute_force_on_monotone_lattice_polygons(
+            p in monotone_lattice_polygon(),
+        ) {
+            let zeros = vec![[true; 2]; p.len()];
+            let poly = lattice_to_points(&p, &zeros, 0);
+            check_against_brute_force(&poly)?;
+            prop_assert_eq!(first_self_intersection(&poly).is_none(), lattice_simple(&p));
+        }
+
+        #[test]
+        fn sweep_matches_brute_force_on_floats(poly in float_polygon()) {
+            check_against_brute_force(&poly)?;
+        }
+
+        #[test]
+        fn sweep_matches_brute_force_on_awkward_values(poly in nasty_polygon()) {
+            check_against_brute_force(&poly)?;
+        }
 
         #[test]
         fn orient_is_exact(
@@ -549,7 +1149,7 @@ mod tests {
         // A crossing quadrilateral grown to 1e200: products overflow, inf − inf is NaN, and every
         // comparison with NaN is false, so the old check let it pass.
         let crossing = [[0.0, 0.0], [2.0, 1.0], [1.0, 2.0], [3.0, -1.0]];
-        assert!(first_self_intersection(&crossing).is_some());
+        assert!(first_offending_pair_brute_force(&crossing).is_some());
         let huge: Vec<Point> = crossing
             .iter()
             .map(|p| [p[0] * 1e200, p[1] * 1e200])
@@ -581,5 +1181,254 @@ mod tests {
             }
         }
         assert!(rounded_wrong > 100, "{rounded_wrong}");
+    }
+
+    #[test]
+    fn which_rule_reports() {
+        // The pair returned names the rule that fired first: adjacent pairs (zero length, fold)
+        // are checked before the sweep, then vertices repeated at one point.
+        let zero_length = [[0.0, 0.0], [2.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+        assert_eq!(first_self_intersection(&zero_length), Some((0, 1)));
+        // Edge 7 runs back along edge 0 (a fold at the wrap), and edge 6 ends on edge 0; further
+        // left, where the sweep starts, edges 3 and 5 cross.
+        let wrap_fold = [
+            [10.0, 0.0],
+            [12.0, 0.0],
+            [12.0, 4.0],
+            [0.0, 4.0],
+            [2.0, 1.0],
+            [0.0, 1.0],
+            [2.0, 3.0],
+            [11.0, 0.0],
+        ];
+        assert_eq!(first_self_intersection(&wrap_fold), Some((0, 7)));
+        assert_eq!(first_offending_pair_brute_force(&wrap_fold), Some((0, 6)));
+        assert!(edges_offend(&wrap_fold, 3, 5));
+        // Vertices 1 and 4 coincide: edges 1 and 4 both start there.
+        let pinched = [
+            [0.0, 0.0],
+            [2.0, 1.0],
+            [4.0, 0.0],
+            [4.0, 3.0],
+            [2.0, 1.0],
+            [0.0, 3.0],
+        ];
+        assert_eq!(first_self_intersection(&pinched), Some((1, 4)));
+    }
+
+    #[test]
+    fn degenerate_outlines() {
+        let sweep = |p: &[Point]| first_self_intersection(p);
+        // A rectangle with vertical edges and a collinear chain of vertices along every side.
+        let mut rect: Vec<Point> = (0..5).map(|k| [k as f64, 0.0]).collect();
+        rect.extend((0..3).map(|k| [5.0, k as f64]));
+        rect.extend((0..5).map(|k| [5.0 - k as f64, 3.0]));
+        rect.extend((0..3).map(|k| [0.0, 3.0 - k as f64]));
+        assert_eq!(sweep(&rect), None);
+        // The same with −0.0 for some of its zeros.
+        let signed: Vec<Point> = rect
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                if k % 2 == 0 {
+                    p.map(|v| if v == 0.0 { -0.0 } else { v })
+                } else {
+                    *p
+                }
+            })
+            .collect();
+        assert_eq!(sweep(&signed), None);
+        // A vertex of the top side pulled down onto the bottom side's vertex (2, 0), written as
+        // (2, −0.0): a repeated (non-consecutive) vertex.
+        let mut pinched = rect.clone();
+        pinched[10] = [2.0, -0.0];
+        let (i, j) = sweep(&pinched).expect("pinched");
+        assert!(edges_offend(&pinched, i, j));
+        // ... onto the middle of a bottom edge instead: a vertex touching an edge.
+        pinched[10] = [2.5, 0.0];
+        let (i, j) = sweep(&pinched).expect("touching");
+        assert!(edges_offend(&pinched, i, j));
+        // A collinear fold-back in the middle of the bottom side.
+        let fold = [
+            [0.0, 0.0],
+            [3.0, 0.0],
+            [2.0, 0.0],
+            [4.0, 0.0],
+            [4.0, 1.0],
+            [0.0, 1.0],
+        ];
+        assert_eq!(sweep(&fold), Some((0, 1)));
+        // A vertex reaching to a vertical edge (the last one): near, touching, beyond.
+        let mut t = [[0.0, 0.0], [2.0, 0.0], [0.001, 1.0], [2.0, 2.0], [0.0, 2.0]];
+        assert_eq!(sweep(&t), None);
+        for x in [0.0, -0.0, -0.001] {
+            t[2][0] = x;
+            let (i, j) = sweep(&t).expect("reaching the left side");
+            assert!(edges_offend(&t, i, j) && j == 4, "{:?}", (i, j));
+        }
+        // Many edges through one point: every edge is a diameter of the unit circle.
+        let spokes: Vec<Point> = (0..12)
+            .map(|k| {
+                let t = k as f64 * 0.5;
+                let s = if k % 2 == 0 { 1.0 } else { -1.0 };
+                [s * t.cos(), s * t.sin()]
+            })
+            .collect();
+        let (i, j) = sweep(&spokes).expect("spokes");
+        assert!(edges_offend(&spokes, i, j));
+        // Fewer than four points: the brute force's rules and answers.
+        assert_eq!(sweep(&[]), None);
+        assert_eq!(sweep(&[[1.0, 1.0]]), None);
+        assert_eq!(sweep(&[[0.0, 0.0], [1.0, 0.0]]), Some((0, 1)));
+        assert_eq!(sweep(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), None);
+        assert_eq!(sweep(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]), Some((0, 2)));
+    }
+
+    /// n points on a circle of radius 1000.
+    fn circle(n: usize) -> Vec<Point> {
+        (0..n)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / n as f64;
+                [1000.0 * t.cos(), 1000.0 * t.sin()]
+            })
+            .collect()
+    }
+
+    /// A comb of `teeth` spikes reaching right from a spine at x = 0 (3 · teeth + 2 points): a
+    /// simple outline whose sweep keeps two edges per tooth active at once.
+    fn comb(teeth: usize) -> Vec<Point> {
+        let mut p = Vec::with_capacity(3 * teeth + 2);
+        for i in 0..teeth {
+            let y = 2.0 * i as f64;
+            p.extend([[0.0, y], [100.0, y + 0.5], [0.0, y + 1.0]]);
+        }
+        let top = 2.0 * teeth as f64 - 1.0;
+        p.extend([[-1.0, top], [-1.0, 0.0]]);
+        p
+    }
+
+    #[test]
+    fn hundred_thousand_points() {
+        let n = 100_000;
+        assert_eq!(first_self_intersection(&circle(n)), None);
+        // Swapping two neighbours near the end makes edges k − 1 and k + 1 cross, and only them.
+        let mut swapped = circle(n);
+        let k = n - 10;
+        swapped.swap(k, k + 1);
+        assert_eq!(first_self_intersection(&swapped), Some((k - 1, k + 1)));
+
+        let teeth = (n - 2) / 3;
+        let simple = comb(teeth);
+        assert_eq!(first_self_intersection(&simple), None);
+        // The last tooth's tip pushed down across the one before it.
+        let mut crossed = simple.clone();
+        let tip = 3 * (teeth - 1) + 1;
+        crossed[tip][1] -= 2.5;
+        let (i, j) = first_self_intersection(&crossed).expect("crossed comb");
+        assert!(edges_offend(&crossed, i, j));
+        assert!(j >= tip - 1 && i >= tip - 5, "{:?}", (i, j));
+
+        // 10^5 vertices on the sides of a square (long collinear chains, exact zeros).
+        let side = n / 4;
+        let mut square: Vec<Point> = Vec::with_capacity(n);
+        for k in 0..side {
+            let t = k as f64;
+            square.push([t, 0.0]);
+        }
+        for k in 0..side {
+            square.push([side as f64, k as f64]);
+        }
+        for k in 0..side {
+            square.push([(side - k) as f64, side as f64]);
+        }
+        for k in 0..side {
+            square.push([0.0, (side - k) as f64]);
+        }
+        assert_eq!(first_self_intersection(&square), None);
+        // One vertex of the left side moved onto the middle of the bottom side near its end.
+        let mut dented = square.clone();
+        dented[n - 3] = [side as f64 - 1.5, 0.0];
+        let (i, j) = first_self_intersection(&dented).expect("dented square");
+        assert!(edges_offend(&dented, i, j));
+    }
+
+    #[test]
+    fn treap_survives_an_inconsistent_comparator() {
+        // Placement by coin flips (no order at all), removals by handle: the tree stays a tree,
+        // a heap on priorities, and prev/next walk the same in-order sequence minus what left.
+        let mut treap = Treap::with_capacity(3000);
+        let mut coin = 12345u64;
+        let mut live: Vec<usize> = Vec::new();
+        for e in 0..3000usize {
+            let slot = treap.find_slot(|_| -> Result<bool, ()> {
+                coin = splitmix64(coin);
+                Ok(coin & 1 == 1)
+            });
+            let (parent, right) = slot.unwrap();
+            let node = treap.attach(e, splitmix64(e as u64 ^ 77), parent, right);
+            live.push(node);
+            if e % 3 == 2 {
+                coin = splitmix64(coin);
+                let victim = live.swap_remove((coin % live.len() as u64) as usize);
+                treap.remove(victim);
+            }
+        }
+        let mut in_order = Vec::new();
+        fn walk(t: &Treap, node: usize, out: &mut Vec<usize>) {
+            if node != NIL {
+                let n = t.nodes[node];
+                for child in [n.left, n.right] {
+                    if child != NIL {
+                        assert_eq!(t.nodes[child].parent, node);
+                        assert!(t.nodes[child].prio <= n.prio);
+                    }
+                }
+                walk(t, n.left, out);
+                out.push(node);
+                walk(t, n.right, out);
+            }
+        }
+        walk(&treap, treap.root, &mut in_order);
+        let mut expected = live.clone();
+        expected.sort_unstable();
+        let mut seen = in_order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, expected);
+        for w in in_order.windows(2) {
+            assert_eq!(treap.next(w[0]), w[1]);
+            assert_eq!(treap.prev(w[1]), w[0]);
+        }
+        assert_eq!(treap.prev(in_order[0]), NIL);
+        assert_eq!(treap.next(*in_order.last().unwrap()), NIL);
+    }
+
+    /// Not a check: prints how long the brute force and the sweep take (run with `--release
+    /// --ignored --nocapture`).
+    #[test]
+    #[ignore]
+    fn timings() {
+        use std::time::Instant;
+        for n in [1_000, 10_000] {
+            let p = circle(n);
+            let t = Instant::now();
+            assert_eq!(rounded_brute_force(&p), None);
+            println!(
+                "old function (every pair, rounded), circle of {n}: {:?}",
+                t.elapsed()
+            );
+            let t = Instant::now();
+            assert_eq!(first_offending_pair_brute_force(&p), None);
+            println!(
+                "every pair, exact predicates, circle of {n}: {:?}",
+                t.elapsed()
+            );
+        }
+        for n in [10_000, 100_000, 1_000_000] {
+            for (name, p) in [("circle", circle(n)), ("comb", comb((n - 2) / 3))] {
+                let t = Instant::now();
+                assert_eq!(first_self_intersection(&p), None);
+                println!("sweep, {name} of {}: {:?}", p.len(), t.elapsed());
+            }
+        }
     }
 }
