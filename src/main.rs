@@ -196,16 +196,20 @@ fn load_with(name: &str, set: &[String]) -> Result<mdl_agents::Scenario> {
 }
 
 fn load_scenario(name: &str) -> Result<mdl_agents::Scenario> {
-    let text = match PRESETS.iter().find(|(n, _)| *n == name) {
-        Some((_, text)) => text.to_string(),
-        None if std::path::Path::new(name).exists() => std::fs::read_to_string(name)
-            .with_context(|| format!("cannot read scenario file {name}"))?,
+    match PRESETS.iter().find(|(n, _)| *n == name) {
+        Some((_, text)) => {
+            mdl_agents::Scenario::from_toml_str(text).with_context(|| format!("scenario {name}"))
+        }
+        // Sized before it is read: a huge file is refused, not loaded.
+        None if std::path::Path::new(name).exists() => {
+            mdl_agents::Scenario::from_file(std::path::Path::new(name))
+                .with_context(|| format!("scenario {name}"))
+        }
         None => bail!(
             "`{name}` is neither a preset ({}) nor a scenario file",
             PRESETS.map(|(n, _)| n).join(", ")
         ),
-    };
-    mdl_agents::Scenario::from_toml_str(&text).with_context(|| format!("scenario {name}"))
+    }
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -230,6 +234,11 @@ fn run(cli: Cli) -> Result<()> {
             let started = std::time::Instant::now();
             if let Some(file) = grid {
                 let name = file.display().to_string();
+                let size = std::fs::metadata(&file)
+                    .with_context(|| format!("cannot read grid file {name}"))?
+                    .len();
+                mdl_agents::limits::check_scenario_bytes(size)
+                    .with_context(|| format!("grid file {name}"))?;
                 let text = std::fs::read_to_string(&file)
                     .with_context(|| format!("cannot read grid file {name}"))?;
                 let g = mdl_agents::GridFile::parse(&text, &name)?;

@@ -432,17 +432,25 @@ fn validation_errors_say_each_part_once() {
         (
             "position_error = 2.0",
             "position_error = -1.0",
-            "must be finite and >= 0",
+            "must be a finite number in [0, 1e6]",
         ),
         ("sd = 0.2", "sd = -1.0", "must be > 0 and <= 1"),
-        ("radius = 18.0", "radius = -1.0", "must be greater than 0"),
+        (
+            "radius = 18.0",
+            "radius = -1.0",
+            "must be a finite number in (0, 1e6]",
+        ),
         ("dent = 0.3", "dent = 5.0", "must be in [0, 0.6)"),
         (
             "\nrange = 30.0",
             "\nrange = 0.0",
-            "must be a finite number > 0",
+            "must be a finite number in (0, 1e6]",
         ),
-        ("speed = 1.0", "speed = -1.0", "must be a finite number > 0"),
+        (
+            "speed = 1.0",
+            "speed = -1.0",
+            "must be a finite number in (0, 1e6]",
+        ),
         (
             "placed = [[50.0, 80.0]]",
             "placed = [[500.0, 80.0]]",
@@ -461,11 +469,17 @@ fn validation_errors_say_each_part_once() {
     // The same through `--set`.
     for (set, words) in [
         ("radio.loss=2", "must be a probability"),
-        ("errors.position_error=-1", "must be finite and >= 0"),
+        (
+            "errors.position_error=-1",
+            "must be a finite number in [0, 1e6]",
+        ),
         ("world.wall_thickness=-1", "must be in [0, 50)"),
-        ("waypoints.range=0", "must be a finite number > 0"),
+        ("waypoints.range=0", "must be a finite number in (0, 1e6]"),
         ("map.cells_per_unit=0", "must be a finite number > 0"),
-        ("robots.0.body.radius=-1", "out of range"),
+        (
+            "robots.0.body.radius=-1",
+            "must be a finite number in (0, 1e6]",
+        ),
     ] {
         let e = fails_with(&["run", "exp1-potato", "--set", set], &[set, words]);
         assert_eq!(e.matches(words).count(), 1, "{set}: {e}");

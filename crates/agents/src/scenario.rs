@@ -39,7 +39,7 @@ pub enum ScenarioError {
         raise: String,
     },
     /// A scenario file could not be read.
-    #[error("{path}: {why}")]
+    #[error("cannot read scenario file {path}: {why}")]
     Read { path: String, why: String },
 }
 
@@ -284,18 +284,26 @@ impl Scenario {
     }
 
     /// Reads, parses and validates a scenario file. Its size is checked before it is read
-    /// ([`crate::limits::scenario_bytes_limit`]); errors name the path.
+    /// ([`crate::limits::scenario_bytes_limit`]); read errors and the size name the path.
     pub fn from_file(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
-        let read = |why: String| ScenarioError::Read {
+        let read = |e: std::io::Error| ScenarioError::Read {
             path: path.display().to_string(),
-            why,
+            why: e.to_string(),
         };
-        let size = std::fs::metadata(path)
-            .map_err(|e| read(e.to_string()))?
-            .len();
-        crate::limits::check_scenario_bytes(size)?;
-        let text = std::fs::read_to_string(path).map_err(|e| read(e.to_string()))?;
-        Scenario::from_toml_str(&text).map_err(|e| read(e.to_string()))
+        let size = std::fs::metadata(path).map_err(read)?.len();
+        crate::limits::check_scenario_bytes(size).map_err(|e| match e {
+            ScenarioError::TooLarge {
+                size, limit, raise, ..
+            } => ScenarioError::TooLarge {
+                what: format!("the scenario file {}", path.display()),
+                size,
+                limit,
+                raise,
+            },
+            other => other,
+        })?;
+        let text = std::fs::read_to_string(path).map_err(read)?;
+        Scenario::from_toml_str(&text)
     }
 
     pub fn to_toml_string(&self) -> String {
@@ -365,6 +373,11 @@ impl Scenario {
     /// Checks everything a mission would trip over, naming the key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.tdt_kind()?;
+        // The world first: the grid is sized from it, and a bad width should be blamed, not the
+        // empty grid it makes.
+        self.world
+            .validate()
+            .map_err(|e| ScenarioError::Sim(mdl_sim::SimError::World(e)))?;
         let grid = self.grid()?;
         if !(1..=MAX_TIME_LIMIT).contains(&self.time_limit) {
             return Err(ScenarioError::Invalid {

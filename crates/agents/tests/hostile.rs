@@ -91,6 +91,7 @@ fn a_smear_reach_beyond_the_grid_plans_exactly_as_one_the_size_of_the_grid() {
 fn every_length_angle_and_factor_has_an_upper_bound() {
     for (set, key) in [
         ("world.width=1e300", "world.width"),
+        ("world.width=-1", "world.width"),
         ("robots.0.body.radius=1e300", "robots[0].body.radius"),
         ("robots.0.body.max_range=1e300", "robots[0].body.max_range"),
         ("robots.0.speed=1e300", "robots[0].speed"),
@@ -253,4 +254,38 @@ fn validation_errors_say_each_thing_once() {
             );
         }
     }
+}
+
+/// A circle of `n` points about (cx, cy); with `cross` its last two points swap, so two edges
+/// near the end cross.
+fn circle(n: usize, cx: f64, cy: f64, r: f64, cross: bool) -> ObstacleSpec {
+    let mut points: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            [r * a.cos(), r * a.sin()]
+        })
+        .collect();
+    if cross {
+        points.swap(n - 2, n - 3);
+    }
+    ObstacleSpec {
+        shape: Shape::Polygon { points },
+        x: cx,
+        y: cy,
+        rotation_deg: 0.0,
+    }
+}
+
+#[test]
+fn a_hundred_thousand_point_polygon_validates_in_one_sweep() {
+    // The self-intersection check compared every pair of edges: 10⁵ points took minutes.
+    let mut s = preset("exp1-rectangle").unwrap().unwrap();
+    s.world.obstacles = vec![circle(100_000, 50.0, 50.0, 20.0, false)];
+    s.validate().unwrap();
+    s.world.obstacles = vec![circle(100_000, 50.0, 50.0, 20.0, true)];
+    let e = s.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("world.obstacles[0].points: polygon is self-intersecting"),
+        "{e}"
+    );
 }

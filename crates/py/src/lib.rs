@@ -194,7 +194,10 @@ fn load_scenario(name: &str, dir: Option<&Path>) -> PyResult<Scenario> {
         )));
     };
     // Sized before it is read: a huge file is refused, not loaded.
-    Scenario::from_file(&path).map_err(|e| input_error(format!("scenario {}", chain(&e))))
+    Scenario::from_file(&path).map_err(|e| match e {
+        mdl_agents::ScenarioError::Read { .. } => input_error(e.to_string()),
+        _ => input_error(format!("scenario {}: {}", path.display(), chain(&e))),
+    })
 }
 
 /// A mission's setting: everything `run()` needs, as the scenario file format describes it.

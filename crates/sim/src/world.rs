@@ -515,7 +515,8 @@ impl WorldSpec {
     pub fn validate(&self) -> Result<(), WorldError> {
         positive("width", self.width)?;
         positive("height", self.height)?;
-        within("wall_thickness", self.wall_thickness, Bound::LENGTH_OR_ZERO)?;
+        // Any coordinate-sized number, then the tighter range below (which names the limit).
+        within("wall_thickness", self.wall_thickness, Bound::COORDINATE)?;
         let max_wall = self.width.min(self.height) / 2.0;
         if !(self.wall_thickness >= 0.0 && self.wall_thickness < max_wall) {
             return Err(WorldError::new(
@@ -709,7 +710,7 @@ fn validate_shape(at: &str, shape: &Shape) -> Result<(), WorldError> {
             if let Some((i, j)) = first_self_intersection(points) {
                 return Err(WorldError::new(
                     field,
-                    format!("polygon is self-intersecting (edges {i} and {j} cross)"),
+                    format!("polygon is self-intersecting (edges {i} and {j} cross or touch)"),
                 ));
             }
             // A simple polygon with non-zero edges has positive area; this guards the arithmetic.
@@ -1271,7 +1272,7 @@ mod tests {
         let e = expect_error(&w, "obstacles[1].points");
         assert_eq!(
             e.to_string(),
-            "obstacles[1].points: polygon is self-intersecting (edges 0 and 2 cross)"
+            "obstacles[1].points: polygon is self-intersecting (edges 0 and 2 cross or touch)"
         );
 
         let flat = Shape::Triangle {
