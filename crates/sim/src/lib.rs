@@ -16,6 +16,7 @@ pub mod geometry;
 pub mod io;
 mod physics;
 pub mod radio;
+mod raster;
 pub mod rng;
 pub mod sim;
 pub mod world;

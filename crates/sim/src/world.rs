@@ -67,8 +67,9 @@
 use crate::geometry::{
     cross, first_self_intersection, make_ccw, signed_area, transform_all, Point, PreparedPolygon,
 };
+use crate::raster::Scanline;
 use mdl_core::bounds::{Bound, MAX_PATH_TIME};
-use mdl_core::{GridError, GridSpec, TruthGrid};
+use mdl_core::{GridError, GridSpec, TruthGrid, FREE, OCCUPIED};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 use thiserror::Error;
@@ -377,6 +378,55 @@ impl Occupancy {
         }
         self.polygons.iter().any(|p| p.contains(x, y))
     }
+
+    /// The part of [`Occupancy::is_occupied`]'s bounds and wall rules that looks at x alone: `x` is
+    /// outside `[0, width]` or in the left or right wall band. Together with
+    /// [`Occupancy::frame_y`] it is exactly the rule there, split because
+    /// `!(a && b) == !a || !b` and `w > 0 && (p || q) == (w > 0 && p) || (w > 0 && q)`.
+    fn frame_x(&self, x: f64) -> bool {
+        let w = self.wall;
+        !(x >= 0.0 && x <= self.width) || (w > 0.0 && (x < w || x > self.width - w))
+    }
+
+    /// [`Occupancy::frame_x`] for y: outside `[0, height]` or in the bottom or top wall band.
+    fn frame_y(&self, y: f64) -> bool {
+        let w = self.wall;
+        !(y >= 0.0 && y <= self.height) || (w > 0.0 && (y < w || y > self.height - w))
+    }
+
+    /// [`Occupancy::is_occupied`] at every cell centre of `spec`, the same bits as asking cell by
+    /// cell, in time proportional to the edges times the rows they cross plus the cells rather
+    /// than cells times outline points (see [`crate::raster`]). A row whose centre line is in the
+    /// wall or outside the bounds is occupied whole; any other row starts as a copy of the wall and
+    /// bounds columns and gets the polygons' inside runs filled in.
+    fn rasterise(&self, spec: GridSpec) -> Result<TruthGrid, GridError> {
+        spec.validate()?;
+        let width = spec.width as usize;
+        let frame_row: Vec<u8> = (0..spec.width)
+            .map(|ix| {
+                if self.frame_x(spec.cell_center(ix, 0).0) {
+                    OCCUPIED
+                } else {
+                    FREE
+                }
+            })
+            .collect();
+        let mut occupied = vec![FREE; spec.cells()];
+        let mut scanline = Scanline::new(spec, &self.polygons);
+        for (iy, row) in (0..spec.height).zip(occupied.chunks_exact_mut(width)) {
+            let whole = self.frame_y(spec.cell_center(0, iy).1);
+            let runs = scanline.row(iy, !whole);
+            if whole {
+                row.fill(OCCUPIED);
+                continue;
+            }
+            row.copy_from_slice(&frame_row);
+            for &(start, end) in runs {
+                row[start as usize..end as usize].fill(OCCUPIED);
+            }
+        }
+        Ok(TruthGrid { spec, occupied })
+    }
 }
 
 impl WorldSpec {
@@ -505,10 +555,11 @@ impl WorldSpec {
         self.occupancy_at(t).is_occupied(x, y)
     }
 
-    /// Ground truth on `spec` at time `t`: each cell is occupied if its centre is.
+    /// Ground truth on `spec` at time `t`: each cell is occupied if its centre is (by
+    /// [`Occupancy::is_occupied`], bit for bit), computed row by row with a scanline so that
+    /// large outlines on large grids stay cheap.
     pub fn truth(&self, spec: GridSpec, t: f64) -> Result<TruthGrid, GridError> {
-        let occupancy = self.occupancy_at(t);
-        TruthGrid::from_fn(spec, |x, y| occupancy.is_occupied(x, y))
+        self.occupancy_at(t).rasterise(spec)
     }
 
     /// Checks every field; the first problem found is returned, naming its field.
@@ -1070,6 +1121,367 @@ mod tests {
         assert_eq!(truth.occupied[spec.index(299, 380)], 0);
         assert_eq!(truth.occupied[spec.index(699, 619)], 255);
         assert_eq!(truth.occupied[spec.index(699, 620)], 0);
+    }
+
+    /// The truth as it was first computed, and as the scanline must reproduce bit for bit: every
+    /// cell centre asked of [`Occupancy::is_occupied`] in turn.
+    fn per_cell_truth(w: &WorldSpec, spec: GridSpec, t: f64) -> TruthGrid {
+        let occupancy = w.occupancy_at(t);
+        TruthGrid::from_fn(spec, |x, y| occupancy.is_occupied(x, y)).unwrap()
+    }
+
+    /// Asserts that the scanline truth equals the per-cell one, naming the first cell that differs.
+    fn assert_truth_matches_per_cell(w: &WorldSpec, spec: GridSpec, t: f64) {
+        let fast = w.truth(spec, t).unwrap();
+        let slow = per_cell_truth(w, spec, t);
+        if let Some(i) = (0..spec.cells()).find(|&i| fast.occupied[i] != slow.occupied[i]) {
+            let (ix, iy) = (
+                (i % spec.width as usize) as u32,
+                (i / spec.width as usize) as u32,
+            );
+            let (x, y) = spec.cell_center(ix, iy);
+            panic!(
+                "cell ({ix}, {iy}) at ({x:?}, {y:?}): scanline {} vs per cell {} on {spec:?}",
+                fast.occupied[i], slow.occupied[i]
+            );
+        }
+        assert_eq!(fast, slow);
+    }
+
+    #[test]
+    fn truth_matches_per_cell_on_paper_worlds_at_their_grid_and_finer() {
+        let mut worlds: Vec<WorldSpec> = PaperShape::ALL
+            .iter()
+            .map(|&s| WorldSpec::paper_single(s))
+            .collect();
+        worlds.push(WorldSpec::paper_three_objects());
+        for w in &worlds {
+            for cells in [100, 200, 300, 400] {
+                let res = 100.0 / cells as f64;
+                // Origin 0 puts centres at odd multiples of res/2; shifting by half a cell puts
+                // them on the integers, so on the rectangles' and triangles' edges and corners.
+                for origin in [0.0, -res / 2.0] {
+                    let spec = GridSpec::new(cells, cells, res, origin, origin).unwrap();
+                    assert_truth_matches_per_cell(w, spec, 0.0);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn truth_matches_per_cell_on_centres_exactly_on_edges_and_vertices() {
+        // Integer outlines, unrotated so they stay exact, sampled at 1, 2 and 4 cells a unit with
+        // centres on .5, on the integers and on the quarters: every kind of tie between a centre
+        // and an edge, a vertex, a horizontal edge and the wall's faces.
+        let notch = Shape::Polygon {
+            points: vec![[0.0, 0.0], [6.0, 0.0], [6.0, 6.0], [3.0, 2.0], [0.0, 6.0]],
+        };
+        let diamond = Shape::Polygon {
+            points: vec![[0.0, -3.0], [3.0, 0.0], [0.0, 3.0], [-3.0, 0.0]],
+        };
+        let comb = Shape::Polygon {
+            points: vec![
+                [0.0, 0.0],
+                [7.0, 0.0],
+                [7.0, 5.0],
+                [6.0, 5.0],
+                [6.0, 1.0],
+                [4.0, 1.0],
+                [4.0, 5.0],
+                [3.0, 5.0],
+                [3.0, 1.0],
+                [1.0, 1.0],
+                [1.0, 5.0],
+                [0.0, 5.0],
+            ],
+        };
+        let mut w = WorldSpec::new(30.0, 20.0);
+        w.obstacles = vec![
+            at(rect(4.0, 2.0), 5.0, 5.0),
+            // Overlapping the first, and sharing edges with it.
+            at(rect(2.0, 4.0), 7.0, 5.0),
+            at(notch, 12.0, 3.0),
+            at(diamond, 24.0, 6.0),
+            at(comb, 3.0, 11.0),
+            at(
+                Shape::Triangle {
+                    points: [[0.0, 0.0], [5.0, 0.0], [0.0, 3.0]],
+                },
+                15.0,
+                13.0,
+            ),
+        ];
+        assert_eq!(w.validate(), Ok(()));
+        for per_unit in [1u32, 2, 4] {
+            let res = 1.0 / per_unit as f64;
+            for origin in [0.0, -res / 2.0, -res / 4.0, -1.0, -res] {
+                for wall in [0.0, 1.0, 0.75] {
+                    w.wall_thickness = wall;
+                    // One cell more than the world on each side, so rows and columns outside
+                    // the bounds and on the bounds themselves are sampled too.
+                    let spec = GridSpec::new(
+                        32 * per_unit,
+                        22 * per_unit,
+                        res,
+                        origin - 1.0,
+                        origin - 1.0,
+                    )
+                    .unwrap();
+                    assert_truth_matches_per_cell(&w, spec, 0.0);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn truth_matches_per_cell_on_non_finite_input() {
+        // The truth of a world that was never validated, and of grids whose far centres overflow
+        // to infinity, still follows is_occupied's rules: a NaN vertex never counts as a
+        // crossing, a NaN bound or wall occupies what its comparisons say.
+        let mut w = world_with(vec![at(rect(10.0, 10.0), 30.0, 30.0)]);
+        w.obstacles.push(at(
+            Shape::Polygon {
+                points: vec![[0.0, 0.0], [10.0, f64::NAN], [10.0, 10.0], [0.0, 10.0]],
+            },
+            60.0,
+            60.0,
+        ));
+        w.obstacles.push(at(
+            Shape::Polygon {
+                points: vec![[0.0, 0.0], [f64::INFINITY, 5.0], [0.0, 10.0]],
+            },
+            60.0,
+            20.0,
+        ));
+        w.obstacles.push(at(
+            Shape::Polygon {
+                points: vec![
+                    [0.0, 0.0],
+                    [5.0, f64::NEG_INFINITY],
+                    [10.0, 0.0],
+                    [5.0, 5.0],
+                ],
+            },
+            10.0,
+            80.0,
+        ));
+        let grids = [
+            GridSpec::square(100.0, 50).unwrap(),
+            GridSpec::new(40, 40, 1e307, -1e308, -1e308).unwrap(),
+            GridSpec::new(40, 40, 4.0, -20.0, -20.0).unwrap(),
+        ];
+        for spec in grids {
+            assert_truth_matches_per_cell(&w, spec, 0.0);
+            let mut odd = w.clone();
+            odd.wall_thickness = f64::NAN;
+            assert_truth_matches_per_cell(&odd, spec, 0.0);
+            odd.width = f64::NAN;
+            assert_truth_matches_per_cell(&odd, spec, 0.0);
+        }
+    }
+
+    #[test]
+    fn truth_keeps_the_bounding_box_test_where_rounding_puts_a_crossing_beyond_it() {
+        // Two triangles (found by search) with an edge whose rounded crossing lands just outside
+        // the polygon's x range, one past its right end by two ulps, one past its left end. At a
+        // centre between the box and that crossing the crossing number alone says "inside"; the
+        // bounding box in front of it (PreparedPolygon::contains) says "outside", and so must the
+        // truth.
+        let right = vec![
+            [63.06461730582791, 67.16999479937711],
+            [14.980714288603156, 78.42943062664033],
+            [14.0, 50.0],
+        ];
+        let right_probe = [63.06461730582791f64.next_up(), 67.16999479937711];
+        let left = vec![
+            [12.27183577765186, 86.146537467723],
+            [73.46766845928934, 18.64169346533813],
+            [80.0, 88.0],
+        ];
+        let left_probe = [12.271835777651859, 86.14653746772298];
+        for (points, [x, y]) in [(right, right_probe), (left, left_probe)] {
+            assert!(crate::geometry::point_in_polygon(&points, x, y));
+            let w = world_with(vec![at(Shape::Polygon { points }, 0.0, 0.0)]);
+            assert!(!w.is_occupied(x, y, 0.0));
+            let res = 1.0 / 1024.0 / 1024.0;
+            for n in [1, 3] {
+                let half = (n as f64 / 2.0) * res;
+                let spec = GridSpec::new(n, n, res, x - half, y - half).unwrap();
+                assert_eq!(spec.cell_center(n / 2, n / 2), (x, y));
+                assert_truth_matches_per_cell(&w, spec, 0.0);
+                assert_eq!(
+                    w.truth(spec, 0.0).unwrap().occupied[spec.index(n / 2, n / 2)],
+                    0
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn truth_of_a_large_outline_visits_each_edge_only_on_its_rows() {
+        // A 10⁵-point circle over 1000 × 1000 cells: asked cell by cell this is ~10¹¹ steps (the
+        // hang of issue 14). The scanline computes one crossing per edge and row it crosses, which
+        // for a convex outline is two a row.
+        let n = 100_000;
+        let radius = 45.0;
+        let points: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let (s, c) = (TAU * k as f64 / n as f64).sin_cos();
+                [radius * c, radius * s]
+            })
+            .collect();
+        let w = world_with(vec![at(Shape::Polygon { points }, 50.0, 50.0)]);
+        let spec = GridSpec::square(100.0, 1000).unwrap();
+        let before = crate::raster::CROSSINGS_COMPUTED.with(|c| c.get());
+        let truth = w.truth(spec, 0.0).unwrap();
+        let computed = crate::raster::CROSSINGS_COMPUTED.with(|c| c.get()) - before;
+        // Rows whose centre lies strictly inside the circle's height: 5.05 ..= 94.95.
+        let rows = (0..1000)
+            .filter(|&iy| (spec.cell_center(0, iy).1 - 50.0).abs() < radius)
+            .count() as u64;
+        assert_eq!(computed, 2 * rows);
+        // And the cells it marks are those of the circle (area π·45² / 0.01 cells, give or take
+        // the cells the outline passes through) plus the wall's 39,600.
+        let count = truth.occupied.iter().filter(|&&v| v == OCCUPIED).count() as f64;
+        let disc = PI * radius * radius / 0.01;
+        assert!(
+            (count - 39_600.0 - disc).abs() < 2.0 * TAU * radius / 0.1,
+            "{count}"
+        );
+        // Spot checks against the per-cell rule, near the outline where ties would show.
+        let occupancy = w.occupancy_at(0.0);
+        for iy in (0..1000).step_by(97) {
+            for ix in (0..1000).step_by(13) {
+                let (x, y) = spec.cell_center(ix, iy);
+                let expect = occupancy.is_occupied(x, y);
+                assert_eq!(truth.occupied[spec.index(ix, iy)] == OCCUPIED, expect);
+            }
+        }
+    }
+
+    /// A shape for the comparison tests: every kind, integer-cornered ones among them so cell
+    /// centres land on edges and vertices, and arbitrary vertex lists (simple or not — the crossing
+    /// number is defined for any) including repeated points and horizontal edges.
+    fn arb_shape() -> impl Strategy<Value = Shape> {
+        let int_point = || prop::array::uniform2((-6i8..=6).prop_map(f64::from));
+        prop_oneof![
+            (1u8..=12, 1u8..=12).prop_map(|(w, h)| rect(f64::from(w), f64::from(h))),
+            (0.3f64..12.0, 0.3f64..12.0).prop_map(|(w, h)| rect(w, h)),
+            prop::array::uniform3(int_point()).prop_map(|points| Shape::Triangle { points }),
+            prop::array::uniform3(prop::array::uniform2(-6.0f64..6.0))
+                .prop_map(|points| Shape::Triangle { points }),
+            (0.3f64..8.0, 0.3f64..8.0).prop_map(|(rx, ry)| Shape::Ellipse { rx, ry }),
+            (1u8..=8, 1u8..=8).prop_map(|(rx, ry)| Shape::Ellipse {
+                rx: f64::from(rx),
+                ry: f64::from(ry)
+            }),
+            (0.3f64..8.0, 0.0f64..0.6).prop_map(|(radius, dent)| Shape::Potato { radius, dent }),
+            prop::collection::vec(int_point(), 3..14).prop_map(|points| Shape::Polygon { points }),
+            prop::collection::vec(prop::array::uniform2(-6.0f64..6.0), 3..14)
+                .prop_map(|points| Shape::Polygon { points }),
+            // Star-shaped, so simple, with many vertices.
+            prop::collection::vec((0.05f64..1.0, 1.0f64..7.0), 5..60).prop_map(|spokes| {
+                let total: f64 = spokes.iter().map(|s| s.0).sum();
+                let mut angle = 0.0;
+                let points = spokes
+                    .iter()
+                    .map(|&(gap, r)| {
+                        angle += TAU * gap / total;
+                        [r * angle.cos(), r * angle.sin()]
+                    })
+                    .collect();
+                Shape::Polygon { points }
+            }),
+        ]
+    }
+
+    /// A position: on the integers, on the halves, or anywhere.
+    fn arb_coordinate(max: f64) -> impl Strategy<Value = f64> {
+        prop_oneof![
+            (0..=max as i32).prop_map(f64::from),
+            (0..=2 * max as i32).prop_map(|k| f64::from(k) / 2.0),
+            0.0..max,
+        ]
+    }
+
+    fn arb_rotation() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            Just(0.0),
+            Just(90.0),
+            Just(180.0),
+            Just(-90.0),
+            Just(45.0),
+            -360.0f64..360.0,
+        ]
+    }
+
+    fn arb_obstacle(side: f64) -> impl Strategy<Value = ObstacleSpec> {
+        (
+            arb_shape(),
+            arb_coordinate(side),
+            arb_coordinate(side),
+            arb_rotation(),
+        )
+            .prop_map(|(shape, x, y, rotation_deg)| ObstacleSpec {
+                shape,
+                x,
+                y,
+                rotation_deg,
+            })
+    }
+
+    /// A cell size for the comparison tests: 1, 2, 3 or 4 cells a unit, or anything.
+    fn arb_resolution() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            Just(1.0),
+            Just(0.5),
+            Just(0.25),
+            Just(1.0 / 3.0),
+            0.1f64..2.0
+        ]
+    }
+
+    /// A grid origin in cells: centres on the halves (0), on the integers (−½), on the quarters
+    /// (−¼), or anywhere.
+    fn arb_shift() -> impl Strategy<Value = f64> {
+        prop_oneof![Just(0.0), Just(-0.5), Just(-0.25), Just(-1.0), -2.0f64..1.0]
+    }
+
+    proptest! {
+        #[test]
+        fn truth_matches_per_cell_on_random_worlds(
+            side in (8u8..=30).prop_map(f64::from),
+            obstacles in proptest::collection::vec(arb_obstacle(30.0), 0..7),
+            wall in prop_oneof![Just(0.0), Just(1.0), Just(0.5), 0.0f64..3.0],
+            moving in proptest::option::of((arb_shape(), arb_coordinate(30.0), arb_coordinate(30.0), arb_rotation())),
+            t in 0.0f64..10.0,
+            res in arb_resolution(),
+            shift in (arb_shift(), arb_shift()),
+            extra in 0u32..3,
+        ) {
+            // Obstacles may reach past the bounds or overlap one another: the rule is the same.
+            let mut w = WorldSpec::new(side, side);
+            w.wall_thickness = wall;
+            w.obstacles = obstacles;
+            if let Some((shape, x, y, rot)) = moving {
+                w.moving.push(MovingObstacle {
+                    shape,
+                    path: vec![
+                        path_point(0.0, side / 2.0, side / 2.0, 0.0),
+                        path_point(10.0, x, y, rot),
+                    ],
+                    looped: false,
+                });
+            }
+            // The grid covers the world and a little beyond, so the bounds and the rows and
+            // columns outside them are sampled too.
+            let (ox, oy) = (shift.0 * res, shift.1 * res);
+            let cells = |o: f64| (((side - o) / res).ceil() as u32 + extra).clamp(1, 200);
+            let spec = GridSpec::new(cells(ox), cells(oy), res, ox, oy).unwrap();
+            let fast = w.truth(spec, t).unwrap();
+            let slow = per_cell_truth(&w, spec, t);
+            prop_assert!(fast == slow, "scanline and per-cell truth differ on {:?}", spec);
+        }
     }
 
     #[test]
