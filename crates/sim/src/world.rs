@@ -1359,6 +1359,56 @@ mod tests {
         }
     }
 
+    /// Not a check but a measurement (hence ignored): the scanline against the per-cell path it
+    /// replaced, on experiment two's world and on a 10⁵-point circle, both at 1000 × 1000 cells.
+    /// The per-cell path on the big circle would take minutes, so it is timed on 10³- and
+    /// 10⁴-point circles and scaled by the points, its cost per cell inside the circle's box.
+    /// Run with `cargo test --release -p mdl-sim --lib time_truth -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn time_truth_scanline_against_per_cell() {
+        use std::time::{Duration, Instant};
+        fn best(mut f: impl FnMut()) -> Duration {
+            (0..3)
+                .map(|_| {
+                    let start = Instant::now();
+                    f();
+                    start.elapsed()
+                })
+                .min()
+                .unwrap()
+        }
+        let circle = |n: usize| {
+            let points = (0..n)
+                .map(|k| {
+                    let (s, c) = (TAU * k as f64 / n as f64).sin_cos();
+                    [45.0 * c, 45.0 * s]
+                })
+                .collect();
+            world_with(vec![at(Shape::Polygon { points }, 50.0, 50.0)])
+        };
+        let spec = GridSpec::square(100.0, 1000).unwrap();
+        let exp2 = WorldSpec::paper_three_objects();
+        let new = best(|| drop(exp2.truth(spec, 0.0).unwrap()));
+        let old = best(|| drop(per_cell_truth(&exp2, spec, 0.0)));
+        eprintln!("experiment two, 1000²: per cell {old:?}, scanline {new:?}");
+        for n in [1_000, 10_000] {
+            let w = circle(n);
+            let new = best(|| drop(w.truth(spec, 0.0).unwrap()));
+            // Seconds each: once is enough.
+            let start = Instant::now();
+            drop(per_cell_truth(&w, spec, 0.0));
+            let old = start.elapsed();
+            eprintln!(
+                "{n}-point circle, 1000²: per cell {old:?} (so ~{:?} at 10⁵ points), scanline {new:?}",
+                old * (100_000 / n) as u32
+            );
+        }
+        let w = circle(100_000);
+        let new = best(|| drop(w.truth(spec, 0.0).unwrap()));
+        eprintln!("100000-point circle, 1000²: scanline {new:?}");
+    }
+
     /// A shape for the comparison tests: every kind, integer-cornered ones among them so cell
     /// centres land on edges and vertices, and arbitrary vertex lists (simple or not — the crossing
     /// number is defined for any) including repeated points and horizontal edges.
