@@ -112,7 +112,7 @@ pub fn point_in_polygon(poly: &[Point], x: f64, y: f64) -> bool {
 }
 
 /// A polygon prepared for many point queries: its bounding box rejects most points before the
-/// edge loop runs, which is what makes rasterising large truth grids cheap.
+/// edge loop runs, which makes single-point queries (starts, waypoints) cheap.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PreparedPolygon {
     pub points: Vec<Point>,
