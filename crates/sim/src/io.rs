@@ -12,7 +12,7 @@
 use mdl_core::{ConfigId, WaypointAnswer};
 use serde::{Deserialize, Serialize};
 
-use crate::radio::Destination;
+use crate::radio::{Destination, Payload};
 use crate::sim::{Sim, TruePose, TruthAccess};
 
 /// Index of a robot in its simulation.
@@ -106,7 +106,8 @@ pub enum Reading {
 pub struct Message {
     pub from: u32,
     pub sent_at: u64,
-    pub payload: Vec<u8>,
+    /// The bytes, shared with every other robot that got the same intact broadcast.
+    pub payload: Payload,
 }
 
 /// One robot's handle on the world: commands in, perceived readings out, the radio and the clock.
@@ -138,6 +139,13 @@ impl RobotIo<'_> {
     /// Messages delivered by now, oldest first.
     pub fn receive(&mut self) -> Vec<Message> {
         self.sim.receive(self.robot)
+    }
+
+    /// Every message queued for this robot, due or not, oldest first, as heard now: the mission
+    /// runner's closing exchange, once no program acts any more, so the clock need not wait out
+    /// the latency. It needs the truth capability because no robot may hear a message early.
+    pub fn receive_pending(&mut self, _: &TruthAccess) -> Vec<Message> {
+        self.sim.receive_pending(self.robot)
     }
 
     /// This robot's true pose, for the holder of the simulation's truth capability.

@@ -16,11 +16,20 @@
 //!   changing the loss rate changes which messages are lost, not the corruption of the others, and
 //!   the order in which the caller lists positions does not matter.
 //! * Latency is at least one tick: a message sent during tick `t` cannot be heard during tick `t`,
-//!   so what a robot hears never depends on whether the runner stepped the sender before it.
+//!   so what a robot hears never depends on whether the runner stepped the sender before it. The
+//!   one exception is [`Radio::receive_pending`], for a closing exchange once no robot acts any more.
+//!
+//! Memory follows the messages, not the messages times their recipients: a message's bytes are
+//! stored once ([`Payload`]) and every copy queued for a recipient shares them; only a copy the
+//! radio corrupts gets bytes of its own. What is queued for a robot that dies is dropped (counted
+//! lost), so nothing waits for a recipient that can no longer listen.
 //!
 //! Only ordered containers (`BTreeMap`, sorted `Vec`) are used, so no hash order can leak in.
 
 use std::collections::BTreeMap;
+use std::fmt;
+use std::ops::Deref;
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -113,6 +122,73 @@ impl RadioConfig {
     }
 }
 
+/// A message's bytes, shared by reference: cloning a payload copies a pointer, not the bytes, so
+/// a broadcast map is held once however many robots it is queued for. Compares, prints and
+/// serialises as its bytes.
+#[derive(Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub struct Payload(Arc<Vec<u8>>);
+
+impl Payload {
+    pub fn as_slice(&self) -> &[u8] {
+        &self.0
+    }
+
+    /// Whether `self` and `other` are the same bytes in memory (not merely equal bytes).
+    pub fn shares_bytes_with(&self, other: &Payload) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+
+    /// The bytes as an owned vector: moved out when this is the only holder, copied otherwise.
+    pub fn into_vec(self) -> Vec<u8> {
+        Arc::try_unwrap(self.0).unwrap_or_else(|shared| shared.as_ref().clone())
+    }
+}
+
+impl From<Vec<u8>> for Payload {
+    /// Takes the vector over without copying its bytes.
+    fn from(bytes: Vec<u8>) -> Self {
+        Payload(Arc::new(bytes))
+    }
+}
+
+impl From<&[u8]> for Payload {
+    fn from(bytes: &[u8]) -> Self {
+        Payload(Arc::new(bytes.to_vec()))
+    }
+}
+
+impl Deref for Payload {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        &self.0
+    }
+}
+
+impl AsRef<[u8]> for Payload {
+    fn as_ref(&self) -> &[u8] {
+        &self.0
+    }
+}
+
+impl fmt::Debug for Payload {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.as_slice().fmt(f)
+    }
+}
+
+impl Serialize for Payload {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        // As a `Vec<u8>` would be, so the serialised form does not change with the sharing.
+        self.0.as_ref().serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for Payload {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        Vec::<u8>::deserialize(deserializer).map(Payload::from)
+    }
+}
+
 /// Where a message goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Destination {
@@ -131,7 +207,8 @@ pub struct Delivery {
     pub sent_at: u64,
     /// The radio's send sequence number; with the delivery tick it fixes the delivery order.
     pub seq: u64,
-    pub payload: Vec<u8>,
+    /// Shared with every other intact copy of the message.
+    pub payload: Payload,
     /// Ground truth: whether the radio altered the payload. It is here for the counters, the
     /// metrics and tests; agent code must not read it — a real receiver learns of corruption only
     /// from the checksums inside the payload.
@@ -156,7 +233,8 @@ pub struct RadioCounters {
 pub enum RadioEventKind {
     /// A send call: one message of `bytes` bytes to `to`.
     Sent { to: Destination, bytes: usize },
-    /// A copy for `to` that the radio dropped (loss draw, or no such live robot).
+    /// A copy for `to` that the radio dropped: the loss draw, no such live robot when it was sent
+    /// (at the send's tick), or `to` died before it was received (at the tick of the death).
     Lost { to: u32 },
     /// A copy for `to` beyond the radio's range.
     OutOfRange { to: u32 },
@@ -221,9 +299,10 @@ impl Radio {
         now: u64,
         from: u32,
         to: Destination,
-        payload: Vec<u8>,
+        payload: impl Into<Payload>,
         positions: &[(u32, f64, f64)],
     ) -> u64 {
+        let payload: Payload = payload.into();
         let seq = self.next_seq;
         self.next_seq += 1;
         self.counters.sent += 1;
@@ -297,12 +376,16 @@ impl Radio {
                 self.events.push(event(RadioEventKind::Lost { to }));
                 continue;
             }
-            let mut copy = payload.clone();
             // An empty payload has no bytes to alter; it arrives intact and is not counted.
-            let corrupted = corruption_draw < config.corruption && !copy.is_empty();
-            if corrupted {
-                corrupt(&mut copy, config.corrupt_bytes, flip_seed);
-            }
+            let corrupted = corruption_draw < config.corruption && !payload.is_empty();
+            let copy = if corrupted {
+                // The only copy that owns its bytes: the others must stay as sent.
+                let mut bytes = payload.to_vec();
+                corrupt(&mut bytes, config.corrupt_bytes, flip_seed);
+                Payload::from(bytes)
+            } else {
+                payload.clone()
+            };
             self.queues.entry(to).or_default().insert(
                 (deliver_at, seq),
                 Delivery {
@@ -321,12 +404,24 @@ impl Radio {
     /// The messages for `robot` whose delivery tick is `now` or earlier, in order of delivery tick
     /// and then send sequence number. Each is handed over once.
     pub fn receive(&mut self, now: u64, robot: u32) -> Vec<Delivery> {
+        self.hand_over(now, robot, now)
+    }
+
+    /// Everything queued for `robot`, due or not, in the order [`Radio::receive`] would hand it
+    /// over, as delivered at `now`. For a closing exchange after the last tick, when waiting out
+    /// the latency would change nothing but the clock (and cost a tick's work per tick of latency).
+    pub fn receive_pending(&mut self, now: u64, robot: u32) -> Vec<Delivery> {
+        self.hand_over(now, robot, u64::MAX)
+    }
+
+    /// Hands over `robot`'s copies due by `due`, noting them delivered at `now`.
+    fn hand_over(&mut self, now: u64, robot: u32, due: u64) -> Vec<Delivery> {
         let Some(queue) = self.queues.get_mut(&robot) else {
             return Vec::new();
         };
         let mut out = Vec::new();
         while let Some(entry) = queue.first_entry() {
-            if entry.key().0 > now {
+            if entry.key().0 > due {
                 break;
             }
             let delivery = entry.remove();
@@ -346,6 +441,24 @@ impl Radio {
             out.push(delivery);
         }
         out
+    }
+
+    /// Drops every copy queued for `robot`, which died at `now`: each is counted lost (a
+    /// [`RadioEventKind::Lost`] at `now`). Without this a dead robot's queue would hold what was
+    /// sent to it before it died for the rest of the mission. Returns how many were dropped.
+    pub fn drop_queue(&mut self, now: u64, robot: u32) -> u64 {
+        let Some(queue) = self.queues.remove(&robot) else {
+            return 0;
+        };
+        let dropped = queue.len() as u64;
+        self.counters.lost += dropped;
+        self.events.extend(queue.into_values().map(|d| RadioEvent {
+            tick: now,
+            from: d.from,
+            seq: d.seq,
+            kind: RadioEventKind::Lost { to: robot },
+        }));
+        dropped
     }
 
     /// Copies queued and not yet received.
@@ -505,7 +618,7 @@ mod tests {
             assert_eq!(got.len(), 1);
             let d = &got[0];
             assert_eq!((d.from, d.to, d.sent_at), (0, robot, 10));
-            assert_eq!(d.payload, b"map");
+            assert_eq!(d.payload.as_slice(), b"map");
             assert!(!d.corrupted);
             assert!(r.receive(100, robot).is_empty(), "delivered twice");
         }
@@ -592,7 +705,7 @@ mod tests {
         }
         // Shorter than corrupt_bytes: every byte altered.
         assert!(got[200].corrupted);
-        assert_ne!(got[200].payload, vec![0xAB]);
+        assert_ne!(got[200].payload.as_slice(), [0xAB]);
         // Nothing to alter in an empty message.
         assert!(!got[201].corrupted);
         assert!(got[201].payload.is_empty());
@@ -609,7 +722,7 @@ mod tests {
         }
         let got = r.receive(u64::MAX, 1);
         for d in &got {
-            assert_eq!(d.corrupted, d.payload != original);
+            assert_eq!(d.corrupted, d.payload.as_slice() != original);
         }
         let rate = r.counters().corrupted as f64 / 4000.0;
         assert!((rate - 0.25).abs() < 0.03, "corrupted fraction {rate}");
@@ -651,7 +764,7 @@ mod tests {
         let got = r.receive(5, 3);
         assert_eq!(got.len(), 1);
         assert_eq!(
-            (got[0].from, got[0].to, got[0].payload.clone()),
+            (got[0].from, got[0].to, got[0].payload.to_vec()),
             (1, 3, vec![5])
         );
         // The unlisted target counts as lost.
@@ -689,6 +802,189 @@ mod tests {
         for robot in 0..6 {
             assert_eq!(a.receive(1000, robot), b.receive(1000, robot));
         }
+    }
+
+    #[test]
+    fn a_broadcast_is_stored_once_and_only_corrupted_copies_own_bytes() {
+        let mut r = radio(RadioConfig {
+            corruption: 0.5,
+            ..RadioConfig::default()
+        });
+        let pos = line(40);
+        let map: Vec<u8> = (0..=255).collect();
+        let sent = Payload::from(map.clone());
+        r.send(0, 0, Destination::Broadcast, sent.clone(), &pos);
+        let got: Vec<Delivery> = (1..40).flat_map(|robot| r.receive(1, robot)).collect();
+        assert_eq!(got.len(), 39);
+        let (bad, good): (Vec<&Delivery>, Vec<&Delivery>) = got.iter().partition(|d| d.corrupted);
+        assert!(bad.len() > 5 && good.len() > 5, "{} corrupted", bad.len());
+        for d in &good {
+            assert!(
+                d.payload.shares_bytes_with(&sent),
+                "an intact copy was copied"
+            );
+            assert_eq!(d.payload.as_slice(), map);
+        }
+        for (k, d) in bad.iter().enumerate() {
+            assert!(!d.payload.shares_bytes_with(&sent));
+            assert!(bad[..k]
+                .iter()
+                .all(|e| !e.payload.shares_bytes_with(&d.payload)));
+            assert_ne!(d.payload.as_slice(), map);
+        }
+        // Corrupting a copy never reaches into the sender's bytes.
+        assert_eq!(sent.as_slice(), map);
+    }
+
+    #[test]
+    fn payload_serialises_as_its_bytes() {
+        let p = Payload::from(vec![1u8, 2, 250]);
+        let json = serde_json::to_string(&p).unwrap();
+        assert_eq!(json, serde_json::to_string(&vec![1u8, 2, 250]).unwrap());
+        assert_eq!(serde_json::from_str::<Payload>(&json).unwrap(), p);
+        assert_eq!(format!("{p:?}"), "[1, 2, 250]");
+        assert_eq!(p.clone().into_vec(), vec![1, 2, 250]);
+    }
+
+    /// Every copy is out of range, lost, delivered or in flight, and the events itemise the
+    /// counters — under loss, corruption, a range limit, unicasts to nobody and a death.
+    #[test]
+    fn every_copy_is_accounted_for() {
+        let pos = line(5);
+        let mut r = radio(noisy());
+        let mut copies = 0u64;
+        for tick in 0..60u64 {
+            for from in 0..5u32 {
+                let to = match (tick + u64::from(from)) % 4 {
+                    0 => Destination::Robot((from + 2) % 5),
+                    1 => Destination::Robot(17),
+                    _ => Destination::Broadcast,
+                };
+                copies += match to {
+                    Destination::Broadcast => 4,
+                    Destination::Robot(_) => 1,
+                };
+                r.send(tick, from, to, vec![from as u8; 6], &pos);
+            }
+            // Robot 4 never listens; robot 3 only every fifth tick.
+            for robot in 0..3 {
+                r.receive(tick, robot);
+            }
+            if tick % 5 == 0 {
+                r.receive(tick, 3);
+            }
+            let c = r.counters();
+            assert_eq!(
+                copies,
+                c.delivered + c.lost + c.out_of_range + r.in_flight(),
+                "tick {tick}"
+            );
+        }
+        assert!(r.in_flight() > 0);
+        r.drop_queue(60, 4);
+        let c = r.counters();
+        assert_eq!(
+            copies,
+            c.delivered + c.lost + c.out_of_range + r.in_flight()
+        );
+        let count = |f: &dyn Fn(&RadioEventKind) -> bool| {
+            r.events().iter().filter(|e| f(&e.kind)).count() as u64
+        };
+        assert_eq!(count(&|k| matches!(k, RadioEventKind::Sent { .. })), c.sent);
+        assert_eq!(count(&|k| matches!(k, RadioEventKind::Lost { .. })), c.lost);
+        assert_eq!(
+            count(&|k| matches!(k, RadioEventKind::OutOfRange { .. })),
+            c.out_of_range
+        );
+        assert_eq!(
+            count(&|k| matches!(k, RadioEventKind::Delivered { .. })),
+            c.delivered
+        );
+        assert_eq!(
+            count(&|k| matches!(
+                k,
+                RadioEventKind::Delivered {
+                    corrupted: true,
+                    ..
+                }
+            )),
+            c.corrupted
+        );
+        assert!(c.lost > 0 && c.out_of_range > 0 && c.corrupted > 0);
+    }
+
+    #[test]
+    fn a_dead_robots_queue_is_dropped_as_lost() {
+        let mut r = radio(RadioConfig {
+            latency_ticks: 10,
+            ..RadioConfig::default()
+        });
+        let pos = line(3);
+        for tick in 0..4 {
+            r.send(
+                tick,
+                0,
+                Destination::Broadcast,
+                vec![tick as u8; 1000],
+                &pos,
+            );
+        }
+        assert_eq!(r.in_flight(), 8);
+        assert_eq!(r.drop_queue(5, 2), 4);
+        assert_eq!(r.drop_queue(6, 2), 0, "dropped twice");
+        assert_eq!(r.in_flight(), 4);
+        assert!(r.receive(u64::MAX, 2).is_empty());
+        let c = r.counters();
+        assert_eq!((c.lost, c.delivered), (4, 0));
+        let lost: Vec<(u64, u64)> = r
+            .events()
+            .iter()
+            .filter(|e| e.kind == RadioEventKind::Lost { to: 2 })
+            .map(|e| (e.tick, e.seq))
+            .collect();
+        assert_eq!(lost, vec![(5, 0), (5, 1), (5, 2), (5, 3)]);
+        // Robot 1 is untouched.
+        assert_eq!(r.receive(13, 1).len(), 4);
+    }
+
+    #[test]
+    fn receive_pending_hands_over_the_same_copies_at_once() {
+        // Same traffic into two radios; one is read when everything is due, the other at once.
+        let pos = line(4);
+        let config = RadioConfig {
+            latency_ticks: 1000,
+            ..noisy()
+        };
+        let (mut a, mut b) = (radio(config.clone()), radio(config));
+        for tick in 0..30u64 {
+            for from in 0..4 {
+                for r in [&mut a, &mut b] {
+                    r.send(
+                        tick,
+                        from,
+                        Destination::Broadcast,
+                        vec![from as u8, tick as u8],
+                        &pos,
+                    );
+                }
+            }
+        }
+        for robot in 0..4 {
+            assert!(b.receive(29, robot).is_empty(), "nothing is due yet");
+            let late = a.receive(u64::MAX, robot);
+            let now = b.receive_pending(29, robot);
+            assert!(!now.is_empty());
+            assert_eq!(now, late);
+            assert!(b.receive_pending(29, robot).is_empty(), "handed over twice");
+        }
+        assert_eq!(a.counters(), b.counters());
+        assert_eq!(b.in_flight(), 0);
+        // Stamped when they were handed over.
+        assert!(b
+            .events()
+            .iter()
+            .filter(|e| matches!(e.kind, RadioEventKind::Delivered { .. }))
+            .all(|e| e.tick == 29));
     }
 
     #[test]

@@ -19,7 +19,9 @@ use thiserror::Error;
 use crate::errors::{moved_distance, ErrorModel, ErrorModelError};
 use crate::io::{Command, Message, Reading, Refusal, RobotId, RobotIo};
 use crate::physics::{Hits, Physics};
-use crate::radio::{Destination, Radio, RadioConfig, RadioCounters, RadioError, RadioEvent};
+use crate::radio::{
+    Delivery, Destination, Radio, RadioConfig, RadioCounters, RadioError, RadioEvent,
+};
 use crate::rng::{Stream, StreamRng};
 use crate::world::{WorldError, WorldSpec};
 
@@ -448,10 +450,12 @@ impl Sim {
     }
 
     /// Kills a robot: it stops answering commands and leaves the scene.
+    /// What was queued for it is dropped, counted lost: it will never listen again.
     pub fn kill(&mut self, robot: RobotId, _: &TruthAccess) {
         let i = robot.0 as usize;
         self.robots[i].alive = false;
         self.physics.disable_robot(i);
+        self.radio.drop_queue(self.tick, robot.0);
     }
 
     /// The number of ticks `command` keeps `robot` busy: moves take their length over the robot's
@@ -575,8 +579,19 @@ impl Sim {
         if !self.robots[robot.0 as usize].alive {
             return Vec::new();
         }
-        self.radio
-            .receive(self.tick, robot.0)
+        Self::messages(self.radio.receive(self.tick, robot.0))
+    }
+
+    /// [`Radio::receive_pending`] for a live robot.
+    pub(crate) fn receive_pending(&mut self, robot: RobotId) -> Vec<Message> {
+        if !self.robots[robot.0 as usize].alive {
+            return Vec::new();
+        }
+        Self::messages(self.radio.receive_pending(self.tick, robot.0))
+    }
+
+    fn messages(deliveries: Vec<Delivery>) -> Vec<Message> {
+        deliveries
             .into_iter()
             .map(|d| Message {
                 from: d.from,
