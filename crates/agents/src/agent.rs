@@ -19,7 +19,7 @@ use mdl_core::{
     WaypointAnswer,
 };
 use mdl_sim::radio::Destination;
-use mdl_sim::{Command, Reading};
+use mdl_sim::{Command, Message, Reading};
 
 use crate::shell::RobotShell;
 use crate::tunnel::{is_tunnel_message, Tunnel};
@@ -184,7 +184,14 @@ impl MappingAgent {
     /// Reads every delivered map message, keeping the newest map of each robot; a damaged tile
     /// keeps that robot's previous content there.
     pub fn listen(&mut self, shell: &mut dyn RobotShell) {
-        for m in shell.receive() {
+        self.hear(shell.receive());
+    }
+
+    /// [`MappingAgent::listen`] to messages in hand. Hearing a list at once or in pieces, in the
+    /// same order, leaves the agent the same: what it keeps of a robot is that robot's newest map
+    /// (patched where a tile was damaged), and that is all fusion needs.
+    pub fn hear(&mut self, messages: Vec<Message>) {
+        for m in messages {
             if is_tunnel_message(&m.payload) {
                 match Tunnel::decode(&m.payload) {
                     Some(t) if t.finder != self.id => {

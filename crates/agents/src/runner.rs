@@ -38,6 +38,27 @@ pub enum EndReason {
     CoverageReached,
 }
 
+/// What a fault did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaultKind {
+    /// The robot died ([`Fault::Kill`]).
+    Killed,
+    /// The robot was declared defective ([`Fault::Exclude`]): every robot drops its data from its
+    /// global map at its next fusion.
+    Excluded,
+}
+
+/// A scheduled fault that took effect, and when. A fault scheduled after the mission ended, a
+/// kill of a robot already dead and a repeated exclusion change nothing and are not reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FaultReport {
+    pub kind: FaultKind,
+    pub robot: u32,
+    /// The tick the runner applied it, before any robot acted in that tick.
+    pub tick: u64,
+}
+
 /// One robot's share of a mission result.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RobotResult {
@@ -64,6 +85,14 @@ pub struct RobotResult {
     /// Where it believed it ended, corrected.
     pub believed_pose: Pose,
     pub finished: bool,
+    /// The tick the robot was killed, if it was: it did nothing from then on, and its maps and log
+    /// are what it had then.
+    #[serde(default)]
+    pub died_at: Option<u64>,
+    /// The tick the robot was declared defective, if it was (its data is left out of every global
+    /// map from each robot's next fusion on, its own included).
+    #[serde(default)]
+    pub excluded_at: Option<u64>,
     /// The true and believed pose over the mission: a sample at tick 0 and at every tick either
     /// changed (for the viewer, the recordings and path plots).
     pub path: Vec<PathSample>,
@@ -91,6 +120,9 @@ impl RobotResult {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MissionResult {
     pub end: EndReason,
+    /// The mission clock when the mission ended: the time limit, or the tick in which it
+    /// completed, reached its coverage cut-off or lost its last robot. The closing exchange round
+    /// (every live robot's final map to every other) takes no time and is not counted.
     pub ticks: u64,
     pub seed: u64,
     pub tdt: String,
@@ -99,6 +131,9 @@ pub struct MissionResult {
     pub radio: RadioCounters,
     /// Every radio event of the mission, in order (the counters' itemised record).
     pub radio_events: Vec<RadioEvent>,
+    /// Every fault that took effect, in the order it did.
+    #[serde(default)]
+    pub faults: Vec<FaultReport>,
 }
 
 impl MissionResult {
@@ -219,6 +254,19 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         })
         .collect();
     let mut dead = vec![false; agents.len()];
+    let mut died_at: Vec<Option<u64>> = vec![None; agents.len()];
+    let mut excluded_at: Vec<Option<u64>> = vec![None; agents.len()];
+    let mut faults: Vec<FaultReport> = Vec::new();
+    // The faults by tick (the scenario's order within a tick), so a tick looks only at its own.
+    let mut schedule: Vec<(u64, &Fault)> = scenario
+        .faults
+        .iter()
+        .map(|f| match *f {
+            Fault::Kill { at, .. } | Fault::Exclude { at, .. } => (at, f),
+        })
+        .collect();
+    schedule.sort_by_key(|&(at, _)| at);
+    let mut next_fault = 0;
     let period = scenario.team.exchange_period;
     // The coverage cut-off scores against the world as it starts (moving obstacles aside).
     let static_truth = sim
@@ -226,16 +274,36 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         .map_err(ScenarioError::Sim)?;
     let end = loop {
         let tick = sim.tick();
-        for f in &scenario.faults {
-            match *f {
-                Fault::Kill { robot, at } if at == tick && !dead[robot as usize] => {
+        while let Some(&(at, fault)) = schedule.get(next_fault) {
+            if at > tick {
+                break;
+            }
+            next_fault += 1;
+            let robot = fault.robot();
+            let r = robot as usize;
+            match *fault {
+                Fault::Kill { .. } if !dead[r] => {
                     sim.kill(RobotId(robot), &truth_access);
-                    dead[robot as usize] = true;
+                    dead[r] = true;
+                    died_at[r] = Some(tick);
+                    faults.push(FaultReport {
+                        kind: FaultKind::Killed,
+                        robot,
+                        tick,
+                    });
                 }
-                Fault::Exclude { robot, at } if at == tick => {
+                Fault::Exclude { .. } => {
                     agents.iter_mut().for_each(|a| a.exclude(robot));
+                    if excluded_at[r].is_none() {
+                        excluded_at[r] = Some(tick);
+                        faults.push(FaultReport {
+                            kind: FaultKind::Excluded,
+                            robot,
+                            tick,
+                        });
+                    }
                 }
-                _ => {}
+                Fault::Kill { .. } => {}
             }
         }
         if dead.iter().all(|&d| d) {
@@ -244,8 +312,18 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         if tick >= scenario.time_limit {
             break EndReason::TimeLimit;
         }
+        let exchange = period > 0 && tick % period == 0;
         for i in 0..agents.len() {
-            if dead[i] || finished[i] {
+            if dead[i] {
+                continue;
+            }
+            if finished[i] {
+                // A finished robot keeps its radio on and keeps the newest map of each robot (what
+                // the closing round fuses), so nothing piles up in its inbox however long the
+                // others go on; it no longer fuses or sends.
+                if exchange {
+                    agents[i].listen(&mut sim.io(RobotId(i as u32)));
+                }
                 continue;
             }
             let mut io = TracedIo {
@@ -256,7 +334,7 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
             if programs[i].step(&mut agents[i], &mut io) == ProgramStatus::Done {
                 finished[i] = true;
             }
-            if period > 0 && tick % period == 0 {
+            if exchange {
                 // Table 6, lines 51–52: read what arrived, fuse, broadcast.
                 agents[i].listen(&mut io);
                 agents[i].fuse();
@@ -289,19 +367,20 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         }
         sim.advance();
     };
+    let ticks = sim.tick();
     if period > 0 {
-        // A last round so every live robot's global map holds every live robot's final map.
+        // A closing round so every live robot's global map holds every live robot's final map.
+        // No program acts any more, so instead of waiting out the latency (a tick of simulation per
+        // tick of latency) every robot hears at once all that is still queued for it: the same
+        // messages in the same order, with the loss and corruption decided when they were sent.
         for (i, a) in agents.iter_mut().enumerate() {
             if !dead[i] {
                 a.share(&mut sim.io(RobotId(i as u32)));
             }
         }
-        for _ in 0..scenario.radio.latency_ticks {
-            sim.advance();
-        }
         for (i, a) in agents.iter_mut().enumerate() {
             if !dead[i] {
-                a.listen(&mut sim.io(RobotId(i as u32)));
+                a.hear(sim.io(RobotId(i as u32)).receive_pending(&truth_access));
                 a.fuse();
             }
         }
@@ -341,6 +420,8 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
                 true_pose: sim.true_pose(RobotId(i as u32), &truth_access),
                 believed_pose: a.pose(),
                 finished: finished[i],
+                died_at: died_at[i],
+                excluded_at: excluded_at[i],
                 spec: a.spec().clone(),
                 raw: a.raw_map().clone(),
                 corrected: a.corrected_map().clone(),
@@ -352,12 +433,13 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         .collect();
     Ok(MissionResult {
         end,
-        ticks: sim.tick(),
+        ticks,
         seed: scenario.seed,
         tdt: scenario.tdt.clone(),
         truth,
         robots,
         radio: sim.radio_counters(),
         radio_events: sim.radio_events(&truth_access).to_vec(),
+        faults,
     })
 }

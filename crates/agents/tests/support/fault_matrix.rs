@@ -1,0 +1,344 @@
+//! The fault matrix: experiment two with three robots (`exp2-3robots-full`) under each fault the
+//! team must survive, and what is checked of every mission. Shared by the test
+//! (`tests/fault_matrix.rs`, a few seeds) and the example that prints the README's table
+//! (`examples/fault_matrix.rs`, 30 seeds).
+//!
+//! Random fault times and robots come from a generator seeded by the mission seed and the cell
+//! (never OS entropy), so a cell and a seed always give the same mission. A time is drawn uniformly
+//! from the ticks the fault-free mission of the same seed ran, so every fault falls inside a mission
+//! (later faults can still miss a mission their earlier ones shortened; the report says so).
+
+#![allow(dead_code)]
+
+use mdl_agents::runner::{free_known_fraction, FaultKind, FaultReport};
+use mdl_agents::scenario::Fault;
+use mdl_agents::{EndReason, MissionResult, Scenario};
+use mdl_sim::radio::{Destination, RadioEventKind};
+
+/// One row of the matrix.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cell {
+    /// No fault: the baseline, and the source of each seed's fault window.
+    None,
+    KillOne,
+    KillTwo,
+    Loss50,
+    Corrupt10,
+    Exclude,
+    /// Radio range 40 in the 100 × 100 world.
+    Range40,
+}
+
+impl Cell {
+    pub const ALL: [Cell; 7] = [
+        Cell::None,
+        Cell::KillOne,
+        Cell::KillTwo,
+        Cell::Loss50,
+        Cell::Corrupt10,
+        Cell::Exclude,
+        Cell::Range40,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Cell::None => "none",
+            Cell::KillOne => "one robot killed at a random time",
+            Cell::KillTwo => "two robots killed at random times",
+            Cell::Loss50 => "50 % radio loss",
+            Cell::Corrupt10 => "10 % corruption",
+            Cell::Exclude => "one robot excluded at a random time",
+            Cell::Range40 => "radio range 40 (world 100 × 100)",
+        }
+    }
+}
+
+/// The fixed seeds of the README's table.
+pub const SEEDS: std::ops::Range<u64> = 400..430;
+
+/// The base mission: `Scenario::paper_experiment_two(3, 2.0, 0.25, "linear", seed)`, which is the
+/// preset `exp2-3robots-full` with its seed set.
+pub fn base(seed: u64) -> Scenario {
+    Scenario::paper_experiment_two(3, 2.0, 0.25, "linear", seed)
+}
+
+/// splitmix64: small, seedable, and the same everywhere.
+struct Draws(u64);
+
+impl Draws {
+    fn new(seed: u64, cell: Cell) -> Self {
+        // A constant of the matrix's own, so these draws share nothing with the mission's streams.
+        Draws(seed ^ 0x6661_756c_745f_6d78 ^ ((cell as u64) << 56))
+    }
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in `[lo, hi)`, `hi > lo` (Lemire's widening multiply; bias < 2⁻⁵⁰ here).
+    fn below(&mut self, lo: u64, hi: u64) -> u64 {
+        lo + ((u128::from(self.next()) * u128::from(hi - lo)) >> 64) as u64
+    }
+}
+
+/// The mission of `cell` for `seed`. `window` is how many ticks the fault-free mission of this seed
+/// ran: fault times are drawn from `[1, window)` (tick 1 at least, so a robot has sent a map).
+pub fn scenario(cell: Cell, seed: u64, window: u64) -> Scenario {
+    let mut s = base(seed);
+    let mut d = Draws::new(seed, cell);
+    let hi = window.max(2);
+    match cell {
+        Cell::None => {}
+        Cell::KillOne => {
+            let robot = d.below(0, 3) as u32;
+            let at = d.below(1, hi);
+            s.faults = vec![Fault::Kill { robot, at }];
+        }
+        Cell::KillTwo => {
+            let first = d.below(0, 3) as u32;
+            let second = (first + 1 + d.below(0, 2) as u32) % 3;
+            let (a, b) = (d.below(1, hi), d.below(1, hi));
+            s.faults = vec![
+                Fault::Kill {
+                    robot: first,
+                    at: a,
+                },
+                Fault::Kill {
+                    robot: second,
+                    at: b,
+                },
+            ];
+        }
+        Cell::Loss50 => s.radio.loss = 0.5,
+        Cell::Corrupt10 => s.radio.corruption = 0.1,
+        Cell::Exclude => {
+            let robot = d.below(0, 3) as u32;
+            let at = d.below(1, hi);
+            s.faults = vec![Fault::Exclude { robot, at }];
+        }
+        Cell::Range40 => s.radio.range = Some(40.0),
+    }
+    s.name = format!("{} — {}", s.name, cell.label());
+    s
+}
+
+/// What one mission of the matrix came to.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub end: EndReason,
+    pub ticks: u64,
+    /// Robots alive at the end and not excluded.
+    pub survivors: Vec<usize>,
+    /// Mean over the survivors of their global map's fraction of the truly free cells known.
+    pub free_known: f64,
+    /// Mean over the survivors of their global map's Cov (Eq. 36; lower is better).
+    pub cov: f64,
+    pub faults: Vec<FaultReport>,
+}
+
+/// Checks everything the matrix promises of one finished mission and sums it up; the error says
+/// what failed.
+pub fn check(s: &Scenario, r: &MissionResult) -> Result<Outcome, String> {
+    let n = r.robots.len();
+    if r.ticks > s.time_limit {
+        return Err(format!(
+            "ran {} ticks past the limit {}",
+            r.ticks, s.time_limit
+        ));
+    }
+
+    // The faults reported are exactly the scheduled ones the mission reached (a kill of a robot
+    // already dead aside), each at its tick, and the robots say so.
+    let mut expected = Vec::new();
+    let mut dead = vec![false; n];
+    let mut scheduled: Vec<&Fault> = s.faults.iter().collect();
+    scheduled.sort_by_key(|f| match f {
+        Fault::Kill { at, .. } | Fault::Exclude { at, .. } => *at,
+    });
+    for f in scheduled {
+        match *f {
+            Fault::Kill { robot, at } if at <= r.ticks && !dead[robot as usize] => {
+                dead[robot as usize] = true;
+                expected.push(FaultReport {
+                    kind: FaultKind::Killed,
+                    robot,
+                    tick: at,
+                });
+            }
+            Fault::Exclude { robot, at } if at <= r.ticks => expected.push(FaultReport {
+                kind: FaultKind::Excluded,
+                robot,
+                tick: at,
+            }),
+            _ => {}
+        }
+    }
+    if r.faults != expected {
+        return Err(format!(
+            "faults reported {:?}, expected {expected:?}",
+            r.faults
+        ));
+    }
+    for (i, x) in r.robots.iter().enumerate() {
+        let killed = r
+            .faults
+            .iter()
+            .find(|f| f.kind == FaultKind::Killed && f.robot as usize == i)
+            .map(|f| f.tick);
+        let excluded = r
+            .faults
+            .iter()
+            .find(|f| f.kind == FaultKind::Excluded && f.robot as usize == i)
+            .map(|f| f.tick);
+        if x.died_at != killed || x.true_pose.alive != killed.is_none() {
+            return Err(format!(
+                "robot {i}: died_at {:?}, alive {}, but killed at {killed:?}",
+                x.died_at, x.true_pose.alive
+            ));
+        }
+        if x.excluded_at != excluded {
+            return Err(format!(
+                "robot {i}: excluded_at {:?}, but excluded at {excluded:?}",
+                x.excluded_at
+            ));
+        }
+    }
+    if r.end == EndReason::AllRobotsDead && r.robots.iter().any(|x| x.died_at.is_none()) {
+        return Err("ended AllRobotsDead with a robot alive".into());
+    }
+
+    check_radio_counters(r)?;
+
+    let survivors: Vec<usize> = (0..n)
+        .filter(|&i| r.robots[i].died_at.is_none() && r.robots[i].excluded_at.is_none())
+        .collect();
+
+    // Nothing a dead robot sent is lost: with a radio that delivers every copy intact, the last
+    // map a robot sent before it died (sent in the tick before, after its last command, so it is
+    // its final local map) reached every other live robot, and every cell it knew is known in each
+    // survivor's global map at the end. The same holds for every live robot's final map after the
+    // closing round. An excluded robot's data is dropped on purpose, so it is not checked.
+    let perfect_radio = s.radio.loss == 0.0 && s.radio.corruption == 0.0 && s.radio.range.is_none();
+    if perfect_radio && s.team.exchange_period == 1 {
+        for (d, x) in r.robots.iter().enumerate() {
+            if x.excluded_at.is_some() {
+                continue;
+            }
+            for &sv in &survivors {
+                let global = &r.robots[sv].global;
+                let missing = x
+                    .corrected
+                    .known()
+                    .iter()
+                    .zip(&global.known)
+                    .filter(|(&k, &g)| k != 0 && g == 0)
+                    .count();
+                if missing > 0 {
+                    return Err(format!(
+                        "{missing} cells robot {d} knew (died at {:?}) are unknown in survivor \
+                         {sv}'s global map",
+                        x.died_at
+                    ));
+                }
+            }
+        }
+    }
+
+    let mean = |f: &dyn Fn(usize) -> f64| {
+        if survivors.is_empty() {
+            f64::NAN
+        } else {
+            survivors.iter().map(|&i| f(i)).sum::<f64>() / survivors.len() as f64
+        }
+    };
+    Ok(Outcome {
+        end: r.end,
+        ticks: r.ticks,
+        free_known: mean(&|i| free_known_fraction(&r.robots[i].global, &r.truth)),
+        cov: mean(&|i| r.robots[i].metrics_global.paper_coverage),
+        survivors,
+        faults: r.faults.clone(),
+    })
+}
+
+/// The radio's counter identity over the whole mission: every copy of every message (one per
+/// robot alive when it was sent, the sender aside, for a broadcast; one for a unicast) is out of
+/// range, lost or delivered — none is left in flight, because the closing round hands over what
+/// live robots still had queued and a robot's death drops what was queued for it. And the counters
+/// are the events, counted.
+pub fn check_radio_counters(r: &MissionResult) -> Result<(), String> {
+    let alive_at = |tick: u64| {
+        r.robots
+            .iter()
+            .filter(|x| x.died_at.is_none_or(|d| d > tick))
+            .count() as u64
+    };
+    let (mut sent, mut copies, mut delivered, mut corrupted, mut lost, mut out_of_range) =
+        (0u64, 0u64, 0u64, 0u64, 0u64, 0u64);
+    for e in &r.radio_events {
+        match e.kind {
+            RadioEventKind::Sent { to, .. } => {
+                sent += 1;
+                copies += match to {
+                    Destination::Broadcast => alive_at(e.tick) - 1,
+                    Destination::Robot(_) => 1,
+                };
+            }
+            RadioEventKind::Delivered { corrupted: c, .. } => {
+                delivered += 1;
+                corrupted += u64::from(c);
+            }
+            RadioEventKind::Lost { .. } => lost += 1,
+            RadioEventKind::OutOfRange { .. } => out_of_range += 1,
+        }
+    }
+    let c = r.radio;
+    let counted = (c.sent, c.delivered, c.corrupted, c.lost, c.out_of_range);
+    if counted != (sent, delivered, corrupted, lost, out_of_range) {
+        return Err(format!(
+            "radio counters {c:?} differ from the events (sent {sent}, delivered {delivered}, \
+             corrupted {corrupted}, lost {lost}, out of range {out_of_range})"
+        ));
+    }
+    if copies != delivered + lost + out_of_range {
+        return Err(format!(
+            "{copies} copies sent but {delivered} delivered + {lost} lost + {out_of_range} out of \
+             range: {} left in flight",
+            copies as i64 - (delivered + lost + out_of_range) as i64
+        ));
+    }
+    Ok(())
+}
+
+/// Mean and the half-width of its two-sided 95 % confidence interval (Student's t), over the
+/// finite values.
+pub fn mean_ci(values: &[f64]) -> (f64, f64, usize) {
+    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    let n = v.len();
+    if n == 0 {
+        return (f64::NAN, f64::NAN, 0);
+    }
+    let mean = v.iter().sum::<f64>() / n as f64;
+    if n == 1 {
+        return (mean, f64::NAN, 1);
+    }
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    (mean, t975(n - 1) * (var / n as f64).sqrt(), n)
+}
+
+/// The 97.5 % quantile of Student's t with `df` degrees of freedom.
+fn t975(df: usize) -> f64 {
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    match df {
+        0 => f64::NAN,
+        1..=30 => T[df - 1],
+        // Within 0.005 of the exact value from here on.
+        _ => 1.960 + 2.4 / df as f64,
+    }
+}
