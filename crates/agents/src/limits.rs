@@ -105,7 +105,8 @@ pub struct MemoryEstimate {
     /// and last-best maps (2 bytes a cell each).
     pub own_maps: u128,
     /// With the map exchange on, each robot's copy of every other robot's newest local map
-    /// (3 bytes a cell each), and one map message per robot on the air.
+    /// (3 bytes a cell each), and every robot's map messages on the air: one per exchange within
+    /// the radio's latency.
     pub received_maps: u128,
     /// Statements, true path and path samples up to the time limit, and the radio's event log
     /// (with the exchange on, a broadcast and a delivery per pair of robots per exchange).
@@ -122,7 +123,12 @@ impl MemoryEstimate {
         MemoryEstimate {
             own_maps: robots * cells * 10,
             received_maps: if exchange {
-                robots * robots.saturating_sub(1) * cells * 3 + robots * cells * 3
+                // A message is shared by its recipients, but each sender has one on the air for
+                // every exchange within the latency.
+                let period = u128::from(scenario.team.exchange_period);
+                let latency = u128::from(scenario.radio.latency_ticks.min(scenario.time_limit));
+                let on_air = robots * (latency / period + 1) * cells * 3;
+                robots * robots.saturating_sub(1) * cells * 3 + on_air
             } else {
                 0
             },

@@ -289,3 +289,19 @@ fn a_hundred_thousand_point_polygon_validates_in_one_sweep() {
         "{e}"
     );
 }
+
+#[test]
+fn messages_on_the_air_for_a_long_latency_count_towards_the_memory_limit() {
+    // Every exchange within the latency leaves a map in the air: with 10⁵ ticks of latency and
+    // an exchange every tick, 10⁵ maps per robot (6 GB for two robots at 10⁴ cells).
+    let base = with(&exp2(), &["time_limit=100000"]).unwrap();
+    let e = refused(&base, &["radio.latency_ticks=100000"]);
+    assert!(e.contains("limits.memory_mib"), "{e}");
+    // The same mission with a short latency, or exchanging rarely, fits.
+    assert!(with(&base, &["radio.latency_ticks=1"]).is_ok());
+    assert!(with(
+        &base,
+        &["radio.latency_ticks=100000", "team.exchange_period=1000"]
+    )
+    .is_ok());
+}
