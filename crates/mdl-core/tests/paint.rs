@@ -521,3 +521,132 @@ proptest! {
         prop_assert_eq!(whole, parts);
     }
 }
+
+/// A robot whose sensors reach 10¹² units: a spec that validates (every value finite), so a
+/// statement from it must paint in time bounded by the grid, not by the range.
+fn far_reaching_robot() -> RobotSpec {
+    let mut spec = RobotSpec::paper_robot();
+    for c in &mut spec.configs {
+        for s in &mut c.sonars {
+            s.max_range = 1e12;
+        }
+        for l in &mut c.lasers {
+            l.max_range = 1e12;
+        }
+        c.contact = Some(mdl_core::ContactMount {
+            width: 1e12,
+            depth: 1e12,
+        });
+    }
+    spec
+}
+
+#[test]
+fn a_laser_without_echo_and_a_huge_range_paints_the_ray_to_the_grid_edge() {
+    // Before the walk was bounded by the grid this took 2·10¹² steps.
+    let far = far_reaching_robot();
+    let mut near = far.clone();
+    near.configs[0].lasers[0].max_range = 1000.0; // well past the 100-unit grid
+    let m = statement(
+        0,
+        20.0,
+        30.0,
+        0.3,
+        ActionReaction::Laser {
+            mount: 0,
+            range: None,
+        },
+    );
+    let far_map = paint_one(&far, m.clone());
+    let near_map = paint_one(&near, m);
+    assert!(far_map.known_cells() > 100);
+    assert_eq!(far_map, near_map);
+}
+
+fn painter_sonars() -> u64 {
+    far_reaching_robot().configs[0].sonars.len() as u64
+}
+
+#[test]
+fn statements_with_extreme_values_paint_without_panicking() {
+    // Every brush, with coordinates, headings, ranges, moves and corrections that are huge,
+    // infinite or NaN: painting ends, paints only within the grid and keeps the band invariants.
+    let painter = Painter::new(&far_reaching_robot()).unwrap();
+    let values = [
+        0.0,
+        37.5,
+        -1.0,
+        1e12,
+        -1e12,
+        1e300,
+        f64::MAX,
+        f64::MIN,
+        f64::MIN_POSITIVE,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+    ];
+    let reactions = |v: f64| {
+        vec![
+            ActionReaction::Laser {
+                mount: 0,
+                range: Some(v),
+            },
+            ActionReaction::Laser {
+                mount: 0,
+                range: None,
+            },
+            ActionReaction::SonarRing {
+                ranges: vec![Some(v), None, Some(v), Some(1.0), None, Some(v), None, None],
+            },
+            ActionReaction::Move {
+                commanded: v,
+                reported: None,
+            },
+            ActionReaction::Move {
+                commanded: 1.0,
+                reported: Some(v),
+            },
+            ActionReaction::Contact { hit: true },
+        ]
+    };
+    let mut map = LocalMap::new(grid()).unwrap();
+    let mut painted = 0;
+    for (k, &v) in values.iter().enumerate() {
+        let w = values[(k * 5 + 3) % values.len()];
+        for ar in reactions(v) {
+            for (x, y, th) in [(v, 50.0, 0.2), (50.0, v, w), (w, v, 1.0), (50.0, 50.0, v)] {
+                let mut m = statement(0, x, y, th, ar.clone());
+                for correction in [
+                    None,
+                    Some(mdl_core::PoseCorrection {
+                        dx: w,
+                        dy: v,
+                        dtheta: w,
+                    }),
+                ] {
+                    m.corfac.reaction = Some(ReactionCorrection {
+                        scale: w,
+                        offset: v,
+                    });
+                    m.corfac.brush = Some(BrushCorrection { max_range: Some(w) });
+                    map.clear();
+                    let stats = painter.paint_statement(&m, correction, &mut map);
+                    painted += stats.painted;
+                    // Whatever was painted stays a valid local map.
+                    LocalMap::from_bands(
+                        *map.spec(),
+                        map.occupancy().to_vec(),
+                        map.known().to_vec(),
+                        map.labels().to_vec(),
+                    )
+                    .unwrap();
+                    // At most each cone and arc of the ring, or the one ray, over the whole grid.
+                    let brushes = 2 * painter_sonars() + 2;
+                    assert!(stats.cells_written <= brushes * grid().cells() as u64);
+                }
+            }
+        }
+    }
+    assert!(painted > 0);
+}
