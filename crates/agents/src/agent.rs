@@ -198,7 +198,7 @@ impl MappingAgent {
                 }
                 continue;
             }
-            let Ok(decoded) = decode(&m.payload) else {
+            let Ok(decoded) = decode(&m.payload, self.corrected.spec()) else {
                 self.counters.messages_unreadable += 1;
                 continue;
             };

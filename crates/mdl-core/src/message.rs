@@ -5,6 +5,12 @@
 //! This module owns the wire format and nothing else: [`encode`] turns a map and a [`MapHeader`] into
 //! bytes, [`decode`] turns bytes back into a [`DecodedMap`].
 //!
+//! A receiver says which grid it expects ([`decode`]'s `grid`): a map is only of use on the
+//! receiver's own grid, and this is what bounds decoding. The tile presence bitmap lets a
+//! message of a few dozen bytes describe a grid of any size (every tile absent), so the bytes
+//! alone cannot bound the map a header asks for; the expected grid does, and a header asking for
+//! any other grid is refused before anything is allocated for it.
+//!
 //! Why a bitmap in tiles (§4.8): a corrupted stretch of an MDL statement stream makes every later
 //! statement meaningless, because their coordinates are relative to positions that may have been
 //! lost. A bitmap has no such dependency, so the map is cut into square tiles, each with its own
@@ -139,6 +145,8 @@ pub enum MessageError {
     NoteTooLong { label: u8, len: usize },
     #[error("the header's grid spec {header:?} is not the map's grid spec {map:?}")]
     SpecMismatch { header: GridSpec, map: GridSpec },
+    #[error("the map message is on grid {found:?}, not on the receiver's grid {expected:?}")]
+    OtherGrid { found: GridSpec, expected: GridSpec },
 }
 
 /// How a grid is cut into tiles. Built only from a validated spec and a nonzero tile size, so that
@@ -398,9 +406,14 @@ fn check_tile(record: &[u8], t: u32, cells: usize) -> Option<(&[u8], &[u8], &[u8
     bands_ok.then_some((b1, b2, b3))
 }
 
-/// Decodes a map message. A bad header is an error; a bad tile is dropped and listed in
-/// [`DecodedMap::dropped_tiles`], its cells left unknown, and the other tiles are used.
-pub fn decode(bytes: &[u8]) -> Result<DecodedMap, MessageError> {
+/// Decodes a map message sent on `grid`, the receiver's own grid. A bad header is an error, and so
+/// is an intact header on another grid ([`MessageError::OtherGrid`]); a bad tile is dropped and
+/// listed in [`DecodedMap::dropped_tiles`], its cells left unknown, and the other tiles are used.
+///
+/// Memory: the decoded map is on `grid`, which the caller already holds a map of; anything else
+/// decoding keeps is borrowed from `bytes` or bounded by them (at most 255 labels whose notes are
+/// read from the message).
+pub fn decode(bytes: &[u8], grid: &GridSpec) -> Result<DecodedMap, MessageError> {
     let mut r = Reader { bytes, pos: 0 };
     let magic = r.array::<4>()?;
     if magic != MAGIC {
@@ -435,6 +448,14 @@ pub fn decode(bytes: &[u8]) -> Result<DecodedMap, MessageError> {
     let computed = crc32fast::hash(bytes.get(..covered).unwrap_or_default());
     if stored != computed {
         return Err(MessageError::HeaderChecksum { stored, computed });
+    }
+    // After the checksum, so that a damaged header reads as damaged, and before the map is
+    // allocated, so that a header cannot make the receiver allocate a grid it did not ask for.
+    if spec != *grid {
+        return Err(MessageError::OtherGrid {
+            found: spec,
+            expected: *grid,
+        });
     }
 
     let mut map = LocalMap::new(spec)?;
@@ -619,6 +640,85 @@ mod tests {
             .all(|&cell| cell == (FREE, 0, 0))
     }
 
+    /// The grid garbage is decoded on: garbage that happened to pass the header checks would have
+    /// to name this grid too.
+    fn garbage_grid() -> GridSpec {
+        GridSpec::new(20, 12, 0.5, 0.0, 0.0).unwrap()
+    }
+
+    /// A header with no labels for `spec` cut into tiles of `tile_size`, with `presence` as its
+    /// tile bitmap, and its checksum: what a sender of that grid would write before its tiles.
+    fn header_bytes(spec: &GridSpec, tile_size: u16, presence: &[u8]) -> Vec<u8> {
+        let mut out = Vec::new();
+        out.extend_from_slice(&MAGIC);
+        out.push(FORMAT_VERSION);
+        out.extend_from_slice(&7u32.to_le_bytes());
+        out.extend_from_slice(&1u32.to_le_bytes());
+        out.extend_from_slice(&0u64.to_le_bytes());
+        out.extend_from_slice(&spec.width.to_le_bytes());
+        out.extend_from_slice(&spec.height.to_le_bytes());
+        for v in [spec.resolution, spec.origin_x, spec.origin_y] {
+            out.extend_from_slice(&v.to_bits().to_le_bytes());
+        }
+        out.extend_from_slice(&tile_size.to_le_bytes());
+        out.push(0);
+        out.extend_from_slice(presence);
+        let crc = crc32fast::hash(&out);
+        out.extend_from_slice(&crc.to_le_bytes());
+        out
+    }
+
+    #[test]
+    fn a_map_on_another_grid_is_refused_by_name() {
+        let spec = GridSpec::new(10, 10, 0.5, 0.0, 0.0).unwrap();
+        let mut map = LocalMap::new(spec).unwrap();
+        map.bands_mut().2[0] = 1;
+        let bytes = encode(&map, &header_for(&map, 4)).unwrap();
+        for other in [
+            GridSpec::new(10, 11, 0.5, 0.0, 0.0).unwrap(),
+            GridSpec::new(10, 10, 0.25, 0.0, 0.0).unwrap(),
+            GridSpec::new(10, 10, 0.5, 0.0, 1.0).unwrap(),
+        ] {
+            let e = decode(&bytes, &other).unwrap_err();
+            assert_eq!(
+                e,
+                MessageError::OtherGrid {
+                    found: spec,
+                    expected: other
+                }
+            );
+            assert!(e.to_string().contains("not on the receiver's grid"), "{e}");
+        }
+        assert_eq!(decode(&bytes, &spec).unwrap().map, map);
+    }
+
+    #[test]
+    fn a_few_dozen_bytes_cannot_ask_for_a_huge_map() {
+        // 16384 × 16384 cells in one tile that is absent: a valid header of 61 bytes for a map of
+        // 2²⁸ cells (805 MB in three bands). It is refused before anything is allocated for it
+        // (tests/message_alloc.rs counts the bytes).
+        let huge = GridSpec::new(16384, 16384, 0.1, 0.0, 0.0).unwrap();
+        assert_eq!(huge.cells() as u64, crate::grid::MAX_CELLS);
+        for presence in [[0u8], [1u8]] {
+            let bytes = header_bytes(&huge, u16::MAX, &presence);
+            assert_eq!(bytes.len(), 61);
+            let small = garbage_grid();
+            // Only the error is compared: a decoded map of this grid would print 805 MB.
+            assert_eq!(
+                decode(&bytes, &small).err(),
+                Some(MessageError::OtherGrid {
+                    found: huge,
+                    expected: small
+                })
+            );
+        }
+        // The same header on a grid the receiver holds decodes (and drops the missing tile).
+        let spec = GridSpec::new(40, 30, 0.1, 0.0, 0.0).unwrap();
+        let decoded = decode(&header_bytes(&spec, u16::MAX, &[1]), &spec).unwrap();
+        assert_eq!(decoded.dropped_tiles, vec![0]);
+        assert_eq!(decoded.map.known_cells(), 0);
+    }
+
     /// A decoded map must keep the band invariants whatever arrived.
     fn assert_invariants(map: &LocalMap) {
         LocalMap::from_bands(
@@ -637,7 +737,7 @@ mod tests {
         let map = painted(spec, &mut rng);
         let header = header_for(&map, 16);
         let bytes = encode(&map, &header).unwrap();
-        let decoded = decode(&bytes).unwrap();
+        let decoded = decode(&bytes, &header.spec).unwrap();
         assert_eq!(decoded.header, header);
         assert_eq!(decoded.map, map);
         assert!(decoded.dropped_tiles.is_empty());
@@ -657,7 +757,7 @@ mod tests {
         // Fixed fields, the tags, one presence byte for 4 × 2 tiles, the header checksum.
         let tags = 1 + (1 + 8) + 1 + (1 + 4) + (1 + 2 + "ramp — mind the gap".len()) + (1 + 2);
         assert_eq!(bytes.len(), 56 + tags + 1 + 4);
-        let decoded = decode(&bytes).unwrap();
+        let decoded = decode(&bytes, &header.spec).unwrap();
         assert_eq!(decoded.map, map);
         assert!(decoded.dropped_tiles.is_empty());
 
@@ -668,7 +768,7 @@ mod tests {
         occupancy[last] = OCCUPIED;
         let one = encode(&map, &header).unwrap();
         assert_eq!(one.len(), bytes.len() + 4 + 3 * (2 * 14) + 4);
-        assert_eq!(decode(&one).unwrap().map, map);
+        assert_eq!(decode(&one, &header.spec).unwrap().map, map);
     }
 
     #[test]
@@ -682,7 +782,7 @@ mod tests {
         let header = header_for(&map, 4);
         let bytes = encode(&map, &header).unwrap();
         assert_eq!(bytes.len(), header_len(&map, &header) + 4 + 3 * 16 + 4);
-        let decoded = decode(&bytes).unwrap();
+        let decoded = decode(&bytes, &header.spec).unwrap();
         assert_eq!(decoded.map, map);
         assert!(decoded.dropped_tiles.is_empty());
     }
@@ -728,7 +828,7 @@ mod tests {
             occupancy[corner] = OCCUPIED;
             labels[corner] = 1;
             let header = header_for(&map, tile_size);
-            let decoded = decode(&encode(&map, &header).unwrap()).unwrap();
+            let decoded = decode(&encode(&map, &header).unwrap(), &spec).unwrap();
             assert_eq!(decoded.map, map, "{width} x {height}, tiles of {tile_size}");
             assert!(decoded.dropped_tiles.is_empty());
         }
@@ -746,7 +846,7 @@ mod tests {
                 let mut bad = bytes.clone();
                 bad[pos] ^= flip;
                 assert!(
-                    decode(&bad).is_err(),
+                    decode(&bad, &spec).is_err(),
                     "flipping {flip:#x} at header byte {pos} went unnoticed"
                 );
             }
@@ -754,7 +854,7 @@ mod tests {
         let mut bad = bytes.clone();
         bad[20] ^= 0x04; // the time stamp: only the checksum can notice
         assert!(matches!(
-            decode(&bad),
+            decode(&bad, &spec),
             Err(MessageError::HeaderChecksum { .. })
         ));
     }
@@ -767,7 +867,7 @@ mod tests {
         let patched = |at: usize, with: &[u8]| {
             let mut b = bytes.clone();
             b[at..at + with.len()].copy_from_slice(with);
-            decode(&b).unwrap_err()
+            decode(&b, &header.spec).unwrap_err()
         };
 
         let e = patched(0, b"MDLX");
@@ -800,7 +900,7 @@ mod tests {
         let e = patched(61, &[0xFF]);
         assert!(matches!(e, MessageError::HeaderChecksum { .. }));
         assert!(e.to_string().contains("checksum mismatch"), "{e}");
-        let e = decode(&bytes[..30]).unwrap_err();
+        let e = decode(&bytes[..30], &header.spec).unwrap_err();
         assert_eq!(
             e,
             MessageError::TruncatedHeader {
@@ -810,11 +910,11 @@ mod tests {
         );
         assert!(e.to_string().contains("truncated"), "{e}");
         assert!(matches!(
-            decode(b"MD"),
+            decode(b"MD", &header.spec),
             Err(MessageError::TruncatedHeader { .. })
         ));
         assert!(matches!(
-            decode(&[]),
+            decode(&[], &header.spec),
             Err(MessageError::TruncatedHeader { .. })
         ));
     }
@@ -829,7 +929,7 @@ mod tests {
         // Label count at 55, kind at 56, length at 57..59, text at 59..61.
         bytes[59] = 0xFF;
         assert_eq!(
-            decode(&bytes).unwrap_err(),
+            decode(&bytes, map.spec()).unwrap_err(),
             MessageError::BadNoteText { label: 1 }
         );
     }
@@ -884,7 +984,7 @@ mod tests {
         let mut swapped = bytes.clone();
         swapped[a.clone()].copy_from_slice(&bytes[b.clone()]);
         swapped[b].copy_from_slice(&bytes[a]);
-        let decoded = decode(&swapped).unwrap();
+        let decoded = decode(&swapped, &spec).unwrap();
         assert_eq!(decoded.dropped_tiles, vec![0, 1]);
         let tiling = Tiling::new(&spec, 4).unwrap();
         assert!(tile_is_unknown(&decoded.map, &tiling, 0));
@@ -912,7 +1012,7 @@ mod tests {
             bad[record.start + at] = value;
             let crc = crc32fast::hash(&bad[record.start..record.end - 4]);
             bad[record.end - 4..record.end].copy_from_slice(&crc.to_le_bytes());
-            let decoded = decode(&bad).unwrap();
+            let decoded = decode(&bad, &header.spec).unwrap();
             assert_eq!(decoded.dropped_tiles, vec![0], "byte +{at} = {value}");
             assert_eq!(decoded.map.known_cells(), 0);
         }
@@ -938,7 +1038,7 @@ mod tests {
                 touched.push(*t);
             }
 
-            let decoded = decode(&bad).unwrap();
+            let decoded = decode(&bad, &header.spec).unwrap();
             assert_invariants(&decoded.map);
             prop_assert_eq!(&decoded.header, &header);
             prop_assert_eq!(&decoded.map.label_table, &map.label_table);
@@ -965,7 +1065,7 @@ mod tests {
             let (map, header) = random_case(seed);
             let bytes = encode(&map, &header).unwrap();
             let cut = cut.index(bytes.len() + 1);
-            let result = decode(&bytes[..cut]);
+            let result = decode(&bytes[..cut], &header.spec);
             if cut < header_len(&map, &header) {
                 let is_truncated = matches!(result, Err(MessageError::TruncatedHeader { .. }));
                 prop_assert!(is_truncated, "cut at {}: {:?}", cut, result);
@@ -994,7 +1094,7 @@ mod tests {
                 // Get past the first two checks so the rest of the header parser sees garbage.
                 bytes.splice(0..bytes.len().min(5), b"MDLM\x01".iter().copied());
             }
-            if let Ok(decoded) = decode(&bytes) {
+            if let Ok(decoded) = decode(&bytes, &garbage_grid()) {
                 assert_invariants(&decoded.map);
             }
         }
@@ -1008,7 +1108,7 @@ mod tests {
             let mut bytes = encode(&map, &header).unwrap();
             bytes.truncate(header_len(&map, &header));
             bytes.extend_from_slice(&garbage);
-            let decoded = decode(&bytes).unwrap();
+            let decoded = decode(&bytes, &header.spec).unwrap();
             assert_invariants(&decoded.map);
             prop_assert_eq!(decoded.dropped_tiles.len(), records(&map, &header).len());
         }
@@ -1023,7 +1123,7 @@ mod tests {
             if rng.percent(50) {
                 bytes.splice(0..len.min(5), b"MDLM\x01".iter().copied());
             }
-            if let Ok(decoded) = decode(&bytes) {
+            if let Ok(decoded) = decode(&bytes, &garbage_grid()) {
                 assert_invariants(&decoded.map);
             }
         }

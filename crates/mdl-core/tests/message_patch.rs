@@ -23,7 +23,7 @@ fn dropped_tiles_keep_the_previous_content() {
     // Flip a byte near the end: inside the last tile's record.
     let k = bytes.len() - 10;
     bytes[k] ^= 0x5a;
-    let decoded = decode(&bytes).unwrap();
+    let decoded = decode(&bytes, &spec).unwrap();
     assert_eq!(decoded.dropped_tiles, vec![3]);
     let patched = decoded.patched_with(&old);
     // Tile 3 is the upper-right 32 × 32: old content there, new content elsewhere.
