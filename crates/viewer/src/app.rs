@@ -483,7 +483,7 @@ impl ViewerApp {
             self.tick_fraction += dt * self.speed;
             let whole = self.tick_fraction.floor();
             self.tick_fraction -= whole;
-            self.tick = (self.tick + whole as u64).min(end);
+            self.tick = self.tick.saturating_add(whole as u64).min(end);
             if self.tick >= end {
                 self.playing = false;
             }

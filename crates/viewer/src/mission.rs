@@ -71,6 +71,33 @@ impl Mission {
     ) -> Result<Mission, String> {
         let tdt = scenario.tdt_kind().map_err(|e| e.to_string())?;
         let grid = scenario.grid().map_err(|e| e.to_string())?;
+        // The viewer looks every cell of the mission's grid up in the truth and in each robot's
+        // global map, so a result (which can come from anywhere a result deserialises from) must
+        // hold them on that grid.
+        let on_grid = |what: &str, spec: &GridSpec, bands: &[usize]| {
+            spec.ensure_same(&grid)
+                .map_err(|e| format!("{source}: {what} is not on the scenario's grid: {e}"))?;
+            match bands.iter().find(|&&len| len != grid.cells()) {
+                Some(len) => Err(format!(
+                    "{source}: {what} has {len} cells, the scenario's grid {}",
+                    grid.cells()
+                )),
+                None => Ok(()),
+            }
+        };
+        on_grid(
+            "the truth",
+            &result.truth.spec,
+            &[result.truth.occupied.len()],
+        )?;
+        for (i, r) in result.robots.iter().enumerate() {
+            let g = &r.global;
+            on_grid(
+                &format!("robot {i}'s global map"),
+                &g.spec,
+                &[g.occupancy.len(), g.known.len()],
+            )?;
+        }
         let robots = result
             .robots
             .into_iter()
@@ -132,5 +159,43 @@ impl Mission {
     /// The believed pose of robot `i` at `tick`.
     pub fn believed_at(&self, i: usize, tick: u64) -> Option<Pose> {
         self.robots.get(i)?.pose_at(tick).map(|p| p.believed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The error of `r` (a mission would print whole maps on failure).
+    fn refused(r: Result<Mission, String>) -> String {
+        match r {
+            Ok(m) => panic!("{} was accepted", m.source),
+            Err(e) => e,
+        }
+    }
+
+    #[test]
+    fn a_result_whose_maps_are_not_on_the_scenario_grid_is_refused() {
+        // A result can be deserialised from anything; the viewer indexes the scenario's grid into
+        // its truth and global maps.
+        let scenario = mdl_agents::preset("exp1-potato").unwrap().unwrap();
+        let result = mdl_agents::run(&scenario).unwrap();
+        Mission::from_result("ok", scenario.clone(), result.clone()).unwrap();
+        let mut smaller = result.clone();
+        smaller.robots[0].global =
+            GlobalMap::new(GridSpec::new(10, 10, 1.0, 0.0, 0.0).unwrap()).unwrap();
+        let err = refused(Mission::from_result("smaller", scenario.clone(), smaller));
+        assert!(
+            err.contains("robot 0's global map is not on the scenario's grid"),
+            "{err}"
+        );
+        let mut short = result.clone();
+        short.robots[0].global.known.pop();
+        let err = refused(Mission::from_result("short", scenario.clone(), short));
+        assert!(err.contains("robot 0's global map has"), "{err}");
+        let mut truth = result;
+        truth.truth.occupied.truncate(3);
+        let err = refused(Mission::from_result("truth", scenario, truth));
+        assert!(err.contains("the truth has 3 cells"), "{err}");
     }
 }

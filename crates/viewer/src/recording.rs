@@ -51,6 +51,18 @@ fn integer(v: &Value, topic: &str, key: &str) -> Result<u64, String> {
         .ok_or_else(|| format!("{topic}: field `{key}` is not a non-negative integer"))
 }
 
+/// Field `key`, a non-negative integer that fits `T` (no silent truncation of a value that does
+/// not).
+fn integer_as<T: TryFrom<u64>>(v: &Value, topic: &str, key: &str) -> Result<T, String> {
+    let n = integer(v, topic, key)?;
+    T::try_from(n).map_err(|_| {
+        format!(
+            "{topic}: field `{key}` is {n}, more than this field can hold ({})",
+            std::any::type_name::<T>()
+        )
+    })
+}
+
 /// The optional field `key`, an `[x, y]` pair of numbers: `None` when absent (older recordings).
 fn point(v: &Value, topic: &str, key: &str) -> Result<Option<[f64; 2]>, String> {
     let Some(p) = v.get(key) else {
@@ -103,8 +115,93 @@ fn robot_topic(topic: &str) -> Option<(usize, &str)> {
     Some((rest[..slash].parse().ok()?, &rest[slash + 1..]))
 }
 
+/// Opcode of an MCAP chunk record.
+const OP_CHUNK: u8 = 0x06;
+
+/// Checks that every record length in `bytes` lies within what holds it: each file record within
+/// the file and, in each uncompressed chunk, each record within the chunk's records. The `mcap`
+/// crate's reader adds and subtracts these lengths unchecked (a length near 2⁶⁴ overflows), so a
+/// file is only handed to it once they are known to fit. Reading stops quietly where the file is
+/// too short to say more (a truncated file); the crate reports that.
+fn check_framing(bytes: &[u8]) -> Result<(), String> {
+    /// One record: opcode, body, and the bytes after it.
+    struct Record<'a> {
+        opcode: u8,
+        body: &'a [u8],
+        after: &'a [u8],
+    }
+    /// The first record of `data`: `None` when fewer than 9 bytes remain, its length when the
+    /// body would run past `data`.
+    fn record(data: &[u8]) -> Option<Result<Record<'_>, u64>> {
+        let (&opcode, rest) = data.split_first()?;
+        let (len, rest) = rest.split_first_chunk::<8>()?;
+        let len = u64::from_le_bytes(*len);
+        Some(
+            usize::try_from(len)
+                .ok()
+                .and_then(|n| rest.split_at_checked(n))
+                .map(|(body, after)| Record {
+                    opcode,
+                    body,
+                    after,
+                })
+                .ok_or(len),
+        )
+    }
+    // Without the magic it is not MCAP at all, which the crate says.
+    let Some(mut rest) = bytes.strip_prefix(mcap::MAGIC) else {
+        return Ok(());
+    };
+    while rest != mcap::MAGIC {
+        let Record {
+            opcode,
+            body,
+            after,
+        } = match record(rest) {
+            None => break,
+            Some(Ok(r)) => r,
+            Some(Err(len)) => {
+                return Err(format!(
+                    "a record of {len} bytes at byte {} runs past the file's end",
+                    bytes.len() - rest.len()
+                ))
+            }
+        };
+        if opcode == OP_CHUNK {
+            // Start and end time, uncompressed size, uncompressed CRC, the compression (a
+            // string), then the records (a byte array).
+            let records = body
+                .get(28..)
+                .and_then(|b| b.split_first_chunk::<4>())
+                .and_then(|(n, b)| b.get(u32::from_le_bytes(*n) as usize..).map(|b| (n, b)))
+                .and_then(|(n, b)| {
+                    let (len, b) = b.split_first_chunk::<8>()?;
+                    let len = usize::try_from(u64::from_le_bytes(*len)).ok()?;
+                    Some((*n == [0; 4], b.get(..len)?))
+                });
+            let at = bytes.len() - rest.len();
+            let Some((uncompressed, mut inner)) = records else {
+                return Err(format!("the chunk at byte {at} is longer than its record"));
+            };
+            while uncompressed && !inner.is_empty() {
+                match record(inner) {
+                    Some(Ok(r)) => inner = r.after,
+                    _ => {
+                        return Err(format!(
+                            "a record in the chunk at byte {at} runs past the chunk's end"
+                        ))
+                    }
+                }
+            }
+        }
+        rest = after;
+    }
+    Ok(())
+}
+
 /// Reads a whole recording. `source` names it in messages.
 pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
+    check_framing(bytes).map_err(|e| format!("{source}: damaged recording: {e}"))?;
     let stream = mcap::MessageStream::new(bytes)
         .map_err(|e| format!("{source} is not an MCAP recording: {e}"))?;
     let mut scenario: Option<Scenario> = None;
@@ -136,11 +233,13 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
                 if field(&v, topic, "event")?.as_str() == Some("delivered") {
                     radio_events.push(RadioEvent {
                         tick: integer(&v, topic, "tick")?,
-                        from: integer(&v, topic, "from")? as u32,
+                        from: integer_as(&v, topic, "from")?,
                         seq: integer(&v, topic, "seq")?,
                         kind: RadioEventKind::Delivered {
-                            to: integer(&v, topic, "to")? as u32,
-                            corrupted: field(&v, topic, "corrupted")?.as_bool().unwrap_or(false),
+                            to: integer_as(&v, topic, "to")?,
+                            corrupted: field(&v, topic, "corrupted")?.as_bool().ok_or_else(
+                                || format!("{topic}: field `corrupted` is not true or false"),
+                            )?,
                         },
                     });
                 }
@@ -161,15 +260,25 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
                         let fixed: FixedPose =
                             serde_json::from_value(field(&v, topic, "fixed")?.clone())
                                 .map_err(|e| format!("{topic}: bad fix: {e}"))?;
-                        r.fixes.push((integer(&v, topic, "at")? as usize, fixed));
+                        r.fixes.push((integer_as(&v, topic, "at")?, fixed));
                     }
                     "pose/true" => {
                         let pose = TruePose {
                             x: number(&v, topic, "x")?,
                             y: number(&v, topic, "y")?,
                             heading: number(&v, topic, "heading")?,
-                            config: ConfigId(integer(&v, topic, "config").unwrap_or(0) as u16),
-                            alive: v.get("alive").and_then(Value::as_bool).unwrap_or(true),
+                            // Both absent from recordings older than reconfiguration and
+                            // deaths: the first configuration, alive.
+                            config: ConfigId(match v.get("config") {
+                                None => 0,
+                                Some(_) => integer_as(&v, topic, "config")?,
+                            }),
+                            alive: match v.get("alive") {
+                                None => true,
+                                Some(a) => a.as_bool().ok_or_else(|| {
+                                    format!("{topic}: field `alive` is not true or false")
+                                })?,
+                            },
                         };
                         r.true_poses.push((integer(&v, topic, "tick")?, pose));
                     }
@@ -214,8 +323,23 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
             scenario.robots.len()
         ));
     }
+    // Channels are paired with the scenario's robots by number, so the numbers must be 0..n.
+    if let Some((k, _)) = robots.iter().enumerate().find(|(k, (i, _))| *k != **i) {
+        return Err(format!(
+            "{source}: the recording has channels of robot {} but none of robot {k}; its \
+             scenario's robots are numbered 0 to {}",
+            robots.keys().nth(k).copied().unwrap_or(k),
+            scenario.robots.len().saturating_sub(1)
+        ));
+    }
     let mut tracks = Vec::new();
     for (i, (entry, (_, mut ch))) in scenario.robots.iter().zip(robots).enumerate() {
+        // The viewer looks cells of the mission's grid up in this map.
+        if let Some(g) = &ch.global {
+            g.spec.ensure_same(&grid_spec).map_err(|e| {
+                format!("{source}: /robot{i}/map/global is not on the scenario's grid: {e}")
+            })?;
+        }
         let spec = entry.robot_spec();
         let painter = Painter::new(&spec).map_err(|e| format!("robot {i}: {e}"))?;
         ch.statements.sort_by_key(|(index, _, _)| *index);
@@ -282,40 +406,30 @@ mod tests {
     use mdl_agents::MissionResult;
     use serde_json::json;
 
-    /// A recording of `exp1-potato` with the channels the reader needs (the scenario, the truth,
-    /// robot 0's statements), each statement's `true_location` what `truth(k, true location)`
-    /// gives, or no such field for `None`.
-    fn recording(
+    /// The channels of a recording of `exp1-potato` that the reader needs (the scenario, the
+    /// truth, robot 0's statements), each statement's `true_location` what `truth(k, true
+    /// location)` gives, or no such field for `None`: (topic, tick, message) in the order written.
+    fn messages(
         truth: impl Fn(usize, [f64; 2]) -> Option<Value>,
-    ) -> (&'static MissionResult, Vec<u8>) {
+    ) -> (&'static MissionResult, Vec<(String, u64, Value)>) {
         static RUN: std::sync::OnceLock<(Scenario, MissionResult)> = std::sync::OnceLock::new();
         let (scenario, result) = RUN.get_or_init(|| {
             let scenario = mdl_agents::preset("exp1-potato").unwrap().unwrap();
             let result = mdl_agents::run(&scenario).unwrap();
             (scenario, result)
         });
-        let mut w = mcap::WriteOptions::new()
-            .compression(None)
-            .create(std::io::Cursor::new(Vec::new()))
-            .unwrap();
-        let schema = w.add_schema("test", "jsonschema", b"{}").unwrap();
         let mut messages = Vec::new();
         messages.push((
-            "/scenario",
+            "/scenario".to_string(),
             0,
             json!({"name": scenario.name, "toml": scenario.to_toml_string()}),
         ));
         let spec = result.truth.spec;
         let data: Vec<u8> = result.truth.occupied.iter().flat_map(|&o| [o, 1]).collect();
         messages.push((
-            "/truth",
+            "/truth".to_string(),
             result.ticks,
-            json!({
-                "column_count": spec.width,
-                "cell_size": {"x": spec.resolution, "y": spec.resolution},
-                "pose": {"position": {"x": spec.origin_x, "y": spec.origin_y, "z": 0.0}},
-                "data": base64::engine::general_purpose::STANDARD.encode(&data),
-            }),
+            grid_message(&spec, &data),
         ));
         let x = &result.robots[0];
         for (k, (m, t)) in x.log.statements().iter().zip(&x.true_locations).enumerate() {
@@ -323,15 +437,35 @@ mod tests {
             if let Some(t) = truth(k, *t) {
                 body["true_location"] = t;
             }
-            messages.push(("/robot0/statements", m.time.0, body));
+            messages.push(("/robot0/statements".to_string(), m.time.0, body));
         }
+        (result, messages)
+    }
+
+    /// A `foxglove.Grid` message as the recorder writes it, of `data` (two bytes a cell).
+    fn grid_message(spec: &GridSpec, data: &[u8]) -> Value {
+        json!({
+            "column_count": spec.width,
+            "cell_size": {"x": spec.resolution, "y": spec.resolution},
+            "pose": {"position": {"x": spec.origin_x, "y": spec.origin_y, "z": 0.0}},
+            "data": base64::engine::general_purpose::STANDARD.encode(data),
+        })
+    }
+
+    /// The MCAP file of `messages`.
+    fn mcap(messages: &[(String, u64, Value)]) -> Vec<u8> {
+        let mut w = mcap::WriteOptions::new()
+            .compression(None)
+            .create(std::io::Cursor::new(Vec::new()))
+            .unwrap();
+        let schema = w.add_schema("test", "jsonschema", b"{}").unwrap();
         let mut channels = BTreeMap::new();
-        for (sequence, (topic, tick, body)) in messages.into_iter().enumerate() {
-            let channel = *channels.entry(topic).or_insert_with(|| {
+        for (sequence, (topic, tick, body)) in messages.iter().enumerate() {
+            let channel = *channels.entry(topic.clone()).or_insert_with(|| {
                 w.add_channel(schema, topic, "json", &BTreeMap::new())
                     .unwrap()
             });
-            let t = tick * NS_PER_TICK;
+            let t = tick.saturating_mul(NS_PER_TICK);
             w.write_to_known_channel(
                 &mcap::records::MessageHeader {
                     channel_id: channel,
@@ -339,12 +473,20 @@ mod tests {
                     log_time: t,
                     publish_time: t,
                 },
-                serde_json::to_string(&body).unwrap().as_bytes(),
+                serde_json::to_string(body).unwrap().as_bytes(),
             )
             .unwrap();
         }
         w.finish().unwrap();
-        (result, w.into_inner().into_inner())
+        w.into_inner().into_inner()
+    }
+
+    /// A recording of `exp1-potato`, as [`messages`] describes.
+    fn recording(
+        truth: impl Fn(usize, [f64; 2]) -> Option<Value>,
+    ) -> (&'static MissionResult, Vec<u8>) {
+        let (result, messages) = messages(truth);
+        (result, mcap(&messages))
     }
 
     #[test]
@@ -386,11 +528,298 @@ mod tests {
             json!(null),
         ] {
             let (_, bytes) = recording(|k, t| Some(if k == 5 { bad.clone() } else { json!(t) }));
-            let err = read("bad.mcap", &bytes).unwrap_err();
+            let err = refused("bad.mcap", &bytes);
             assert!(
                 err.contains("/robot0/statements") && err.contains("`true_location`"),
                 "{bad}: {err}"
             );
         }
+    }
+
+    /// The error reading `bytes` gives (the mission it read would print a whole map on failure).
+    fn refused(source: &str, bytes: &[u8]) -> String {
+        match read(source, bytes) {
+            Ok(_) => panic!("{source} was read"),
+            Err(e) => e,
+        }
+    }
+
+    /// `messages` with `extra` appended.
+    fn with(mut messages: Vec<(String, u64, Value)>, extra: Vec<(&str, u64, Value)>) -> Vec<u8> {
+        messages.extend(extra.into_iter().map(|(t, k, v)| (t.to_string(), k, v)));
+        mcap(&messages)
+    }
+
+    /// A global map message of `spec` with every cell known and free.
+    fn global(spec: &GridSpec) -> Value {
+        grid_message(spec, &vec![[0u8, 1]; spec.cells()].concat())
+    }
+
+    #[test]
+    fn a_global_map_on_the_scenario_grid_is_read() {
+        let (result, messages) = messages(|_, t| Some(json!(t)));
+        let spec = result.truth.spec;
+        let bytes = with(messages, vec![("/robot0/map/global", 9, global(&spec))]);
+        let m = read("global.mcap", &bytes).unwrap();
+        let g = m.robots[0].global_at_end.as_ref().expect("read");
+        assert_eq!(g.spec, m.grid);
+        assert_eq!(g.known_cells(), spec.cells());
+    }
+
+    #[test]
+    fn a_global_map_on_another_grid_is_an_error() {
+        // The viewer shows a hovered cell of the mission's grid in this map: on a smaller or
+        // differently placed grid that cell is another one, or past the map's end (a panic).
+        let (result, messages) = messages(|_, t| Some(json!(t)));
+        let spec = result.truth.spec;
+        let mut narrower = spec;
+        narrower.width -= 1;
+        let mut moved = spec;
+        moved.origin_x += spec.resolution;
+        let mut finer = spec;
+        finer.resolution /= 2.0;
+        for other in [narrower, moved, finer] {
+            let bytes = with(
+                messages.clone(),
+                vec![("/robot0/map/global", 9, global(&other))],
+            );
+            let err = refused("global.mcap", &bytes);
+            assert!(
+                err.contains("/robot0/map/global") && err.contains("not on the scenario's grid"),
+                "{other:?}: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn values_a_field_cannot_hold_are_errors_naming_the_field() {
+        let (_, messages) = messages(|_, t| Some(json!(t)));
+        let event = |from: Value, to: Value, corrupted: Value| {
+            json!({"tick": 3, "event": "delivered", "from": from, "seq": 0, "to": to,
+                   "corrupted": corrupted})
+        };
+        let pose = |config: Value, alive: Value| {
+            json!({"tick": 0, "x": 1.0, "y": 2.0, "heading": 0.0, "config": config,
+                   "alive": alive})
+        };
+        let too_big = json!(1u64 << 32);
+        for (topic, body, key) in [
+            // Were truncated to 1 by `as u32` / `as u16`, or read as false / true.
+            (
+                "/radio/events",
+                event(too_big.clone(), json!(0), json!(false)),
+                "`from`",
+            ),
+            (
+                "/radio/events",
+                event(json!(0), too_big.clone(), json!(false)),
+                "`to`",
+            ),
+            (
+                "/radio/events",
+                event(json!(0), json!(1), json!("yes")),
+                "`corrupted`",
+            ),
+            (
+                "/robot0/pose/true",
+                pose(json!(65536), json!(true)),
+                "`config`",
+            ),
+            (
+                "/robot0/pose/true",
+                pose(json!(-1), json!(true)),
+                "`config`",
+            ),
+            ("/robot0/pose/true", pose(json!(0), json!(1)), "`alive`"),
+        ] {
+            let bytes = with(messages.clone(), vec![(topic, 3, body.clone())]);
+            let err = refused("bad.mcap", &bytes);
+            assert!(err.contains(topic) && err.contains(key), "{body}: {err}");
+        }
+        // Absent, `config` and `alive` keep their defaults (recordings older than them).
+        let bytes = with(
+            messages,
+            vec![(
+                "/robot0/pose/true",
+                0,
+                json!({"tick": 0, "x": 1.0, "y": 2.0, "heading": 0.0}),
+            )],
+        );
+        read("old.mcap", &bytes).unwrap();
+    }
+
+    #[test]
+    fn robot_channels_must_be_numbered_like_the_scenario_robots() {
+        // exp1-potato has one robot: channels of robot 1 alone were paired with it.
+        let (_, messages) = messages(|_, t| Some(json!(t)));
+        let renamed: Vec<_> = messages
+            .into_iter()
+            .map(|(t, k, v)| (t.replace("/robot0/", "/robot1/"), k, v))
+            .collect();
+        let err = refused("renamed.mcap", &mcap(&renamed));
+        assert!(
+            err.contains("robot 1") && err.contains("none of robot 0"),
+            "{err}"
+        );
+    }
+
+    /// splitmix64: deterministic test data without a dependency.
+    struct SplitMix(u64);
+
+    impl SplitMix {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+        fn below(&mut self, n: usize) -> usize {
+            (self.next() % n as u64) as usize
+        }
+    }
+
+    /// Replaces one value somewhere inside `v` (chosen by `rng`) with a hostile one.
+    fn mutate(v: &mut Value, rng: &mut SplitMix) {
+        let hostile = [
+            json!(null),
+            json!(-1),
+            json!(u64::MAX),
+            json!(1u64 << 32),
+            json!(1e308),
+            json!(-1e308),
+            json!(0),
+            json!(""),
+            json!("AAAA"),
+            json!([]),
+            json!({}),
+            json!([1e308, -1e308]),
+        ];
+        let mut at = v;
+        loop {
+            let children = match at {
+                Value::Array(a) if !a.is_empty() => a.len(),
+                Value::Object(o) if !o.is_empty() => o.len(),
+                _ => 0,
+            };
+            // Stop here one time in three, or at a leaf.
+            if children == 0 || rng.below(3) == 0 {
+                break;
+            }
+            let k = rng.below(children);
+            at = match at {
+                Value::Array(a) => &mut a[k],
+                Value::Object(o) => o.values_mut().nth(k).unwrap(),
+                _ => unreachable!(),
+            };
+        }
+        *at = hostile[rng.below(hostile.len())].clone();
+    }
+
+    #[test]
+    fn mutated_recordings_are_read_or_refused_never_a_panic() {
+        // Structure-aware: one value of one message replaced (so most files still parse as MCAP
+        // and JSON and reach the reader's own checks), then bytes flipped or cut off.
+        let (result, mut base) = messages(|_, t| Some(json!(t)));
+        base.push(("/robot0/map/global".into(), 9, global(&result.truth.spec)));
+        base.push((
+            "/robot0/fixes".into(),
+            9,
+            json!({"at": 3, "fixed": {"x": 20.0, "y": 20.0}}),
+        ));
+        base.push((
+            "/robot0/pose/true".into(),
+            0,
+            json!({"tick": 0, "x": 1.0, "y": 2.0, "heading": 0.0, "config": 0, "alive": true}),
+        ));
+        base.push((
+            "/radio/events".into(),
+            1,
+            json!({"tick": 1, "event": "delivered", "from": 0, "seq": 0, "to": 0,
+                   "corrupted": false}),
+        ));
+        // The scenario's own keys are the scenario validation's to bound; the TOML text is kept.
+        let mutable: Vec<usize> = (1..base.len()).collect();
+        let mut rng = SplitMix(14);
+        let (mut read_ok, mut refused) = (0, 0);
+        for case in 0..400 {
+            let mut messages = base.clone();
+            for _ in 0..1 + rng.below(3) {
+                let k = mutable[rng.below(mutable.len())];
+                mutate(&mut messages[k].2, &mut rng);
+            }
+            let mut bytes = mcap(&messages);
+            match case % 4 {
+                1 => {
+                    for _ in 0..1 + rng.below(8) {
+                        let i = rng.below(bytes.len());
+                        bytes[i] ^= 1 << rng.below(8);
+                    }
+                }
+                2 => bytes.truncate(rng.below(bytes.len())),
+                3 => {
+                    // A length, count or offset field made huge: mostly in the first or last
+                    // kilobyte, where MCAP keeps its header, chunk, schema, channel, summary and
+                    // footer records, else anywhere (message record headers).
+                    let n = bytes.len();
+                    let i = match rng.below(3) {
+                        0 => rng.below(1024.min(n - 8)),
+                        1 => n - 8 - rng.below(1024.min(n - 8)),
+                        _ => rng.below(n - 8),
+                    };
+                    let v = [u64::MAX, 1 << 40, u64::from(u32::MAX), rng.next()][rng.below(4)];
+                    bytes[i..i + 8].copy_from_slice(&v.to_le_bytes());
+                }
+                _ => {}
+            }
+            match read("mutated.mcap", &bytes) {
+                Ok(_) => read_ok += 1,
+                Err(e) => {
+                    assert!(!e.is_empty());
+                    refused += 1;
+                }
+            }
+        }
+        assert!(
+            read_ok > 0 && refused > 100,
+            "{read_ok} read, {refused} refused"
+        );
+    }
+
+    /// Byte offsets of the first chunk record and of the first record inside it.
+    fn first_chunk(bytes: &[u8]) -> (usize, usize) {
+        let mut at = mcap::MAGIC.len();
+        loop {
+            let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+            if bytes[at] == OP_CHUNK {
+                let body = at + 9;
+                let compression =
+                    u32::from_le_bytes(bytes[body + 28..body + 32].try_into().unwrap());
+                return (at, body + 32 + compression as usize + 8);
+            }
+            at += 9 + len;
+        }
+    }
+
+    #[test]
+    fn record_lengths_past_their_chunk_or_file_are_errors() {
+        // The mcap crate's reader added and subtracted these unchecked: a debug build panicked
+        // ("attempt to add with overflow" in its linear reader), a release build read on from
+        // wrapped offsets.
+        let (_, bytes) = recording(|_, t| Some(json!(t)));
+        let (chunk, inner) = first_chunk(&bytes);
+        let patch = |at: usize, len: u64| {
+            let mut bad = bytes.clone();
+            bad[at + 1..at + 9].copy_from_slice(&len.to_le_bytes());
+            refused("bad.mcap", &bad)
+        };
+        for len in [u64::MAX, u64::MAX - 8, 1 << 40, bytes.len() as u64 - 100] {
+            let err = patch(inner, len);
+            assert!(err.contains("runs past the chunk's end"), "{len}: {err}");
+            let err = patch(chunk, len);
+            assert!(err.contains("damaged recording"), "{len}: {err}");
+        }
+        let err = patch(mcap::MAGIC.len(), u64::MAX);
+        assert!(err.contains("runs past the file's end"), "{err}");
     }
 }
