@@ -426,7 +426,8 @@ impl<'a> Canvas<'a> {
                 t1 = t1.min(a.max(b));
             }
         }
-        if !(t0 <= t1) {
+        // Both are finite or infinite, never NaN: every input is finite and no divisor is 0.
+        if t0 > t1 {
             return None;
         }
         let cell = |axis: usize| -> Option<i64> {
