@@ -118,20 +118,95 @@ impl MissionResult {
 
     /// Re-corrects every robot's log with another TDT (the same raw record), repaints and rescores
     /// the corrected maps. The raw maps do not change.
+    ///
+    /// A result can be deserialised from anything its types allow, so every part this reads is
+    /// checked first and a part that does not fit is an error naming it; on an error the result is
+    /// left as it was.
     pub fn recorrect(&mut self, tdt: &TdtKind) -> Result<(), ScenarioError> {
-        for r in &mut self.robots {
-            let painter = Painter::new(&r.spec).expect("specs were validated with the scenario");
-            r.log.reapply(tdt).map_err(|e| ScenarioError::Invalid {
-                field: "tdt".into(),
-                value: tdt.name().to_string(),
-                why: e.to_string(),
+        let invalid = |field: String, value: String, why: String| ScenarioError::Invalid {
+            field,
+            value,
+            why,
+        };
+        let grid = self.truth.spec;
+        grid.validate()
+            .map_err(|e| invalid("truth.spec".into(), format!("{grid:?}"), e.to_string()))?;
+        // Before any map is allocated on the truth's grid, so the allocation is one the truth's
+        // own data justifies.
+        if self.truth.occupied.len() != grid.cells() {
+            return Err(invalid(
+                "truth.occupied".into(),
+                format!("{} cells", self.truth.occupied.len()),
+                format!("the truth grid {grid:?} has {} cells", grid.cells()),
+            ));
+        }
+        let mut fresh = Vec::with_capacity(self.robots.len());
+        for (i, r) in self.robots.iter().enumerate() {
+            let painter = Painter::new(&r.spec).map_err(|e| {
+                invalid(
+                    format!("robots[{i}].spec"),
+                    "the robot spec".into(),
+                    e.to_string(),
+                )
             })?;
-            painter.paint_log(&r.log, PaintMode::Corrected, &mut r.corrected);
-            r.metrics_corrected =
-                MapMetrics::compute(r.corrected.view(), &self.truth).expect("same grid");
-            r.position_error_corrected =
-                position_error(&r.log, &r.true_locations, PaintMode::Corrected)
-                    .expect("one true location per statement");
+            if r.corrected.spec() != &grid {
+                return Err(invalid(
+                    format!("robots[{i}].corrected.spec"),
+                    format!("{:?}", r.corrected.spec()),
+                    format!("not the truth's grid {grid:?}"),
+                ));
+            }
+            // The log is rebuilt through its checked API (what `MdlLog::reapply` does, statement
+            // by statement), so statements and registry points that never went through it are
+            // refused instead of indexing past the log.
+            let log_error = |e: mdl_core::log::LogError| match e {
+                mdl_core::log::LogError::Tdt { .. } => {
+                    invalid("tdt".into(), tdt.name().to_string(), e.to_string())
+                }
+                e => invalid(format!("robots[{i}].log"), "the log".into(), e.to_string()),
+            };
+            let mut log = MdlLog::new();
+            let mut points = r.log.registry_points().iter().peekable();
+            for (k, m) in r.log.statements().iter().enumerate() {
+                let mut m = m.clone();
+                m.corfac.pose = None;
+                log.append(m).map_err(log_error)?;
+                while let Some(p) = points.next_if(|p| p.at == k) {
+                    log.apply_fix(p.at, p.fixed, tdt).map_err(log_error)?;
+                }
+            }
+            if let Some(p) = points.next() {
+                return Err(invalid(
+                    format!("robots[{i}].log"),
+                    format!("a registry point at statement {}", p.at),
+                    format!(
+                        "registry points must be in statement order and within the log's {} \
+                         statements",
+                        r.log.len()
+                    ),
+                ));
+            }
+            let mut corrected = LocalMap::new(grid)
+                .map_err(|e| invalid("truth.spec".into(), format!("{grid:?}"), e.to_string()))?;
+            corrected.label_table = r.corrected.label_table.clone();
+            painter.paint_log(&log, PaintMode::Corrected, &mut corrected);
+            let metrics = MapMetrics::compute(corrected.view(), &self.truth)
+                .map_err(|e| invalid("truth".into(), format!("{grid:?}"), e.to_string()))?;
+            let position_error = position_error(&log, &r.true_locations, PaintMode::Corrected)
+                .map_err(|e| {
+                    invalid(
+                        format!("robots[{i}].true_locations"),
+                        format!("{} entries", r.true_locations.len()),
+                        e.to_string(),
+                    )
+                })?;
+            fresh.push((log, corrected, metrics, position_error));
+        }
+        for (r, (log, corrected, metrics, position_error)) in self.robots.iter_mut().zip(fresh) {
+            r.log = log;
+            r.corrected = corrected;
+            r.metrics_corrected = metrics;
+            r.position_error_corrected = position_error;
         }
         self.tdt = tdt.name().to_string();
         Ok(())
