@@ -7,11 +7,72 @@
 //! (`0.2`, `4`, `true`, `[50, 8]`, `{ x = 1, y = 2 }`, `"text"`); when it does not parse it is
 //! taken as a bare string (`tdt=stepped`). An integer given where the scenario holds a float
 //! becomes that float.
+//!
+//! The TOML form is TOML's data model, whose integers are 64-bit signed ([`toml::Value`] holds
+//! an `i64`), while a seed is any `u64`: a seed above `i64::MAX` is written as a string of its
+//! decimal digits ([`seed_toml`]), so `--set seed=18446744073709551615` (not a TOML integer, so
+//! taken as a string) and a scenario with that seed go through overrides like any other.
 
 use thiserror::Error;
 use toml::{Table, Value};
 
 use crate::scenario::Scenario;
+
+/// How a scenario's seed is written in TOML (`#[serde(with)]` on [`Scenario::seed`]): an integer
+/// up to `i64::MAX`, the largest TOML integer, and above it a string of its decimal digits, so
+/// every seed `0..=u64::MAX` survives a round trip through [`toml::Value`] (which the overrides
+/// and the Python module edit) and any TOML reader. Reading accepts both forms for any seed, and
+/// a bare integer above `i64::MAX` too (what this crate wrote before, and what toml reads into a
+/// `u64`).
+pub(crate) mod seed_toml {
+    use serde::de::{self, Visitor};
+    use serde::{Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(seed: &u64, s: S) -> Result<S::Ok, S::Error> {
+        if i64::try_from(*seed).is_ok() {
+            s.serialize_u64(*seed)
+        } else {
+            s.serialize_str(&seed.to_string())
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        d.deserialize_any(Seed)
+    }
+
+    struct Seed;
+
+    impl Visitor<'_> for Seed {
+        type Value = u64;
+
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(
+                f,
+                "a seed: an integer from 0 to {} (above {}, the largest TOML integer, it may be \
+                 written as a string of digits)",
+                u64::MAX,
+                i64::MAX
+            )
+        }
+
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<u64, E> {
+            Ok(v)
+        }
+
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<u64, E> {
+            u64::try_from(v).map_err(|_| E::invalid_value(de::Unexpected::Signed(v), &self))
+        }
+
+        fn visit_str<E: de::Error>(self, v: &str) -> Result<u64, E> {
+            // Digits only: `u64::from_str` would also take a sign.
+            v.bytes()
+                .all(|b| b.is_ascii_digit())
+                .then(|| v.parse().ok())
+                .flatten()
+                .ok_or_else(|| E::invalid_value(de::Unexpected::Str(v), &self))
+        }
+    }
+}
 
 /// Why an override was refused. The message has the command line's form (`--set `arg`: why`);
 /// other front ends (Python) build their own from the fields.
@@ -110,10 +171,16 @@ fn set_path(root: &mut Table, o: &Override) -> Result<(), OverrideError> {
     let fail = |at: usize, why: String| -> OverrideError {
         OverrideError::invalid(&o.arg, format!("`{}` {why}", o.path[..=at].join(".")))
     };
+    // `Override`'s fields are public, so a path can be empty though `Override::new` never makes one.
+    let Some((key, _)) = o.path.split_first() else {
+        return Err(OverrideError::invalid(
+            &o.arg,
+            "the key path is empty; expected a dotted key such as errors.movement_error".into(),
+        ));
+    };
     let last = o.path.len() - 1;
     let mut value = o.value.clone();
     let mut slot: &mut Value = {
-        let key = &o.path[0];
         if last == 0 {
             coerce(root.get(key), &mut value);
             root.insert(key.clone(), value);
@@ -169,7 +236,11 @@ fn set_path(root: &mut Table, o: &Override) -> Result<(), OverrideError> {
             }
         };
     }
-    unreachable!("the loop returns at the last part")
+    // The loop returns at the last part; a slot left over would mean the path had none.
+    Err(OverrideError::Internal(format!(
+        "--set `{}`: the key path ended before its last part",
+        o.arg
+    )))
 }
 
 /// An integer given for a float becomes that float.
@@ -244,8 +315,12 @@ mod tests {
     }
 
     fn set(args: &[&str]) -> Result<Scenario, OverrideError> {
+        set_on(&base(), args)
+    }
+
+    fn set_on(s: &Scenario, args: &[&str]) -> Result<Scenario, OverrideError> {
         let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
-        apply(&base(), &parse_all(&args)?)
+        apply(s, &parse_all(&args)?)
     }
 
     #[test]
@@ -321,5 +396,68 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("--set `tdt=cubic` (with"), "{e}");
+    }
+
+    #[test]
+    fn every_seed_goes_through_overrides_and_round_trips() {
+        for seed in [0, 7, i64::MAX as u64, i64::MAX as u64 + 1, u64::MAX] {
+            let mut s = base();
+            s.seed = seed;
+            let text = s.to_toml_string();
+            // Within TOML's integers, a bare integer; above them, a string of the digits.
+            if i64::try_from(seed).is_ok() {
+                assert!(text.contains(&format!("\nseed = {seed}\n")), "{text}");
+            } else {
+                assert!(text.contains(&format!("\nseed = \"{seed}\"\n")), "{text}");
+            }
+            assert_eq!(Scenario::from_toml_str(&text).unwrap(), s);
+            text.parse::<Table>().unwrap();
+            // A scenario of any seed takes overrides (it failed to re-read as TOML), and any
+            // seed can be set (it was taken as a string and refused).
+            assert_eq!(set_on(&s, &["seed=3"]).unwrap().seed, 3);
+            assert_eq!(set(&[&format!("seed={seed}")]).unwrap().seed, seed);
+            assert_eq!(set(&[&format!("seed=\"{seed}\"")]).unwrap().seed, seed);
+        }
+        // A file may write a seed above i64::MAX bare, as this crate once did (toml reads it
+        // into a u64, though not into a toml::Value).
+        let mut s = base();
+        s.seed = u64::MAX;
+        let bare = s.to_toml_string().replace(
+            "seed = \"18446744073709551615\"",
+            "seed = 18446744073709551615",
+        );
+        assert!(bare.contains("seed = 18446744073709551615\n"));
+        assert_eq!(Scenario::from_toml_str(&bare).unwrap().seed, u64::MAX);
+    }
+
+    #[test]
+    fn a_seed_out_of_range_or_not_a_number_is_refused_naming_the_range() {
+        for bad in [
+            "seed=-1",
+            "seed=1.5",
+            "seed=18446744073709551616",
+            "seed=\"+5\"",
+            "seed=\" 5\"",
+            "seed=\"\"",
+            "seed=fast",
+        ] {
+            let e = set(&[bad]).unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("--set `{bad}`")) && e.contains("18446744073709551615"),
+                "{bad}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn an_override_with_an_empty_path_is_refused() {
+        // The fields are public, so this can be built without `Override::new`.
+        let o = Override {
+            arg: "=1".into(),
+            path: Vec::new(),
+            value: Value::Integer(1),
+        };
+        let e = apply(&base(), &[o]).unwrap_err().to_string();
+        assert!(e.contains("--set `=1`") && e.contains("empty"), "{e}");
     }
 }

@@ -163,7 +163,7 @@ impl Default for TeamConfig {
 pub struct Scenario {
     #[serde(default)]
     pub name: String,
-    #[serde(default)]
+    #[serde(default, with = "crate::overrides::seed_toml")]
     pub seed: u64,
     /// Ticks after which the mission stops whatever else happens.
     #[serde(default = "default_time_limit")]
@@ -264,8 +264,14 @@ impl Scenario {
         Ok(s)
     }
 
+    /// The scenario as TOML, which [`Scenario::from_toml_str`] reads back; a seed above
+    /// `i64::MAX` is written as a string (TOML integers are `i64`).
     pub fn to_toml_string(&self) -> String {
-        toml::to_string(self).expect("scenarios serialise")
+        // Every part of a scenario is a table, an array, a string, a number or a boolean, which
+        // toml writes whatever its value, so this does not fail; should a new part ever be one it
+        // cannot write, the text says so and reading it back is refused, rather than a panic.
+        toml::to_string(self)
+            .unwrap_or_else(|e| format!("# this scenario cannot be written as TOML: {e}\n"))
     }
 
     pub fn tdt_kind(&self) -> Result<TdtKind, ScenarioError> {
