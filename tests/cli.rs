@@ -505,8 +505,6 @@ fn the_largest_seed_runs_from_a_file_and_from_seed() {
 }
 
 #[test]
-#[ignore = "needs `--set` to take the whole u64 range of seeds (crates/agents/src/overrides.rs \
-            goes through toml::Value, whose integers are i64); un-ignore once that lands"]
 fn set_seed_takes_the_largest_seed() {
     let a = run_json(&[
         "run",
