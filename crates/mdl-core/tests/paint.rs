@@ -524,18 +524,21 @@ proptest! {
 
 /// A robot whose sensors reach 10¹² units: a spec that validates (every value finite), so a
 /// statement from it must paint in time bounded by the grid, not by the range.
+/// The paper robot with every range and the contact patch as long as a spec allows
+/// ([`mdl_core::bounds::MAX_LENGTH`]): 10⁴ times the 100-unit grid.
 fn far_reaching_robot() -> RobotSpec {
+    let far = mdl_core::bounds::MAX_LENGTH;
     let mut spec = RobotSpec::paper_robot();
     for c in &mut spec.configs {
         for s in &mut c.sonars {
-            s.max_range = 1e12;
+            s.max_range = far;
         }
         for l in &mut c.lasers {
-            l.max_range = 1e12;
+            l.max_range = far;
         }
         c.contact = Some(mdl_core::ContactMount {
-            width: 1e12,
-            depth: 1e12,
+            width: far,
+            depth: far,
         });
     }
     spec
@@ -543,7 +546,8 @@ fn far_reaching_robot() -> RobotSpec {
 
 #[test]
 fn a_laser_without_echo_and_a_huge_range_paints_the_ray_to_the_grid_edge() {
-    // Before the walk was bounded by the grid this took 2·10¹² steps.
+    // Before the walk was bounded by the grid this took 2·10⁶ steps (2·10¹² with a range of
+    // 10¹², which a statement read from a file may still carry).
     let far = far_reaching_robot();
     let mut near = far.clone();
     near.configs[0].lasers[0].max_range = 1000.0; // well past the 100-unit grid
