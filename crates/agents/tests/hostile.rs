@@ -197,7 +197,6 @@ fn a_team_whose_maps_would_not_fit_is_refused_before_the_first_tick() {
         })
         .collect();
     let e = s.validate().unwrap_err().to_string();
-    eprintln!("{e}");
     assert!(
         e.contains("estimated memory") && e.contains("limits.memory_mib = 4096"),
         "{e}"
