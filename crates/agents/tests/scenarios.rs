@@ -2,6 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
+#[path = "support/files.rs"]
+mod files;
+
+use files::toml_files;
 use mdl_agents::Scenario;
 use mdl_sim::world::PaperShape;
 
@@ -9,24 +13,6 @@ fn repo_path(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../..")
         .join(rel)
-}
-
-/// Every `.toml` file under `dir`, recursively, sorted.
-fn toml_files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).unwrap_or_else(|e| panic!("{}: {e}", d.display())) {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|x| x == "toml") {
-                out.push(path);
-            }
-        }
-    }
-    out.sort();
-    out
 }
 
 fn read(path: &Path) -> String {

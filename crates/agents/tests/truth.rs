@@ -2,28 +2,14 @@
 //! asking each cell centre of the world's occupancy in turn, at the scenario's own grid and at
 //! 2, 3 and 4 times finer ones (whose centres fall on other edges and corners).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+#[path = "support/files.rs"]
+mod files;
+
+use files::toml_files;
 use mdl_agents::{presets::PRESETS, Scenario};
 use mdl_core::{GridSpec, TruthGrid};
-
-/// Every `.toml` file under `dir`, recursively, sorted.
-fn toml_files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).unwrap_or_else(|e| panic!("{}: {e}", d.display())) {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|x| x == "toml") {
-                out.push(path);
-            }
-        }
-    }
-    out.sort();
-    out
-}
 
 /// The scenario's truth at its own grid and 2–4 times finer, at the start and the time limit.
 fn check(name: &str, scenario: &Scenario) {

@@ -17,6 +17,7 @@ pub mod message;
 pub mod metrics;
 pub mod paint;
 pub mod spec;
+pub mod splitmix;
 pub mod statement;
 pub mod tdt;
 

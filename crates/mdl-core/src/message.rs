@@ -509,23 +509,11 @@ mod tests {
     use crate::grid::{FREE, OCCUPIED};
     use proptest::prelude::*;
 
-    /// splitmix64: deterministic test data without a dependency.
-    struct SplitMix(u64);
+    use crate::splitmix::SplitMix64 as SplitMix;
 
-    impl SplitMix {
-        fn next(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        fn below(&mut self, n: u64) -> u64 {
-            self.next() % n
-        }
-        fn percent(&mut self, p: u64) -> bool {
-            self.below(100) < p
-        }
+    /// True with probability `p` percent.
+    fn percent(rng: &mut SplitMix, p: u64) -> bool {
+        rng.below(100) < p
     }
 
     fn every_tag() -> LabelTable {
@@ -558,10 +546,10 @@ mod tests {
             for y in y0..(y0 + h).min(spec.height as u64) {
                 for x in x0..(x0 + w).min(spec.width as u64) {
                     let i = spec.index(x as u32, y as u32);
-                    if rng.percent(90) {
+                    if percent(rng, 90) {
                         known[i] = 1;
-                        occupancy[i] = if rng.percent(25) { OCCUPIED } else { FREE };
-                        if rng.percent(10) {
+                        occupancy[i] = if percent(rng, 25) { OCCUPIED } else { FREE };
+                        if percent(rng, 10) {
                             labels[i] = 1 + rng.below(table.tags.len() as u64) as u8;
                         }
                     }
@@ -1119,8 +1107,8 @@ mod tests {
         let mut rng = SplitMix(99);
         for _ in 0..3000 {
             let len = rng.below(700) as usize;
-            let mut bytes: Vec<u8> = (0..len).map(|_| rng.next() as u8).collect();
-            if rng.percent(50) {
+            let mut bytes: Vec<u8> = (0..len).map(|_| rng.next_u64() as u8).collect();
+            if percent(&mut rng, 50) {
                 bytes.splice(0..len.min(5), b"MDLM\x01".iter().copied());
             }
             if let Ok(decoded) = decode(&bytes, &garbage_grid()) {

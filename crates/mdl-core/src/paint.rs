@@ -704,22 +704,7 @@ mod tests {
     use super::*;
     use crate::grid::GridSpec;
 
-    /// splitmix64: deterministic test data without a dependency.
-    struct SplitMix(u64);
-
-    impl SplitMix {
-        fn next(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        /// Uniform in `[lo, hi)`.
-        fn range(&mut self, lo: f64, hi: f64) -> f64 {
-            lo + (hi - lo) * (self.next() >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::splitmix::SplitMix64 as SplitMix;
 
     /// The walk as it was before it was bounded by the grid: from the start cell, for as many
     /// steps as the segment's length allows, whether on the grid or not.
@@ -857,7 +842,7 @@ mod tests {
                 _ => {}
             }
             let theta = match case % 5 {
-                0 => (rng.next() % 8) as f64 * std::f64::consts::FRAC_PI_4,
+                0 => (rng.next_u64() % 8) as f64 * std::f64::consts::FRAC_PI_4,
                 _ => rng.range(-std::f64::consts::PI, std::f64::consts::PI),
             };
             let u = (theta.cos(), theta.sin());

@@ -664,18 +664,15 @@ mod tests {
     }
 
     /// splitmix64: deterministic test data without a dependency.
-    struct SplitMix(u64);
+    /// Test data from mdl-core's splitmix64, drawn as indices.
+    struct SplitMix(mdl_core::splitmix::SplitMix64);
 
     impl SplitMix {
         fn next(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
+            self.0.next_u64()
         }
         fn below(&mut self, n: usize) -> usize {
-            (self.next() % n as u64) as usize
+            self.0.below(n as u64) as usize
         }
     }
 
@@ -740,7 +737,7 @@ mod tests {
         ));
         // The scenario's own keys are the scenario validation's to bound; the TOML text is kept.
         let mutable: Vec<usize> = (1..base.len()).collect();
-        let mut rng = SplitMix(14);
+        let mut rng = SplitMix(mdl_core::splitmix::SplitMix64(14));
         let (mut read_ok, mut refused) = (0, 0);
         for case in 0..400 {
             let mut messages = base.clone();

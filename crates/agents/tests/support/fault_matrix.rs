@@ -13,6 +13,7 @@
 use mdl_agents::runner::{free_known_fraction, FaultKind, FaultReport};
 use mdl_agents::scenario::Fault;
 use mdl_agents::{EndReason, MissionResult, Scenario};
+use mdl_core::splitmix::SplitMix64;
 use mdl_sim::radio::{Destination, RadioEventKind};
 
 /// One row of the matrix.
@@ -62,24 +63,19 @@ pub fn base(seed: u64) -> Scenario {
     Scenario::paper_experiment_two(3, 2.0, 0.25, "linear", seed)
 }
 
-/// splitmix64: small, seedable, and the same everywhere.
-struct Draws(u64);
+/// The matrix's own draws (mdl-core's splitmix64): small, seedable, and the same everywhere.
+struct Draws(SplitMix64);
 
 impl Draws {
     fn new(seed: u64, cell: Cell) -> Self {
         // A constant of the matrix's own, so these draws share nothing with the mission's streams.
-        Draws(seed ^ 0x6661_756c_745f_6d78 ^ ((cell as u64) << 56))
-    }
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+        Draws(SplitMix64(
+            seed ^ 0x6661_756c_745f_6d78 ^ ((cell as u64) << 56),
+        ))
     }
     /// Uniform in `[lo, hi)`, `hi > lo` (Lemire's widening multiply; bias < 2⁻⁵⁰ here).
     fn below(&mut self, lo: u64, hi: u64) -> u64 {
-        lo + ((u128::from(self.next()) * u128::from(hi - lo)) >> 64) as u64
+        lo + ((u128::from(self.0.next_u64()) * u128::from(hi - lo)) >> 64) as u64
     }
 }
 
