@@ -30,3 +30,81 @@ viewer:
 bench:
 	cargo bench --bench painter --bench fusion --bench sim --bench mission
 	cargo bench -p mdl-viewer --bench scrub
+
+# ---- Fuzzing (fuzz/, a workspace of its own; fuzz/README.md) -------------------------------------
+# libFuzzer on the pinned stable toolchain: no cargo-fuzz, no nightly. The fuzz binaries and every
+# crate they link are built with the coverage instrumentation cargo-fuzz would ask rustc for minus
+# the sanitizer (which needs nightly), into a target dir of their own; `--target` keeps the flags
+# off build scripts and proc macros. Each target runs FUZZ_RUNS inputs, starting from the seed
+# corpus fuzz/corpus/<target>/ and growing its corpus in $(FUZZ_DIR)/corpus/<target>/ (not
+# committed); a crash, a hang over FUZZ_TIMEOUT seconds or an input over the memory cap stops it
+# and leaves the input in $(FUZZ_DIR)/artifacts/<target>/.
+FUZZ_TARGETS ?= scenario_run overrides_apply message_decode message_mutate recording_read recording_json paint_statement
+FUZZ_RUNS ?= 1000000
+FUZZ_SHORT_RUNS ?= 2000
+FUZZ_TIMEOUT ?= 10
+FUZZ_RSS_MB ?= 2048
+FUZZ_MALLOC_MB ?= 1024
+FUZZ_ARGS ?=
+RUNS ?= $(FUZZ_RUNS)
+FUZZ_DIR ?= $(or $(CARGO_TARGET_DIR),$(CURDIR)/target)/fuzz
+FUZZ_TRIPLE := $(shell rustc -vV | sed -n 's/^host: //p')
+FUZZ_RUSTFLAGS := -Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 \
+	-Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table \
+	-Cllvm-args=-sanitizer-coverage-trace-compares --cfg fuzzing
+FUZZ_BIN = $(FUZZ_DIR)/$(FUZZ_TRIPLE)/release
+
+.PHONY: fuzz fuzz-build fuzz-run fuzz-instrumented-short fuzz-short fuzz-regressions fuzz-seeds fuzz-lint
+
+fuzz-build:
+	RUSTFLAGS="$(FUZZ_RUSTFLAGS)" cargo build --manifest-path fuzz/Cargo.toml --release \
+		--features libfuzzer --bins --target $(FUZZ_TRIPLE) --target-dir $(FUZZ_DIR)
+
+# `make fuzz` runs every target for FUZZ_RUNS inputs; FUZZ_TARGETS=x picks some.
+fuzz: fuzz-build
+	$(MAKE) fuzz-run RUNS=$(FUZZ_RUNS)
+
+fuzz-run:
+	@set -e; for t in $(FUZZ_TARGETS); do \
+		case $$t in \
+			scenario_run|overrides_apply) dict=-dict=fuzz/dict/scenario.dict ;; \
+			recording_*) dict=-dict=fuzz/dict/recording.dict ;; \
+			*) dict= ;; \
+		esac; \
+		mkdir -p $(FUZZ_DIR)/corpus/$$t $(FUZZ_DIR)/artifacts/$$t; \
+		echo "== fuzz $$t: $(RUNS) inputs"; \
+		$(FUZZ_BIN)/$$t -runs=$(RUNS) -timeout=$(FUZZ_TIMEOUT) -rss_limit_mb=$(FUZZ_RSS_MB) \
+			-malloc_limit_mb=$(FUZZ_MALLOC_MB) -print_final_stats=1 \
+			-artifact_prefix=$(FUZZ_DIR)/artifacts/$$t/ $$dict $(FUZZ_ARGS) \
+			$(FUZZ_DIR)/corpus/$$t fuzz/corpus/$$t; \
+	done
+
+# The instrumented short budget: the same binaries, FUZZ_SHORT_RUNS inputs each.
+fuzz-instrumented-short: fuzz-build
+	$(MAKE) fuzz-run RUNS=$(FUZZ_SHORT_RUNS)
+
+# The short budget in `make test`: no instrumented build (that costs more than five minutes on a
+# fresh two-core machine, fuzz/README.md), but every regression input and every seed plus a fixed
+# set of mutants of them (MDL_FUZZ_SEEDED per target) through the same target functions.
+fuzz-short:
+	cargo test --manifest-path fuzz/Cargo.toml --target-dir $(or $(CARGO_TARGET_DIR),target)
+
+# Only the saved crash inputs (they pass once their bugs are fixed).
+fuzz-regressions:
+	cargo test --manifest-path fuzz/Cargo.toml --target-dir $(or $(CARGO_TARGET_DIR),target) \
+		--test regressions
+
+fuzz-lint:
+	cargo fmt --manifest-path fuzz/Cargo.toml --all -- --check
+	cargo clippy --manifest-path fuzz/Cargo.toml --target-dir $(or $(CARGO_TARGET_DIR),target) \
+		--all-targets -- -D warnings
+
+# Rewrites the seed corpus from the shipped scenarios, a short mission and its recording.
+fuzz-seeds:
+	mkdir -p $(FUZZ_DIR)
+	cargo run --bin mdlsim -- run exp1-rectangle --set time_limit=30 \
+		--record $(FUZZ_DIR)/exp1-rectangle.mcap
+	cargo run --bin mdlsim -- run fuzz/corpus/scenario_run/every-table.toml \
+		--record $(FUZZ_DIR)/every-table.mcap
+	cargo run --manifest-path fuzz/Cargo.toml --target-dir $(or $(CARGO_TARGET_DIR),target) \
+		--bin seeds -- fuzz/corpus $(FUZZ_DIR)/exp1-rectangle.mcap $(FUZZ_DIR)/every-table.mcap

@@ -1,0 +1,9 @@
+//! libFuzzer binary of target `recording_read` (its body: `mdl_fuzz::recording_read`).
+#![no_main]
+
+use mdl_fuzz::alloc::{CappedAlloc, DEFAULT_CAP};
+
+#[global_allocator]
+static ALLOC: CappedAlloc = CappedAlloc::new(DEFAULT_CAP);
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| mdl_fuzz::recording_read(data));
