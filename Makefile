@@ -58,7 +58,8 @@ FUZZ_BIN = $(FUZZ_DIR)/$(FUZZ_TRIPLE)/release
 
 fuzz-build:
 	RUSTFLAGS="$(FUZZ_RUSTFLAGS)" cargo build --manifest-path fuzz/Cargo.toml --release \
-		--features libfuzzer --bins --target $(FUZZ_TRIPLE) --target-dir $(FUZZ_DIR)
+		--features libfuzzer $(foreach t,$(FUZZ_TARGETS),--bin $(t)) --target $(FUZZ_TRIPLE) \
+		--target-dir $(FUZZ_DIR)
 
 # `make fuzz` runs every target for FUZZ_RUNS inputs; FUZZ_TARGETS=x picks some.
 fuzz: fuzz-build

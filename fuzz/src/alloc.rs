@@ -11,9 +11,10 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Live bytes allowed to one input's run: far above what a bounded input needs (a 25,600-cell
-/// mission of four robots peaks under 50 MiB), far below the machine.
-pub const DEFAULT_CAP: usize = 1 << 30;
+/// Live bytes allowed to one input's run: some 25 times what the largest seed of any target needs
+/// (a mission or a recording of the 100 × 100 paper world peaks under 10 MiB of resident memory),
+/// far below the machine. A 100-byte map message asking for a 2^28-cell map crosses it.
+pub const DEFAULT_CAP: usize = 256 << 20;
 
 /// The system allocator with a cap on live bytes.
 pub struct CappedAlloc {

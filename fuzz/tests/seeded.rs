@@ -1,12 +1,12 @@
 //! The short fuzzing budget of `make test`: every seed of `corpus/<target>/` and a fixed number of
 //! inputs made from them by `mdl_fuzz::mutate` (same inputs on every machine) run through each
 //! target, without libFuzzer. `MDL_FUZZ_SEEDED` sets the number of mutants per target (default
-//! 200). A failing input is kept as `<target>-failed` in Cargo's test scratch folder (the message
+//! 1000). A failing input is kept as `<target>-failed` in Cargo's test scratch folder (the message
 //! says where): minimise it with the libFuzzer binary and add it under `regressions/<target>/`.
 
 mod common;
 
-const DEFAULT_MUTANTS: usize = 200;
+const DEFAULT_MUTANTS: usize = 1000;
 
 fn check(target: &str) {
     let mutants = std::env::var("MDL_FUZZ_SEEDED")

@@ -24,7 +24,7 @@ fn write(dir: &Path, target: &str, name: &str, bytes: &[u8]) {
 
 fn random_bytes(seed: u64, len: usize) -> Vec<u8> {
     let mut rng = Rng::new(seed);
-    (0..len).map(|_| rng.next() as u8).collect()
+    (0..len).map(|_| rng.next_u64() as u8).collect()
 }
 
 fn scenarios(dir: &Path) {

@@ -3,12 +3,14 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// How long one replay may take before it counts as a hang. A hang cannot fail a test any other
-/// way; the limit is not a performance requirement: it is a hundred times the fuzzer's per-input
-/// limit of 10 s and some thousand times what any of these inputs takes when it does not hang.
-pub const HANG_LIMIT: Duration = Duration::from_secs(120);
+/// way; the limit is not a performance requirement: it is six times the fuzzer's per-input limit
+/// of 10 s, and thousands of times what any of these inputs takes when it does not hang
+/// (milliseconds).
+pub const HANG_LIMIT: Duration = Duration::from_secs(60);
 
 pub fn crate_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -16,9 +18,13 @@ pub fn crate_dir() -> PathBuf {
 
 /// Runs `replay args…`; `Err` tells how it ended and the end of what it printed.
 pub fn replay(args: &[&str]) -> Result<String, String> {
+    // Tests run on several threads: each call gets files of its own.
+    static CALLS: AtomicUsize = AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, Ordering::Relaxed);
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
-    let out_path = dir.join(format!("replay-{}.out", std::process::id()));
-    let err_path = dir.join(format!("replay-{}.err", std::process::id()));
+    let name = format!("replay-{}-{call}", std::process::id());
+    let out_path = dir.join(format!("{name}.out"));
+    let err_path = dir.join(format!("{name}.err"));
     let mut child = Command::new(env!("CARGO_BIN_EXE_replay"))
         .args(args)
         .env("RUST_BACKTRACE", "0")
@@ -43,15 +49,32 @@ pub fn replay(args: &[&str]) -> Result<String, String> {
     let err = std::fs::read_to_string(&err_path).unwrap_or_default();
     let _ = std::fs::remove_file(&out_path);
     let _ = std::fs::remove_file(&err_path);
-    let tail: Vec<&str> = err.lines().rev().take(12).collect();
-    let tail: Vec<&str> = tail.into_iter().rev().collect();
+    let why = reason(&err);
     match status {
         Some(s) if s.success() => Ok(out),
-        Some(s) => Err(format!("{s}\n{}", tail.join("\n"))),
+        Some(s) => Err(format!("{s}\n{why}")),
         None => Err(format!(
-            "hung: still running after {} s\n{}",
-            HANG_LIMIT.as_secs(),
-            tail.join("\n")
+            "hung: still running after {} s\n{why}",
+            HANG_LIMIT.as_secs()
         )),
     }
+}
+
+/// The lines of `stderr` that say what went wrong: from the panic or allocation failure message
+/// up to the backtrace, or the last few lines when there is neither.
+fn reason(stderr: &str) -> String {
+    let lines: Vec<&str> = stderr.lines().collect();
+    let start = lines
+        .iter()
+        .position(|l| l.contains("panicked at") || l.starts_with("memory allocation of"));
+    let picked: Vec<&str> = match start {
+        Some(i) => lines[i..]
+            .iter()
+            .take_while(|l| !l.starts_with("stack backtrace:") && !l.starts_with("note: "))
+            .take(8)
+            .copied()
+            .collect(),
+        None => lines[lines.len().saturating_sub(8)..].to_vec(),
+    };
+    picked.join("\n")
 }
