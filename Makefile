@@ -1,7 +1,7 @@
 # `make test` is the README's test command and what CI runs: everything a fresh machine needs.
 .PHONY: test fmt lint wasm unit python viewer bench
 
-test: fmt lint wasm unit python viewer
+test: fmt lint fuzz-lint wasm unit fuzz-short python viewer
 
 fmt:
 	cargo fmt --all -- --check

@@ -30,7 +30,7 @@ fn check_decoded(d: &DecodedMap) {
         d.dropped_tiles
     );
     let again = encode(&d.map, &d.header).expect("a decoded map encodes again");
-    let back = decode(&again).expect("a re-encoded map decodes");
+    let back = decode(&again, &d.header.spec).expect("a re-encoded map decodes");
     assert!(back.dropped_tiles.is_empty(), "re-encoded map lost tiles");
     assert_same(&back.map, &d.map, "re-encoded");
 }
@@ -49,12 +49,42 @@ fn assert_same(a: &LocalMap, b: &LocalMap, what: &str) {
     );
 }
 
-/// Target `message_decode`: the bytes as a map message.
+/// The grid of the robot receiving `data`: the grid its header names when that grid is small
+/// (a receiver on the same grid, so the tiles are decoded), else a 100 × 100 mission grid (a
+/// receiver on another grid, which must refuse the message before allocating for it).
+fn receiver_grid(data: &[u8]) -> GridSpec {
+    // The header's grid follows the magic (4), format (1), robot (4), version (4) and time (8).
+    let field = |at: usize, n: usize| data.get(at..at + n);
+    let u32_at = |at| field(at, 4).map(|b| u32::from_le_bytes(b.try_into().unwrap()));
+    let f64_at = |at| field(at, 8).map(|b| f64::from_le_bytes(b.try_into().unwrap()));
+    let named = (|| {
+        Some(GridSpec {
+            width: u32_at(21)?,
+            height: u32_at(25)?,
+            resolution: f64_at(29)?,
+            origin_x: f64_at(37)?,
+            origin_y: f64_at(45)?,
+        })
+    })();
+    match named {
+        Some(g) if u64::from(g.width) * u64::from(g.height) <= 1 << 16 => g,
+        _ => GridSpec {
+            width: 100,
+            height: 100,
+            resolution: 1.0,
+            origin_x: 0.0,
+            origin_y: 0.0,
+        },
+    }
+}
+
+/// Target `message_decode`: the bytes as a map message, decoded by a receiver on the grid the
+/// header names if it is small, else on a mission grid.
 pub fn message_decode(data: &[u8]) {
     if data.len() > MAX_BYTES {
         return;
     }
-    match decode(data) {
+    match decode(data, &receiver_grid(data)) {
         Ok(d) => {
             check_decoded(&d);
             let previous = LocalMap::new(d.header.spec).expect("the header's grid is valid");
@@ -194,7 +224,7 @@ pub fn message_mutate(data: &[u8]) {
         return;
     };
     let bytes = encode(&map, &header).expect("a valid map encodes");
-    let clean = decode(&bytes).expect("an undamaged message decodes");
+    let clean = decode(&bytes, map.spec()).expect("an undamaged message decodes");
     assert!(
         clean.dropped_tiles.is_empty(),
         "undamaged message lost tiles"
@@ -212,7 +242,7 @@ pub fn message_mutate(data: &[u8]) {
         };
         d.apply(&mut damaged);
     }
-    if let Ok(d) = decode(&damaged) {
+    if let Ok(d) = decode(&damaged, map.spec()) {
         check_decoded(&d);
         // The receiver fills the dropped tiles from the last map of the same sender.
         let patched = d.patched_with(&map);

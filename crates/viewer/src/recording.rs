@@ -123,6 +123,83 @@ const OP_CHUNK: u8 = 0x06;
 /// crate's reader adds and subtracts these lengths unchecked (a length near 2⁶⁴ overflows), so a
 /// file is only handed to it once they are known to fit. Reading stops quietly where the file is
 /// too short to say more (a truncated file); the crate reports that.
+/// One field of a record's body, as far as its length goes.
+#[derive(Clone, Copy)]
+enum Field {
+    /// A fixed number of bytes.
+    Fixed(usize),
+    /// A u32 length, then that many bytes (a string, a byte array or a map of fixed entries).
+    Prefixed32,
+    /// A u64 length, then that many bytes.
+    Prefixed64,
+    /// A u32 byte length, then string–string pairs, each string u32-prefixed.
+    StringMap,
+}
+
+/// The fields of each record the reader may parse, up to the last length prefix (MCAP
+/// specification, records by opcode). The `mcap` crate allocates a string or byte array of the
+/// declared length before checking the record holds it, so a 27-byte file could ask for 1.7 GB.
+fn layout(opcode: u8) -> &'static [Field] {
+    use Field::*;
+    match opcode {
+        0x01 => &[Prefixed32, Prefixed32],
+        0x03 => &[Fixed(2), Prefixed32, Prefixed32, Prefixed32],
+        0x04 => &[Fixed(4), Prefixed32, Prefixed32, StringMap],
+        0x06 => &[Fixed(28), Prefixed32, Prefixed64],
+        0x07 => &[Fixed(2), Prefixed32],
+        0x08 => &[Fixed(32), Prefixed32, Fixed(8), Prefixed32],
+        0x09 => &[Fixed(16), Prefixed32, Prefixed32, Prefixed64],
+        0x0A => &[Fixed(40), Prefixed32, Prefixed32],
+        0x0B => &[Fixed(42), Prefixed32],
+        0x0C => &[Prefixed32, StringMap],
+        0x0D => &[Fixed(16), Prefixed32],
+        _ => &[],
+    }
+}
+
+/// Whether every length prefix in `body` stays within it. A body too short for a fixed field
+/// passes: the crate reports that itself, without allocating.
+fn lengths_fit(mut body: &[u8], fields: &[Field]) -> bool {
+    /// The bytes after a `width`-byte length prefix and what it covers: `None` if they do not
+    /// fit, `Some(None)` if the prefix itself is cut off.
+    fn prefixed(body: &[u8], width: usize) -> Option<Option<(&[u8], &[u8])>> {
+        let Some((len, rest)) = body.split_at_checked(width) else {
+            return Some(None);
+        };
+        let mut n = [0u8; 8];
+        n[..width].copy_from_slice(len);
+        let n = usize::try_from(u64::from_le_bytes(n)).ok()?;
+        rest.split_at_checked(n).map(Some)
+    }
+    for field in fields {
+        let step = match field {
+            Field::Fixed(n) => Some(body.get(*n..).map(|rest| (&[][..], rest))),
+            Field::Prefixed32 => prefixed(body, 4),
+            Field::Prefixed64 => prefixed(body, 8),
+            Field::StringMap => match prefixed(body, 4) {
+                Some(Some((mut map, rest))) => {
+                    // Keys and values alike: each string within the map.
+                    let mut fits = true;
+                    while fits && !map.is_empty() {
+                        match prefixed(map, 4) {
+                            Some(Some((_, after))) => map = after,
+                            _ => fits = false,
+                        }
+                    }
+                    fits.then_some(Some((&[][..], rest)))
+                }
+                other => other,
+            },
+        };
+        match step {
+            None => return false,
+            Some(None) => return true,
+            Some(Some((_, rest))) => body = rest,
+        }
+    }
+    true
+}
+
 fn check_framing(bytes: &[u8]) -> Result<(), String> {
     /// One record: opcode, body, and the bytes after it.
     struct Record<'a> {
@@ -167,6 +244,12 @@ fn check_framing(bytes: &[u8]) -> Result<(), String> {
                 ))
             }
         };
+        if !lengths_fit(body, layout(opcode)) {
+            return Err(format!(
+                "a record (opcode {opcode:#04x}) at byte {} declares a field longer than itself",
+                bytes.len() - rest.len()
+            ));
+        }
         if opcode == OP_CHUNK {
             // Start and end time, uncompressed size, uncompressed CRC, the compression (a
             // string), then the records (a byte array).
@@ -185,10 +268,11 @@ fn check_framing(bytes: &[u8]) -> Result<(), String> {
             };
             while uncompressed && !inner.is_empty() {
                 match record(inner) {
-                    Some(Ok(r)) => inner = r.after,
+                    Some(Ok(r)) if lengths_fit(r.body, layout(r.opcode)) => inner = r.after,
                     _ => {
                         return Err(format!(
-                            "a record in the chunk at byte {at} runs past the chunk's end"
+                            "a record in the chunk at byte {at} runs past the chunk's end or \
+                             declares a field longer than itself"
                         ))
                     }
                 }
@@ -403,6 +487,38 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_string_longer_than_its_record_is_refused_before_the_reader_allocates_it() {
+        // Found by fuzzing: 27 bytes whose header record declares a 1.7 GB profile string,
+        // which the mcap crate allocated before checking the record holds it.
+        let file =
+            include_bytes!("../../../fuzz/regressions/recording_read/mcap-string-length-alloc");
+        let e = read("fuzzed", file).err().expect("refused");
+        assert!(e.contains("declares a field longer than itself"), "{e}");
+    }
+
+    #[test]
+    fn record_lengths_fit_their_fields() {
+        use Field::*;
+        let string = |s: &str| [&(s.len() as u32).to_le_bytes()[..], s.as_bytes()].concat();
+        let body = [string("ros1"), string("mdlsim")].concat();
+        assert!(lengths_fit(&body, layout(0x01)));
+        // A string that claims one byte more than the record holds.
+        let mut long = body.clone();
+        long[body.len() - 10] += 1;
+        assert!(!lengths_fit(&long, &[Prefixed32, Prefixed32]));
+        // A map whose key runs past the map.
+        let map = [
+            &12u32.to_le_bytes()[..],
+            &string("key")[..],
+            &99u32.to_le_bytes()[..],
+        ]
+        .concat();
+        assert!(!lengths_fit(&map, &[StringMap]));
+        // Cut off inside a fixed field: left to the crate, which reports it.
+        assert!(lengths_fit(&[0u8; 3], &[Fixed(4), Prefixed32]));
+    }
     use mdl_agents::MissionResult;
     use serde_json::json;
 
