@@ -494,7 +494,9 @@ mod tests {
         // which the mcap crate allocated before checking the record holds it.
         let file =
             include_bytes!("../../../fuzz/regressions/recording_read/mcap-string-length-alloc");
-        let e = read("fuzzed", file).err().expect("refused");
+        let Err(e) = read("fuzzed", file) else {
+            panic!("the fuzzed file was read")
+        };
         assert!(e.contains("declares a field longer than itself"), "{e}");
     }
 
