@@ -1,10 +1,11 @@
 # `make test` is the README's test command and what CI runs: everything a fresh machine needs.
 .PHONY: test fmt lint wasm unit python viewer bench
 
-test: fmt lint fuzz-lint wasm unit fuzz-short python viewer
+test: fmt lint wasm unit fuzz-short python viewer
 
 fmt:
 	cargo fmt --all -- --check
+	cargo fmt --manifest-path fuzz/Cargo.toml --all -- --check
 
 lint:
 	cargo clippy --workspace --all-targets -- -D warnings
@@ -95,6 +96,8 @@ fuzz-regressions:
 	cargo test --manifest-path fuzz/Cargo.toml --target-dir $(or $(CARGO_TARGET_DIR),target) \
 		--test regressions
 
+# Clippy for the fuzz crate, a workspace of its own: not in `make test`, where it would build the
+# fuzz workspace's dependencies a second time (run it after changing fuzz/).
 fuzz-lint:
 	cargo fmt --manifest-path fuzz/Cargo.toml --all -- --check
 	cargo clippy --manifest-path fuzz/Cargo.toml --target-dir $(or $(CARGO_TARGET_DIR),target) \
