@@ -1,7 +1,7 @@
 # `make test` is the README's test command and what CI runs: everything a fresh machine needs.
 .PHONY: test fmt lint wasm unit python viewer bench
 
-test: fmt lint wasm unit python viewer
+test: fmt lint wasm unit python viewer fuzz-short
 
 fmt:
 	cargo fmt --all -- --check
@@ -37,8 +37,8 @@ bench:
 # the sanitizer (which needs nightly), into a target dir of their own; `--target` keeps the flags
 # off build scripts and proc macros. Each target runs FUZZ_RUNS inputs, starting from the seed
 # corpus fuzz/corpus/<target>/ and growing its corpus in $(FUZZ_DIR)/corpus/<target>/ (not
-# committed); a crash, a hang over FUZZ_TIMEOUT seconds or an input over the memory cap stops it
-# and leaves the input in $(FUZZ_DIR)/artifacts/<target>/.
+# committed); a crash, a hang over FUZZ_TIMEOUT seconds or an input over the memory cap stops that
+# target and leaves the input in $(FUZZ_DIR)/artifacts/<target>/.
 FUZZ_TARGETS ?= scenario_run overrides_apply message_decode message_mutate recording_read recording_json paint_statement
 FUZZ_RUNS ?= 1000000
 FUZZ_SHORT_RUNS ?= 2000
@@ -65,8 +65,9 @@ fuzz-build:
 fuzz: fuzz-build
 	$(MAKE) fuzz-run RUNS=$(FUZZ_RUNS)
 
+# Every target runs even when an earlier one found something; the run fails at the end if any did.
 fuzz-run:
-	@set -e; for t in $(FUZZ_TARGETS); do \
+	@failed=; for t in $(FUZZ_TARGETS); do \
 		case $$t in \
 			scenario_run|overrides_apply) dict=-dict=fuzz/dict/scenario.dict ;; \
 			recording_*) dict=-dict=fuzz/dict/recording.dict ;; \
@@ -77,8 +78,9 @@ fuzz-run:
 		$(FUZZ_BIN)/$$t -runs=$(RUNS) -timeout=$(FUZZ_TIMEOUT) -rss_limit_mb=$(FUZZ_RSS_MB) \
 			-malloc_limit_mb=$(FUZZ_MALLOC_MB) -print_final_stats=1 \
 			-artifact_prefix=$(FUZZ_DIR)/artifacts/$$t/ $$dict $(FUZZ_ARGS) \
-			$(FUZZ_DIR)/corpus/$$t fuzz/corpus/$$t; \
-	done
+			$(FUZZ_DIR)/corpus/$$t fuzz/corpus/$$t || failed="$$failed $$t"; \
+	done; \
+	if [ -n "$$failed" ]; then echo "== findings in:$$failed (inputs in $(FUZZ_DIR)/artifacts/)"; exit 1; fi
 
 # The instrumented short budget: the same binaries, FUZZ_SHORT_RUNS inputs each.
 fuzz-instrumented-short: fuzz-build
@@ -86,7 +88,8 @@ fuzz-instrumented-short: fuzz-build
 
 # The short budget in `make test`: no instrumented build (that costs more than five minutes on a
 # fresh two-core machine, fuzz/README.md), but every regression input and every seed plus a fixed
-# set of mutants of them (MDL_FUZZ_SEEDED per target) through the same target functions.
+# set of mutants of them (MDL_FUZZ_SEEDED per target) through the same target functions. It fails
+# while a saved regression input still fails.
 fuzz-short:
 	cargo test --manifest-path fuzz/Cargo.toml --target-dir $(or $(CARGO_TARGET_DIR),target)
 
