@@ -4,7 +4,8 @@
 //! painter Ψ that turns a log into a three-band local map (Eq. 18), fusion Γ of local maps into a
 //! global map (Eq. 16), the dissertation's coverage metric and better ones (among them the
 //! position error of a log against the robot's true path, which scores a correction itself), and
-//! the tiled, checksummed map messages robots broadcast (§4.8).
+//! the tiled, checksummed map messages robots broadcast (§4.8); also the ranges every scenario
+//! number is held to (`bounds`), which every crate checks its keys against.
 //!
 //! It must never depend on physics, I/O, threads or anything heavier than serde: the simulator, the
 //! agents, the CLI, the viewer (also in wasm32) and the Python module all build on it.
