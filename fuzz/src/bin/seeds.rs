@@ -7,8 +7,6 @@
 //! seeds <corpus folder> <recording.mcap>...
 //! ```
 
-use std::collections::BTreeMap;
-use std::io::Cursor;
 use std::path::Path;
 
 use mdl_agents::{Scenario, PRESETS};
@@ -239,44 +237,16 @@ fn recordings(dir: &Path, recording: &Path) {
     mdl_viewer::recording::read("seed", &bytes).expect("the viewer reads the recording");
     write(dir, "recording_read", &format!("{name}.mcap"), &bytes);
     let all = messages_of(&bytes);
-    // The same messages unchunked and without checksums, so byte mutations reach the JSON.
-    let mut w = mcap::WriteOptions::new()
-        .compression(None)
-        .use_chunks(false)
-        .calculate_chunk_crcs(false)
-        .calculate_data_section_crc(false)
-        .calculate_summary_section_crc(false)
-        .emit_summary_records(false)
-        .emit_summary_offsets(false)
-        .create(Cursor::new(Vec::new()))
-        .expect("mcap writer");
-    let schema = w.add_schema("json", "jsonschema", b"{}").unwrap();
-    let mut channels = BTreeMap::new();
+    // The same messages as lines, and those lines as an MCAP file unchunked and without
+    // checksums (the `recording_json` target's writer), so byte mutations reach the JSON.
     let mut lines = String::new();
-    for (seq, (time, topic, data)) in all.iter().enumerate() {
-        let channel = *channels.entry(topic.clone()).or_insert_with(|| {
-            w.add_channel(schema, topic, "json", &BTreeMap::new())
-                .unwrap()
-        });
-        w.write_to_known_channel(
-            &mcap::records::MessageHeader {
-                channel_id: channel,
-                sequence: seq as u32,
-                log_time: *time,
-                publish_time: *time,
-            },
-            data,
-        )
-        .unwrap();
+    for (time, topic, data) in &all {
         let json = std::str::from_utf8(data).expect("JSON messages");
         lines.push_str(&mdl_fuzz::recording::line(*time, topic, json));
     }
-    w.finish().unwrap();
-    let flat = w.into_inner().into_inner();
+    let flat = mdl_fuzz::recording::mcap_of(&lines).expect("the lines make an MCAP file");
     mdl_viewer::recording::read("seed", &flat).expect("the viewer reads the flat recording");
     write(dir, "recording_read", &format!("{name}-flat.mcap"), &flat);
-    let again = mdl_fuzz::recording::mcap_of(&lines).expect("the lines make an MCAP file");
-    mdl_viewer::recording::read("seed", &again).expect("the viewer reads the lines");
     write(
         dir,
         "recording_json",
