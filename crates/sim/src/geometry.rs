@@ -2,6 +2,7 @@
 //! area, orientation, point-in-polygon, segment crossing, simplicity and rigid transforms. The world
 //! description uses it to validate and rasterise outlines; it holds no physics and no Rapier types.
 
+use crate::rng::mix64;
 use std::cmp::Ordering;
 
 /// A point or vector in world (or shape-local) coordinates.
@@ -418,7 +419,7 @@ impl<'a> Sweep<'a> {
         // treap would need an outline whose own hash lines its edges' priorities up with their
         // vertical order — the chance of that for any outline shrinks exponentially with depth.
         let seed = poly.iter().fold(0x6d64_6c73_696d_u64, |h, p| {
-            splitmix64(splitmix64(h ^ p[0].to_bits()) ^ p[1].to_bits())
+            mix64(mix64(h ^ p[0].to_bits()) ^ p[1].to_bits())
         });
         Sweep {
             poly,
@@ -498,7 +499,7 @@ impl<'a> Sweep<'a> {
     /// new neighbours.
     fn insert(&mut self, s: usize) -> Option<(usize, usize)> {
         let (x, s_far) = self.ends(s);
-        let prio = splitmix64(self.seed ^ (s as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let prio = mix64(self.seed ^ (s as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
         let placed = self.active.find_slot(|t| {
             let (l, r) = self.ends(t);
             match orient(l, r, x) {
@@ -537,14 +538,6 @@ impl<'a> Sweep<'a> {
 
 /// No node.
 const NIL: usize = usize::MAX;
-
-/// SplitMix64's output function: a cheap, well-mixed deterministic hash of a 64-bit word.
-fn splitmix64(x: u64) -> u64 {
-    let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
 
 #[derive(Debug, Clone, Copy)]
 struct TreapNode {
@@ -1361,14 +1354,14 @@ mod tests {
         let mut live: Vec<usize> = Vec::new();
         for e in 0..3000usize {
             let slot = treap.find_slot(|_| -> Result<bool, ()> {
-                coin = splitmix64(coin);
+                coin = mix64(coin);
                 Ok(coin & 1 == 1)
             });
             let (parent, right) = slot.unwrap();
-            let node = treap.attach(e, splitmix64(e as u64 ^ 77), parent, right);
+            let node = treap.attach(e, mix64(e as u64 ^ 77), parent, right);
             live.push(node);
             if e % 3 == 2 {
-                coin = splitmix64(coin);
+                coin = mix64(coin);
                 let victim = live.swap_remove((coin % live.len() as u64) as usize);
                 treap.remove(victim);
             }
