@@ -205,12 +205,13 @@ impl MappingAgent {
                 }
                 continue;
             }
+            // decode refuses a map on any grid but this robot's own.
             let Ok(decoded) = decode(&m.payload, self.corrected.spec()) else {
                 self.counters.messages_unreadable += 1;
                 continue;
             };
             let from = decoded.header.robot;
-            if from == self.id || decoded.header.spec != *self.corrected.spec() {
+            if from == self.id {
                 continue;
             }
             let version = decoded.header.version;
