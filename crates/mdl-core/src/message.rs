@@ -132,7 +132,9 @@ pub enum MessageError {
     )]
     HeaderChecksum { stored: u32, computed: u32 },
     #[error("invalid grid spec in map message header: {0}")]
-    InvalidSpec(#[from] GridError),
+    /// The grid error is part of the message, so it is not also the source (an error chain would
+    /// print it twice).
+    InvalidSpec(GridError),
     #[error("map message tile_size is 0: tiles must be at least 1 cell wide")]
     ZeroTileSize,
     #[error("label {label} in the map message header has unknown tag kind {kind}")]
@@ -147,6 +149,12 @@ pub enum MessageError {
     SpecMismatch { header: GridSpec, map: GridSpec },
     #[error("the map message is on grid {found:?}, not on the receiver's grid {expected:?}")]
     OtherGrid { found: GridSpec, expected: GridSpec },
+}
+
+impl From<GridError> for MessageError {
+    fn from(e: GridError) -> Self {
+        MessageError::InvalidSpec(e)
+    }
 }
 
 /// How a grid is cut into tiles. Built only from a validated spec and a nonzero tile size, so that
