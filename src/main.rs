@@ -304,7 +304,12 @@ fn run(cli: Cli) -> Result<()> {
             if let Some(file) = &record {
                 prepare_file("--record", file)?;
             }
+            // Wall-clock time is read around the mission, never inside it: it only reports the
+            // real-time factor.
+            let started = std::time::Instant::now();
             let r = mdl_agents::run(&s)?;
+            let wall = started.elapsed().as_secs_f64();
+            let real_time_factor = r.duration / wall.max(1e-9);
             if let Some(dir) = &png {
                 write_run_pictures(dir, &r)?;
             }
@@ -334,19 +339,24 @@ fn run(cli: Cli) -> Result<()> {
                     "seed": r.seed,
                     "tdt": r.tdt,
                     "end": r.end,
-                    "ticks": r.ticks,
+                    "duration_s": r.duration,
+                    "wall_s": wall,
+                    "real_time_factor": real_time_factor,
                     "radio": r.radio,
                     "robots": robots,
                 });
                 outln!("{summary}")?;
             } else {
                 outln!(
-                    "{}: seed {}, TDT {}, ended {:?} after {} ticks",
+                    "{}: seed {}, TDT {}, ended {:?} after {:.1} s of simulated time \
+                     ({:.1} s wall, {:.0}× real time)",
                     s.name,
                     r.seed,
                     r.tdt,
                     r.end,
-                    r.ticks
+                    r.duration,
+                    wall,
+                    real_time_factor
                 )?;
                 outln!(
                     "{:<6} {:>12} {:>12} {:>8} {:>9} {:>9} {:>8} {:>7} {:>6}",
@@ -476,11 +486,11 @@ fn export_command(
     let stem = format!("{}-{robot}", map.name());
     let [pgm, yaml, png] = export::write_map(out, &stem, view.spec, &cells, &picture)?;
     outln!(
-        "{}: seed {}, ended {:?} after {} ticks; wrote {}, {} and {}",
+        "{}: seed {}, ended {:?} after {:.1} s; wrote {}, {} and {}",
         s.name,
         r.seed,
         r.end,
-        r.ticks,
+        r.duration,
         pgm.display(),
         yaml.display(),
         png.display()

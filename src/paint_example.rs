@@ -77,7 +77,7 @@ pub fn journey(spec: &RobotSpec, drift: Drift) -> (MdlLog, FixedPose) {
     let (mut tx, mut ty, mut tth) = (px, py, pth); // true
     let mut push = |log: &mut MdlLog, ar: ActionReaction, p: (f64, f64, f64)| {
         t += 1;
-        log.append(Mds::new(Time(t), Position::pose(p.0, p.1, p.2), ar))
+        log.append(Mds::new(Time(t as f64), Position::pose(p.0, p.1, p.2), ar))
             .expect("journey statements are well-formed");
     };
     let scan = |tx: f64, ty: f64, tth: f64| {

@@ -19,9 +19,8 @@ use mdl_core::{
     WaypointAnswer,
 };
 use mdl_sim::radio::Destination;
-use mdl_sim::{Command, Message, Reading};
+use mdl_sim::{Message, Reading};
 
-use crate::shell::RobotShell;
 use crate::tunnel::{is_tunnel_message, Tunnel};
 
 /// A planar pose: position and heading (radians, counter-clockwise from +x).
@@ -143,25 +142,28 @@ impl MappingAgent {
         self.team.received.keys().copied().collect()
     }
 
-    /// Broadcasts the corrected local map as a tiled map message (§4.8, Table 6 line 51).
-    pub fn share(&mut self, shell: &mut dyn RobotShell) {
+    /// The broadcasts of the corrected local map as a tiled map message (§4.8, Table 6 line 51),
+    /// stamped `clock_us` microseconds, and of the tunnels this robot found: what the runner sends.
+    pub fn share(&mut self, clock_us: u64) -> Vec<(Destination, Vec<u8>)> {
+        let mut out = Vec::new();
         self.team.version += 1;
         let header = MapHeader {
             robot: self.id,
             version: self.team.version,
-            time: shell.clock(),
+            time: clock_us,
             spec: *self.corrected.spec(),
             tile_size: DEFAULT_TILE_SIZE,
         };
         if let Ok(bytes) = encode(&self.corrected, &header) {
-            shell.send(Destination::Broadcast, bytes);
+            out.push((Destination::Broadcast, bytes));
             self.counters.maps_sent += 1;
         }
         // The queue is shared by broadcast (§3.3.1); resending the tunnels this robot found with
         // every map lets a robot that lost a copy, or joined late, still learn of them.
         for t in self.team.tunnels.iter().filter(|t| t.finder == self.id) {
-            shell.send(Destination::Broadcast, t.encode());
+            out.push((Destination::Broadcast, t.encode()));
         }
+        out
     }
 
     /// The team's tunnels this agent knows of.
@@ -181,15 +183,10 @@ impl MappingAgent {
         true
     }
 
-    /// Reads every delivered map message, keeping the newest map of each robot; a damaged tile
-    /// keeps that robot's previous content there.
-    pub fn listen(&mut self, shell: &mut dyn RobotShell) {
-        self.hear(shell.receive());
-    }
-
-    /// [`MappingAgent::listen`] to messages in hand. Hearing a list at once or in pieces, in the
-    /// same order, leaves the agent the same: what it keeps of a robot is that robot's newest map
-    /// (patched where a tile was damaged), and that is all fusion needs.
+    /// Reads delivered messages, keeping the newest map of each robot; a damaged tile keeps that
+    /// robot's previous content there. Hearing a list at once or in pieces, in the same order,
+    /// leaves the agent the same: what it keeps of a robot is that robot's newest map (patched
+    /// where a tile was damaged), and that is all fusion needs.
     pub fn hear(&mut self, messages: Vec<Message>) {
         for m in messages {
             if is_tunnel_message(&m.payload) {
@@ -297,12 +294,13 @@ impl MappingAgent {
         self.dead_reckoned
     }
 
-    /// Records a statement taken at `pose`, the pose before the command just carried out.
-    fn record(&mut self, clock: u64, pose: Pose, ar: ActionReaction) -> usize {
+    /// Records a statement taken at `clock` seconds at `pose`, the pose before the command just
+    /// carried out.
+    fn record(&mut self, clock: f64, pose: Pose, ar: ActionReaction) -> usize {
         self.record_at_epoch(clock, pose, ar, self.counters.commands - 1)
     }
 
-    fn record_at_epoch(&mut self, clock: u64, pose: Pose, ar: ActionReaction, epoch: u64) -> usize {
+    fn record_at_epoch(&mut self, clock: f64, pose: Pose, ar: ActionReaction, epoch: u64) -> usize {
         self.pose_epochs.push(epoch);
         let mds = Mds::new(
             Time(clock),
@@ -324,16 +322,19 @@ impl MappingAgent {
         i
     }
 
-    fn run(&mut self, shell: &mut dyn RobotShell, command: Command) -> (u64, Reading) {
+    /// Counts a command given now; the statement it makes is recorded when its reading is in.
+    pub(crate) fn count_command(&mut self) {
         self.counters.commands += 1;
-        let clock = shell.clock();
-        (clock, shell.execute(&command))
     }
 
-    /// Fires the sonar ring; `None` ranges are no echo.
-    pub fn sonar(&mut self, shell: &mut dyn RobotShell) -> Vec<Option<f64>> {
-        let at = self.dead_reckoned;
-        let (clock, reading) = self.run(shell, Command::Sonar);
+    /// A sonar ring fired at `clock` from `at` read `reading`; returns the ranges (`None`: no
+    /// echo).
+    pub(crate) fn note_sonar(
+        &mut self,
+        clock: f64,
+        at: Pose,
+        reading: Reading,
+    ) -> Vec<Option<f64>> {
         self.counters.scans += 1;
         match reading {
             Reading::Sonar { ranges } => {
@@ -350,10 +351,8 @@ impl MappingAgent {
         }
     }
 
-    /// Reads the contact sensor.
-    pub fn contact(&mut self, shell: &mut dyn RobotShell) -> bool {
-        let at = self.dead_reckoned;
-        let (clock, reading) = self.run(shell, Command::Contact);
+    /// The contact sensor read at `clock` from `at`.
+    pub(crate) fn note_contact(&mut self, clock: f64, at: Pose, reading: Reading) -> bool {
         let hit = matches!(reading, Reading::Contact { hit: true });
         if matches!(reading, Reading::Contact { .. }) {
             self.record(clock, at, ActionReaction::Contact { hit });
@@ -361,10 +360,15 @@ impl MappingAgent {
         hit
     }
 
-    /// Drives `distance` ahead; returns what the encoders counted and whether the body bumped.
-    pub fn move_by(&mut self, shell: &mut dyn RobotShell, distance: f64) -> (f64, bool) {
-        let at = self.dead_reckoned;
-        let (clock, reading) = self.run(shell, Command::Move { distance });
+    /// A move of `distance` started at `clock` from `at` and ended at `ended`; returns what the
+    /// encoders counted and whether the body bumped.
+    pub(crate) fn note_move(
+        &mut self,
+        (clock, ended): (f64, f64),
+        at: Pose,
+        distance: f64,
+        reading: Reading,
+    ) -> (f64, bool) {
         self.counters.moves += 1;
         let Reading::Moved {
             reported, bumped, ..
@@ -382,7 +386,8 @@ impl MappingAgent {
         );
         if bumped {
             self.counters.bumps += 1;
-            // The contact sensor fired: record it where the robot believes it stopped.
+            // The contact sensor fired when the body stopped: record it there and then, where the
+            // robot believes it stopped.
             let (s, c) = at.heading.sin_cos();
             let stop = Pose {
                 x: at.x + reported * c,
@@ -391,7 +396,7 @@ impl MappingAgent {
             };
             let after_this_move = self.counters.commands;
             self.record_at_epoch(
-                clock,
+                ended,
                 stop,
                 ActionReaction::Contact { hit: true },
                 after_this_move,
@@ -402,10 +407,14 @@ impl MappingAgent {
         (reported, bumped)
     }
 
-    /// Turns in place; returns the reported angle.
-    pub fn rotate_by(&mut self, shell: &mut dyn RobotShell, angle: f64) -> f64 {
-        let at = self.dead_reckoned;
-        let (clock, reading) = self.run(shell, Command::Rotate { angle });
+    /// A rotation by `angle` started at `clock` from `at`; returns the reported angle.
+    pub(crate) fn note_rotate(
+        &mut self,
+        clock: f64,
+        at: Pose,
+        angle: f64,
+        reading: Reading,
+    ) -> f64 {
         self.counters.rotations += 1;
         let Reading::Rotated { reported, .. } = reading else {
             return 0.0;
@@ -422,14 +431,14 @@ impl MappingAgent {
         reported
     }
 
-    /// Asks for a waypoint; records the query and returns the answer with the index of the
-    /// statement that holds it.
-    pub fn query_waypoint(
+    /// A waypoint query at `clock` from `at`; records it and returns the answer with the index of
+    /// the statement that holds it.
+    pub(crate) fn note_query(
         &mut self,
-        shell: &mut dyn RobotShell,
+        clock: f64,
+        at: Pose,
+        reading: Reading,
     ) -> Option<(usize, WaypointAnswer)> {
-        let at = self.dead_reckoned;
-        let (clock, reading) = self.run(shell, Command::QueryWaypoint);
         self.counters.waypoint_queries += 1;
         let Reading::Waypoint { answer } = reading else {
             return None;
@@ -438,9 +447,8 @@ impl MappingAgent {
         answer.map(|a| (i, a))
     }
 
-    /// Drops a waypoint here; returns its id, or `None` when the robot carries none.
-    pub fn deploy_waypoint(&mut self, shell: &mut dyn RobotShell) -> Option<u32> {
-        let (_, reading) = self.run(shell, Command::DeployWaypoint);
+    /// A waypoint deployment; returns its id, or `None` when the robot carried none.
+    pub(crate) fn note_deploy(&mut self, reading: Reading) -> Option<u32> {
         match reading {
             Reading::Deployed { waypoint } => {
                 self.counters.deployed += 1;

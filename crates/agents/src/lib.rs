@@ -12,6 +12,7 @@ pub mod limits;
 pub mod overrides;
 pub mod presets;
 pub mod programs;
+pub mod robot;
 pub mod runner;
 pub mod scenario;
 pub mod shell;

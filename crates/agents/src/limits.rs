@@ -25,13 +25,15 @@ pub const DEFAULT_SCENARIO_BYTES: usize = 16 << 20;
 /// The environment variable that raises (or lowers) the scenario text limit, in MiB.
 pub const SCENARIO_BYTES_VAR: &str = "MDLSIM_MAX_SCENARIO_MIB";
 
-/// The longest mission: 10⁶ ticks (the dissertation's missions run 3000–5000).
-pub const MAX_TIME_LIMIT: u64 = 1_000_000;
+/// The longest mission: 10⁶ simulated seconds ([`mdl_core::bounds::MAX_SECONDS`]).
+pub const MAX_TIME_LIMIT: f64 = mdl_core::bounds::MAX_SECONDS;
 
-/// Bytes of history a robot adds per tick at most, as an estimate: statements (a sonar statement
-/// with its ranges is about 200 bytes, and a tick has up to seven commands), the true location
-/// and pose epoch of each statement, and a path sample.
-const HISTORY_BYTES_PER_ROBOT_TICK: u128 = 2048;
+/// Bytes of history a robot adds per simulated second, as an estimate: with the default command
+/// times the built-in programs give about one command a second (a 4-unit move takes 4 s, a sonar
+/// ring 0.5 s), and each makes a statement (a sonar statement with its ranges is about 200 bytes),
+/// a true location, a pose epoch and a path sample. A program that gives shorter commands adds
+/// more; the hard floor is one command per millisecond.
+const HISTORY_BYTES_PER_ROBOT_SECOND: u128 = 512;
 
 /// Bytes of one radio event in the mission's event log (`mdl_sim::radio::RadioEvent`).
 const RADIO_EVENT_BYTES: u128 = std::mem::size_of::<mdl_sim::radio::RadioEvent>() as u128;
@@ -119,24 +121,23 @@ impl MemoryEstimate {
     pub fn of(scenario: &Scenario, cells: u64) -> MemoryEstimate {
         let robots = scenario.robots.len() as u128;
         let cells = u128::from(cells);
-        let exchange = scenario.team.exchange_period > 0;
+        let exchange = scenario.team.exchange_period > 0.0;
         MemoryEstimate {
             own_maps: robots * cells * 10,
             received_maps: if exchange {
                 // A message is shared by its recipients, but each sender has one on the air for
                 // every exchange within the latency.
-                let period = u128::from(scenario.team.exchange_period);
-                let latency = u128::from(scenario.radio.latency_ticks.min(scenario.time_limit));
-                let on_air = robots * (latency / period + 1) * cells * 3;
+                let period = scenario.team.exchange_period;
+                let latency = scenario.radio.latency.min(scenario.time_limit);
+                let on_air = robots * ((latency / period) as u128 + 1) * cells * 3;
                 robots * robots.saturating_sub(1) * cells * 3 + on_air
             } else {
                 0
             },
-            history: robots * u128::from(scenario.time_limit) * HISTORY_BYTES_PER_ROBOT_TICK
+            history: robots * (scenario.time_limit.ceil() as u128) * HISTORY_BYTES_PER_ROBOT_SECOND
                 + if exchange {
-                    let exchanges = u128::from(scenario.time_limit)
-                        / u128::from(scenario.team.exchange_period)
-                        + 1;
+                    let exchanges =
+                        (scenario.time_limit / scenario.team.exchange_period) as u128 + 1;
                     exchanges * robots * robots * RADIO_EVENT_BYTES
                 } else {
                     0

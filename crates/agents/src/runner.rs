@@ -1,5 +1,14 @@
-//! The mission runner: builds the world and the agents from a scenario, steps every robot's program
-//! once per tick in robot order, and collects what came of it.
+//! The mission runner: builds the world and the agents from a scenario, drives every robot's
+//! program on the mission clock, and collects what came of it.
+//!
+//! Programs are `async` state machines ([`crate::shell`]). The runner gives each robot's command to
+//! the simulation, lets the clock run to the next instant at which something happens (a command
+//! completes, a fault is due, the map exchange is due, the time limit), and resumes the programs
+//! whose commands completed. What happens at one instant happens in a fixed order: first the
+//! faults due then (in the scenario's order), then every robot whose command completed resumes its
+//! program, in robot id order, and last, when the exchange is due, every robot in id order reads
+//! its messages, fuses and broadcasts. Faults come first so that a robot killed or excluded at an
+//! instant is so for everything else at that instant.
 //!
 //! The runner is the only code that holds the simulation's [`TruthAccess`]: it uses ground truth to
 //! kill robots on schedule, to note each robot's true path as it goes and to score the maps and
@@ -14,15 +23,19 @@ use mdl_core::metrics::{coverage_gain_abs, position_error, MapMetrics};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::{Tdt, TdtKind};
 use mdl_core::{GlobalMap, LocalMap, RobotSpec, TruthGrid};
-use mdl_sim::io::{Command, Message, Reading, RobotIo};
-use mdl_sim::radio::Destination;
+use std::future::Future;
+use std::pin::Pin;
+use std::task::Poll;
+
+use mdl_sim::clock::{duration_micros, micros};
 use mdl_sim::radio::{RadioCounters, RadioEvent};
-use mdl_sim::{RobotId, Sim, TruePose, TruthAccess};
+use mdl_sim::{RobotId, Sim, TruePose};
 
 use crate::agent::{AgentCounters, MappingAgent, Pose};
 use crate::programs::{Program, ProgramStatus};
+use crate::robot::Robot;
 use crate::scenario::{Completion, Fault, Scenario, ScenarioError};
-use crate::shell::RobotShell;
+use crate::shell::poll_once;
 
 /// What ended a mission.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -51,12 +64,13 @@ pub enum FaultKind {
 
 /// A scheduled fault that took effect, and when. A fault scheduled after the mission ended, a
 /// kill of a robot already dead and a repeated exclusion change nothing and are not reported.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FaultReport {
     pub kind: FaultKind,
     pub robot: u32,
-    /// The tick the runner applied it, before any robot acted in that tick.
-    pub tick: u64,
+    /// When the runner applied it, seconds: the first instant the runner stopped at on or after
+    /// the fault's `at` (it stops at every fault's), before anything else happened then.
+    pub time: f64,
 }
 
 /// One robot's share of a mission result.
@@ -85,23 +99,24 @@ pub struct RobotResult {
     /// Where it believed it ended, corrected.
     pub believed_pose: Pose,
     pub finished: bool,
-    /// The tick the robot was killed, if it was: it did nothing from then on, and its maps and log
-    /// are what it had then.
+    /// When the robot was killed, seconds, if it was: it stopped where it was and did nothing from
+    /// then on, and its maps and log are what it had then.
     #[serde(default)]
-    pub died_at: Option<u64>,
-    /// The tick the robot was declared defective, if it was (its data is left out of every global
-    /// map from each robot's next fusion on, its own included).
+    pub died_at: Option<f64>,
+    /// When the robot was declared defective, seconds, if it was (its data is left out of every
+    /// global map from each robot's next fusion on, its own included).
     #[serde(default)]
-    pub excluded_at: Option<u64>,
-    /// The true and believed pose over the mission: a sample at tick 0 and at every tick either
-    /// changed (for the viewer, the recordings and path plots).
+    pub excluded_at: Option<f64>,
+    /// The true and believed pose over the mission: a sample at the start and whenever a command
+    /// of the robot completed and either had changed (for the viewer, the recordings and path
+    /// plots). Between two samples a robot drove straight or turned in place.
     pub path: Vec<PathSample>,
 }
 
-/// Where a robot really was and where it believed it was, from `tick` on.
+/// Where a robot really was and where it believed it was, at `time` seconds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PathSample {
-    pub tick: u64,
+    pub time: f64,
     pub true_pose: TruePose,
     /// The agent's pose belief, corrected by every fix so far.
     pub believed: Pose,
@@ -120,10 +135,10 @@ impl RobotResult {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MissionResult {
     pub end: EndReason,
-    /// The mission clock when the mission ended: the time limit, or the tick in which it
-    /// completed, reached its coverage cut-off or lost its last robot. The closing exchange round
-    /// (every live robot's final map to every other) takes no time and is not counted.
-    pub ticks: u64,
+    /// The mission's simulated duration, seconds: the clock when the mission ended (the time
+    /// limit, or the instant it completed, reached its coverage cut-off or lost its last robot).
+    /// The closing exchange round (every live robot's final map to every other) takes no time.
+    pub duration: f64,
     pub seed: u64,
     pub tdt: String,
     pub truth: TruthGrid,
@@ -265,32 +280,21 @@ pub fn free_known_fraction(map: &GlobalMap, truth: &TruthGrid) -> f64 {
     }
 }
 
-/// A robot's I/O handle that notes the robot's true location after every command it carries out,
-/// so the log can be scored against the true path. Programs only see its [`RobotShell`] side.
-struct TracedIo<'a> {
-    io: RobotIo<'a>,
-    truth: &'a TruthAccess,
-    /// Entry `k`: where the robot truly was after its `k`th command (entry 0: its start).
-    path: &'a mut Vec<[f64; 2]>,
+/// Drives a program: one iteration after another until it is done. An iteration that gave no
+/// command is followed by the robot's idle wait, so a program always moves the clock on.
+async fn drive(program: &mut dyn Program, robot: &Robot) {
+    loop {
+        let before = robot.shell().issued();
+        if program.step(robot).await == ProgramStatus::Done {
+            return;
+        }
+        if robot.shell().issued() == before {
+            robot.idle().await;
+        }
+    }
 }
 
-impl RobotShell for TracedIo<'_> {
-    fn clock(&self) -> u64 {
-        self.io.clock()
-    }
-    fn execute(&mut self, command: &Command) -> Reading {
-        let reading = self.io.execute(command);
-        let p = self.io.true_pose(self.truth);
-        self.path.push([p.x, p.y]);
-        reading
-    }
-    fn send(&mut self, to: Destination, payload: Vec<u8>) {
-        self.io.send(to, payload)
-    }
-    fn receive(&mut self) -> Vec<Message> {
-        self.io.receive()
-    }
-}
+type Task<'a> = Pin<Box<dyn Future<Output = ()> + 'a>>;
 
 /// Runs a scenario to its end.
 pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
@@ -298,59 +302,91 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
     let tdt = scenario.tdt_kind()?;
     let grid = scenario.grid()?;
     let (mut sim, truth_access) = Sim::new(scenario.sim_config())?;
-    let mut agents: Vec<MappingAgent> = scenario
+    let robots: Vec<Robot> = scenario
         .robots
         .iter()
         .enumerate()
         .map(|(i, r)| {
-            MappingAgent::new(
-                i as u32,
-                r.robot_spec(),
-                Pose {
-                    x: r.start.x,
-                    y: r.start.y,
-                    heading: r.start.heading_deg.to_radians(),
-                },
-                grid,
-                tdt.clone(),
+            Robot::new(
+                MappingAgent::new(
+                    i as u32,
+                    r.robot_spec(),
+                    Pose {
+                        x: r.start.x,
+                        y: r.start.y,
+                        heading: r.start.heading_deg.to_radians(),
+                    },
+                    grid,
+                    tdt.clone(),
+                )
+                .expect("robot specs are validated with the scenario"),
             )
-            .expect("robot specs are validated with the scenario")
         })
         .collect();
-    let mut programs: Vec<Box<dyn Program>> = (0..agents.len())
+    let n = robots.len();
+    let id = |i: usize| RobotId(i as u32);
+    let mut programs: Vec<Box<dyn Program>> = (0..n)
         .map(|i| scenario.program.build(scenario.seed, i as u32))
         .collect();
-    let mut finished = vec![false; agents.len()];
-    let mut paths: Vec<Vec<PathSample>> = vec![Vec::new(); agents.len()];
-    let mut after_commands: Vec<Vec<[f64; 2]>> = (0..agents.len())
+    let mut tasks: Vec<Option<Task<'_>>> = programs
+        .iter_mut()
+        .zip(&robots)
+        .map(|(p, r)| Some(Box::pin(drive(p.as_mut(), r)) as Task<'_>))
+        .collect();
+    let mut finished = vec![false; n];
+    let mut paths: Vec<Vec<PathSample>> = vec![Vec::new(); n];
+    let mut after_commands: Vec<Vec<[f64; 2]>> = (0..n)
         .map(|i| {
-            let p = sim.true_pose(RobotId(i as u32), &truth_access);
+            let p = sim.true_pose(id(i), &truth_access);
             vec![[p.x, p.y]]
         })
         .collect();
-    let mut dead = vec![false; agents.len()];
-    let mut died_at: Vec<Option<u64>> = vec![None; agents.len()];
-    let mut excluded_at: Vec<Option<u64>> = vec![None; agents.len()];
+    let mut dead = vec![false; n];
+    let mut died_at: Vec<Option<f64>> = vec![None; n];
+    let mut excluded_at: Vec<Option<f64>> = vec![None; n];
     let mut faults: Vec<FaultReport> = Vec::new();
-    // The faults by tick (the scenario's order within a tick), so a tick looks only at its own.
+    // The faults by instant (the scenario's order within one), so the clock stops at each.
     let mut schedule: Vec<(u64, &Fault)> = scenario
         .faults
         .iter()
         .map(|f| match *f {
-            Fault::Kill { at, .. } | Fault::Exclude { at, .. } => (at, f),
+            Fault::Kill { at, .. } | Fault::Exclude { at, .. } => (micros(at), f),
         })
         .collect();
     schedule.sort_by_key(|&(at, _)| at);
     let mut next_fault = 0;
-    let period = scenario.team.exchange_period;
+    let limit = micros(scenario.time_limit);
+    let period = (scenario.team.exchange_period > 0.0)
+        .then(|| duration_micros(scenario.team.exchange_period));
+    let mut next_exchange = period.unwrap_or(u64::MAX);
     // The coverage cut-off scores against the world as it starts (moving obstacles aside).
     let static_truth = sim
         .truth_grid(grid, &truth_access)
         .map_err(ScenarioError::Sim)?;
+    // Who resumes at the current instant: every program starts at 0.
+    let mut resume: Vec<usize> = (0..n).collect();
+    let sample = |paths: &mut Vec<Vec<PathSample>>, sim: &Sim, robots: &[Robot], i: usize| {
+        let s = PathSample {
+            time: sim.time(),
+            true_pose: sim.true_pose(id(i), &truth_access),
+            believed: robots[i].pose(),
+        };
+        let path = &mut paths[i];
+        if path
+            .last()
+            .is_none_or(|last| last.true_pose != s.true_pose || last.believed != s.believed)
+        {
+            path.push(s);
+        }
+    };
+    for i in 0..n {
+        sample(&mut paths, &sim, &robots, i);
+    }
     let end = loop {
-        let tick = sim.tick();
+        let now = sim.now();
+        let time = sim.time();
         while let Some(&(at, fault)) = schedule.get(next_fault) {
-            if at > tick {
+            if at > now {
                 break;
             }
             next_fault += 1;
@@ -358,23 +394,30 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
             let r = robot as usize;
             match *fault {
                 Fault::Kill { .. } if !dead[r] => {
-                    sim.kill(RobotId(robot), &truth_access);
+                    if sim.is_busy(id(r)) {
+                        // The command under way is cut off where the robot is.
+                        let p = sim.true_pose(id(r), &truth_access);
+                        after_commands[r].push([p.x, p.y]);
+                    }
+                    sim.kill(id(r), &truth_access);
+                    tasks[r] = None;
                     dead[r] = true;
-                    died_at[r] = Some(tick);
+                    died_at[r] = Some(time);
                     faults.push(FaultReport {
                         kind: FaultKind::Killed,
                         robot,
-                        tick,
+                        time,
                     });
+                    sample(&mut paths, &sim, &robots, r);
                 }
                 Fault::Exclude { .. } => {
-                    agents.iter_mut().for_each(|a| a.exclude(robot));
+                    robots.iter().for_each(|a| a.agent_mut().exclude(robot));
                     if excluded_at[r].is_none() {
-                        excluded_at[r] = Some(tick);
+                        excluded_at[r] = Some(time);
                         faults.push(FaultReport {
                             kind: FaultKind::Excluded,
                             robot,
-                            tick,
+                            time,
                         });
                     }
                 }
@@ -384,87 +427,111 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         if dead.iter().all(|&d| d) {
             break EndReason::AllRobotsDead;
         }
-        if tick >= scenario.time_limit {
-            break EndReason::TimeLimit;
+        for (robot, reading) in sim.take_completed() {
+            let i = robot.0 as usize;
+            let p = sim.true_pose(robot, &truth_access);
+            after_commands[i].push([p.x, p.y]);
+            robots[i].shell().complete(time, reading);
+            resume.push(i);
         }
-        let exchange = period > 0 && tick % period == 0;
-        for i in 0..agents.len() {
-            if dead[i] {
+        resume.sort_unstable();
+        for i in resume.drain(..) {
+            if dead[i] || finished[i] {
                 continue;
             }
-            if finished[i] {
-                // A finished robot keeps its radio on and keeps the newest map of each robot (what
-                // the closing round fuses), so nothing piles up in its inbox however long the
-                // others go on; it no longer fuses or sends.
-                if exchange {
-                    agents[i].listen(&mut sim.io(RobotId(i as u32)));
+            let Some(task) = tasks[i].as_mut() else {
+                continue;
+            };
+            let command = match poll_once(task.as_mut()) {
+                Poll::Ready(()) => None,
+                // A program suspends only on its commands; one that gave none is over.
+                Poll::Pending => robots[i].shell().take_command(),
+            };
+            match command {
+                Some(c) => sim
+                    .begin(id(i), &c)
+                    .expect("a robot is idle when its program resumes"),
+                None => {
+                    finished[i] = true;
+                    tasks[i] = None;
                 }
-                continue;
             }
-            let mut io = TracedIo {
-                io: sim.io(RobotId(i as u32)),
-                truth: &truth_access,
-                path: &mut after_commands[i],
-            };
-            if programs[i].step(&mut agents[i], &mut io) == ProgramStatus::Done {
-                finished[i] = true;
+            sample(&mut paths, &sim, &robots, i);
+        }
+        if now >= next_exchange {
+            next_exchange = next_exchange.saturating_add(period.unwrap_or(u64::MAX));
+            for (i, robot) in robots.iter().enumerate() {
+                if dead[i] {
+                    continue;
+                }
+                let mut agent = robot.agent_mut();
+                // A finished robot keeps its radio on and keeps the newest map of each robot
+                // (what the closing round fuses), so nothing piles up in its inbox however long
+                // the others go on; it no longer fuses or sends. Table 6, lines 51–52: read what
+                // arrived, fuse, broadcast.
+                agent.hear(sim.io(id(i)).receive());
+                if !finished[i] {
+                    agent.fuse();
+                    for (to, bytes) in agent.share(now) {
+                        sim.io(id(i)).send(to, bytes);
+                    }
+                }
             }
-            if exchange {
-                // Table 6, lines 51–52: read what arrived, fuse, broadcast.
-                agents[i].listen(&mut io);
-                agents[i].fuse();
-                agents[i].share(&mut io);
+            if let Completion::Coverage { free_known } = scenario.completion {
+                let reached = (0..n).filter(|&i| !dead[i]).any(|i| {
+                    free_known_fraction(robots[i].agent().global_map(), &static_truth) >= free_known
+                });
+                if reached {
+                    break EndReason::CoverageReached;
+                }
             }
         }
-        for (i, path) in paths.iter_mut().enumerate() {
-            let sample = PathSample {
-                tick,
-                true_pose: sim.true_pose(RobotId(i as u32), &truth_access),
-                believed: agents[i].pose(),
-            };
-            let changed = path.last().is_none_or(|last| {
-                last.true_pose != sample.true_pose || last.believed != sample.believed
-            });
-            if changed {
-                path.push(sample);
-            }
-        }
-        if (0..agents.len()).all(|i| dead[i] || finished[i]) {
+        if (0..n).all(|i| dead[i] || finished[i]) {
             break EndReason::Completed;
         }
-        if let Completion::Coverage { free_known } = scenario.completion {
-            let reached = (0..agents.len())
-                .filter(|&i| !dead[i])
-                .any(|i| free_known_fraction(agents[i].global_map(), &static_truth) >= free_known);
-            if reached {
-                break EndReason::CoverageReached;
-            }
+        if now >= limit {
+            break EndReason::TimeLimit;
         }
-        sim.advance();
+        let fault_at = schedule.get(next_fault).map_or(u64::MAX, |&(at, _)| at);
+        sim.advance(limit.min(next_exchange).min(fault_at));
     };
-    let ticks = sim.tick();
-    if period > 0 {
+    let duration = sim.time();
+    for (i, after) in after_commands.iter_mut().enumerate() {
+        if sim.is_busy(id(i)) {
+            // A command still under way when the mission ended is cut off where the robot is.
+            let p = sim.true_pose(id(i), &truth_access);
+            after.push([p.x, p.y]);
+        }
+    }
+    drop(tasks);
+    drop(programs);
+    if period.is_some() {
         // A closing round so every live robot's global map holds every live robot's final map.
-        // No program acts any more, so instead of waiting out the latency (a tick of simulation per
-        // tick of latency) every robot hears at once all that is still queued for it: the same
-        // messages in the same order, with the loss and corruption decided when they were sent.
-        for (i, a) in agents.iter_mut().enumerate() {
+        // No program acts any more, so instead of waiting out the latency every robot hears at
+        // once all that is still queued for it: the same messages in the same order, with the
+        // loss and corruption decided when they were sent.
+        let now = sim.now();
+        for (i, r) in robots.iter().enumerate() {
             if !dead[i] {
-                a.share(&mut sim.io(RobotId(i as u32)));
+                for (to, bytes) in r.agent_mut().share(now) {
+                    sim.io(id(i)).send(to, bytes);
+                }
             }
         }
-        for (i, a) in agents.iter_mut().enumerate() {
+        for (i, r) in robots.iter().enumerate() {
             if !dead[i] {
-                a.hear(sim.io(RobotId(i as u32)).receive_pending(&truth_access));
-                a.fuse();
+                let mut agent = r.agent_mut();
+                agent.hear(sim.io(id(i)).receive_pending(&truth_access));
+                agent.fuse();
             }
         }
     }
     let truth = sim
         .truth_grid(grid, &truth_access)
         .map_err(ScenarioError::Sim)?;
-    let robots = agents
+    let robots = robots
         .into_iter()
+        .map(Robot::into_agent)
         .zip(paths)
         .zip(after_commands)
         .enumerate()
@@ -508,7 +575,7 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         .collect();
     Ok(MissionResult {
         end,
-        ticks,
+        duration,
         seed: scenario.seed,
         tdt: scenario.tdt.clone(),
         truth,

@@ -5,13 +5,13 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use mdl_core::bounds::{Bound, MAX_SENSORS};
+use mdl_core::bounds::{Bound, MAX_SENSORS, MIN_COMMAND_SECONDS};
 use mdl_core::tdt::{TdtError, TdtKind};
 use mdl_core::{GridSpec, RobotSpec};
 use mdl_sim::errors::ErrorModel;
 use mdl_sim::radio::RadioConfig;
 use mdl_sim::world::{PaperShape, WorldSpec};
-use mdl_sim::{RobotDef, SimConfig, StartPose, WaypointConfig};
+use mdl_sim::{CommandTimes, RobotDef, SimConfig, StartPose, WaypointConfig};
 
 use crate::limits::{Limits, MAX_TIME_LIMIT};
 use crate::programs::spacefill::SpaceFillParams;
@@ -74,8 +74,15 @@ pub struct RobotEntry {
     #[serde(default)]
     pub spec: Option<RobotSpec>,
     pub start: StartPose,
+    /// World units per second.
     #[serde(default = "one")]
     pub speed: f64,
+    /// Degrees per second.
+    #[serde(default = "ninety")]
+    pub turn_rate_deg: f64,
+    /// Seconds each other command takes.
+    #[serde(default)]
+    pub times: CommandTimes,
     #[serde(default)]
     pub waypoints: u32,
     #[serde(default)]
@@ -85,6 +92,9 @@ pub struct RobotEntry {
 fn one() -> f64 {
     1.0
 }
+fn ninety() -> f64 {
+    90.0
+}
 
 impl RobotEntry {
     pub fn paper(x: f64, y: f64, heading_deg: f64) -> Self {
@@ -93,6 +103,8 @@ impl RobotEntry {
             spec: None,
             start: StartPose { x, y, heading_deg },
             speed: 1.0,
+            turn_rate_deg: 90.0,
+            times: CommandTimes::default(),
             waypoints: 0,
             errors: None,
         }
@@ -142,11 +154,11 @@ pub enum Completion {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Fault {
-    /// Robot `robot` dies at tick `at`.
-    Kill { robot: u32, at: u64 },
-    /// Robot `robot` is declared defective at tick `at`: every robot drops its data from the
-    /// global map at the next fusion.
-    Exclude { robot: u32, at: u64 },
+    /// Robot `robot` dies `at` seconds into the mission.
+    Kill { robot: u32, at: f64 },
+    /// Robot `robot` is declared defective `at` seconds into the mission: every robot drops its
+    /// data from the global map at the next fusion.
+    Exclude { robot: u32, at: f64 },
 }
 
 impl Fault {
@@ -161,14 +173,19 @@ impl Fault {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TeamConfig {
-    /// Every this many ticks each robot reads its messages, fuses its global map and broadcasts
-    /// its local map; 0 turns the exchange off.
-    pub exchange_period: u64,
+    /// Every this many seconds each robot reads its messages, fuses its global map and
+    /// broadcasts its local map; 0 turns the exchange off.
+    pub exchange_period: f64,
 }
+
+/// The default exchange period, seconds: about two of the dissertation robot's moves.
+pub const DEFAULT_EXCHANGE_PERIOD: f64 = 10.0;
 
 impl Default for TeamConfig {
     fn default() -> Self {
-        TeamConfig { exchange_period: 1 }
+        TeamConfig {
+            exchange_period: DEFAULT_EXCHANGE_PERIOD,
+        }
     }
 }
 
@@ -179,9 +196,13 @@ pub struct Scenario {
     pub name: String,
     #[serde(default, with = "crate::overrides::seed_toml")]
     pub seed: u64,
-    /// Ticks after which the mission stops whatever else happens.
+    /// Seconds of simulated time after which the mission stops whatever else happens.
     #[serde(default = "default_time_limit")]
-    pub time_limit: u64,
+    pub time_limit: f64,
+    /// Seconds between the physics sub-steps of moves that may meet something moving
+    /// ([`mdl_sim::SimConfig::substep`]).
+    #[serde(default = "default_substep")]
+    pub substep: f64,
     /// Name of the TDT engine: linear, linear-positions, stepped, scaled-stepped, log.
     #[serde(default = "default_tdt")]
     pub tdt: String,
@@ -207,8 +228,11 @@ pub struct Scenario {
     pub limits: Limits,
 }
 
-fn default_time_limit() -> u64 {
-    5000
+fn default_time_limit() -> f64 {
+    20_000.0
+}
+fn default_substep() -> f64 {
+    0.1
 }
 fn default_tdt() -> String {
     "linear".into()
@@ -231,6 +255,9 @@ fn nearest<'a>(bad: &str, candidates: impl IntoIterator<Item = &'a str>) -> Opti
 
 /// Every field of every obstacle shape: the keys serde lists for a flattened obstacle table.
 const SHAPE_FIELDS: [&str; 7] = ["width", "height", "points", "rx", "ry", "radius", "dent"];
+
+/// Keys that counted ticks before the mission clock counted seconds, and the key to use now.
+const RENAMED_TIME_KEYS: [(&str, &str); 1] = [("latency_ticks", "latency (seconds)")];
 
 /// Appends "did you mean …" to serde's "unknown field/variant `x`, expected one of `a`, `b`".
 fn suggest(message: &str) -> String {
@@ -265,6 +292,17 @@ fn suggest(message: &str) -> String {
             &["shape", "x", "y", "rotation_deg", "path", "looped"]
         };
         candidates.extend(own.iter().map(|c| c.to_string()));
+    }
+    // Keys of the tick clock, renamed when time became seconds.
+    if let Some(now) = RENAMED_TIME_KEYS
+        .iter()
+        .find(|(old, _)| *old == bad)
+        .map(|(_, now)| now)
+    {
+        return format!(
+            "{} — times are in seconds now: use `{now}`",
+            message.trim_end()
+        );
     }
     match nearest(&bad, candidates.iter().map(String::as_str)) {
         Some(b) => format!("{} — did you mean `{b}`?", message.trim_end()),
@@ -365,6 +403,8 @@ impl Scenario {
                     spec: r.robot_spec(),
                     start: r.start,
                     speed: r.speed,
+                    turn_rate_deg: r.turn_rate_deg,
+                    times: r.times,
                     waypoints: r.waypoints,
                     errors: r.errors.clone(),
                 })
@@ -373,6 +413,7 @@ impl Scenario {
             radio: self.radio.clone(),
             waypoints: self.waypoints.clone(),
             seed: self.seed,
+            substep: self.substep,
         }
     }
 
@@ -385,12 +426,33 @@ impl Scenario {
             .validate()
             .map_err(|e| ScenarioError::Sim(mdl_sim::SimError::World(e)))?;
         let grid = self.grid()?;
-        if !(1..=MAX_TIME_LIMIT).contains(&self.time_limit) {
+        let seconds = |field: String, v: f64, bound: Bound| {
+            bound.check(v).map_err(|why| ScenarioError::Invalid {
+                field,
+                value: mdl_core::bounds::show(v),
+                why: format!("{why} (seconds)"),
+            })
+        };
+        seconds(
+            "time_limit".into(),
+            self.time_limit,
+            Bound::above(0.0, MAX_TIME_LIMIT),
+        )?;
+        seconds(
+            "team.exchange_period".into(),
+            self.team.exchange_period,
+            Bound::SECONDS_OR_ZERO,
+        )?;
+        if self.team.exchange_period > 0.0 && self.team.exchange_period < MIN_COMMAND_SECONDS {
             return Err(ScenarioError::Invalid {
-                field: "time_limit".into(),
-                value: self.time_limit.to_string(),
-                why: format!("must be from 1 to {MAX_TIME_LIMIT} ticks"),
+                field: "team.exchange_period".into(),
+                value: mdl_core::bounds::show(self.team.exchange_period),
+                why: format!("must be 0 (no exchange) or at least {MIN_COMMAND_SECONDS} seconds"),
             });
+        }
+        for (i, f) in self.faults.iter().enumerate() {
+            let (Fault::Kill { at, .. } | Fault::Exclude { at, .. }) = *f;
+            seconds(format!("faults[{i}].at"), at, Bound::SECONDS_OR_ZERO)?;
         }
         // Before anything is built in proportion to the scenario's size.
         self.check_limits(grid.cells() as u64)?;
@@ -471,7 +533,8 @@ impl Scenario {
         Scenario {
             name: format!("experiment two, {robots} robots"),
             seed,
-            time_limit: 3000,
+            time_limit: 20_000.0,
+            substep: default_substep(),
             tdt: tdt.into(),
             world: WorldSpec::paper_three_objects(),
             robots: starts
@@ -536,7 +599,8 @@ impl Scenario {
         Scenario {
             name: "heterogeneous team and a narrow gap".into(),
             seed,
-            time_limit: 3000,
+            time_limit: 20_000.0,
+            substep: default_substep(),
             tdt: "linear".into(),
             world,
             robots: vec![large, small],
@@ -577,7 +641,8 @@ impl Scenario {
         Scenario {
             name: format!("experiment one, {shape:?}"),
             seed,
-            time_limit: 5000,
+            time_limit: 20_000.0,
+            substep: default_substep(),
             tdt: tdt.into(),
             world,
             robots: vec![RobotEntry::paper(start[0], start[1], 90.0)],

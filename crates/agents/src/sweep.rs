@@ -99,7 +99,8 @@ impl Cell {
 pub struct Score {
     /// What ended the mission (`Completed`, `TimeLimit`, …).
     pub end: String,
-    pub ticks: u64,
+    /// The mission's simulated duration, seconds.
+    pub duration: f64,
     /// Paper coverage (Eq. 36) of the raw local maps, mean over the robots.
     pub cov_raw: f64,
     pub cov_corrected: f64,
@@ -117,7 +118,7 @@ impl Score {
     /// The column names, in field order.
     pub const COLUMNS: [&'static str; 8] = [
         "end",
-        "ticks",
+        "duration",
         "cov_raw",
         "cov_corrected",
         "gain_abs",
@@ -131,7 +132,7 @@ impl Score {
         let (cov_raw, cov_corrected) = mean_coverage(result);
         Score {
             end: format!("{:?}", result.end),
-            ticks: result.ticks,
+            duration: result.duration,
             cov_raw,
             cov_corrected,
             gain_abs: cov_raw - cov_corrected,
@@ -147,7 +148,7 @@ impl Score {
         let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
         [
             self.end.clone(),
-            self.ticks.to_string(),
+            self.duration.to_string(),
             self.cov_raw.to_string(),
             self.cov_corrected.to_string(),
             self.gain_abs.to_string(),

@@ -117,7 +117,7 @@ fn survivors_complete_when_a_robot_dies_half_way() {
         let mut s = Scenario::paper_experiment_two(3, 2.0, 0.25, "linear", seed);
         s.faults = vec![Fault::Kill {
             robot: 1,
-            at: healthy.ticks / 2,
+            at: healthy.duration / 2.0,
         }];
         let r = run(&s).unwrap();
         assert!(
@@ -141,7 +141,7 @@ fn excluding_a_robot_with_gross_odometry_restores_the_global_map() {
             s.robots[1].errors = Some(e);
         }
         if exclude {
-            s.faults = vec![Fault::Exclude { robot: 1, at: 0 }];
+            s.faults = vec![Fault::Exclude { robot: 1, at: 0.0 }];
         }
         let r = run(&s).unwrap();
         r.robots[0].metrics_global.known_accuracy.unwrap()

@@ -198,7 +198,7 @@ fn robot_inside_an_obstacle_is_named() {
 
 #[test]
 fn zero_time_limit_is_rejected() {
-    let msg = error_of(&exp1_with("time_limit = 5000", "time_limit = 0"));
+    let msg = error_of(&exp1_with("time_limit = 20000.0", "time_limit = 0"));
     assert_contains(&msg, &["time_limit", "0"]);
 }
 

@@ -18,7 +18,7 @@ fn fill(robots: Vec<RobotEntry>, pos_rot: f64, movement: f64, seed: u64) -> Scen
     s.waypoints.placed.clear();
     s.robots = robots;
     s.program = ProgramSpec::new(ProgramName::SpaceFill);
-    s.time_limit = 3000;
+    s.time_limit = 20_000.0;
     s
 }
 
@@ -95,7 +95,7 @@ fn two_robots_with_the_full_error_set_complete_and_know_most_free_space() {
     for seed in 1..=3 {
         let r = run(&pair(seed)).unwrap();
         assert_eq!(r.end, EndReason::Completed, "seed {seed}");
-        assert!(r.ticks < 3000);
+        assert!(r.duration < 20_000.0);
         let known = free_known(&r, &[0, 1]);
         assert!(known >= 0.7, "seed {seed}: {known:.3} of free cells known");
         // The team shared its maps.

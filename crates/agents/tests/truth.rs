@@ -27,7 +27,7 @@ fn check(name: &str, scenario: &Scenario) {
                 grid.origin_y + shift,
             )
             .unwrap();
-            for t in [0.0, scenario.time_limit as f64] {
+            for t in [0.0, scenario.time_limit] {
                 check_at(name, scenario, spec, t, k);
             }
         }

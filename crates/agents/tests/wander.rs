@@ -7,7 +7,7 @@ use mdl_sim::world::PaperShape;
 fn wander(name: ProgramName, seed: u64) -> Scenario {
     let mut s = Scenario::paper_experiment_one(PaperShape::Ellipse, 2.0, 0.1, "linear", seed);
     s.program = ProgramSpec::new(name);
-    s.time_limit = 300;
+    s.time_limit = 3000.0;
     s
 }
 
@@ -22,7 +22,7 @@ fn wander_and_attracted_wander_map_the_world_until_the_time_limit() {
             "{name:?}: {:?}",
             r.counters
         );
-        // 300 steps of sensing map a good part of the 100 × 100 world.
+        // 3000 s of wandering (some 600 scan-and-step cycles) map a good part of the world.
         assert!(
             r.metrics_raw.known_cells > 4000,
             "{name:?}: {:?}",

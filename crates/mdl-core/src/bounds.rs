@@ -23,8 +23,17 @@ pub const MAX_ANGLE_DEG: f64 = 1e6;
 /// The largest dimensionless factor (traction, movement error per unit, step in radii): 10³.
 pub const MAX_FACTOR: f64 = 1e3;
 
-/// The largest time in ticks a moving obstacle's path point may name: 10¹².
+/// The largest time in seconds a moving obstacle's path point may name: 10¹².
 pub const MAX_PATH_TIME: f64 = 1e12;
+
+/// The longest span of simulated time anywhere in a scenario (a time limit, a latency, a fault's
+/// instant): 10⁶ s, about 11.6 days. Microseconds of it fit a `u64` a million times over.
+pub const MAX_SECONDS: f64 = 1e6;
+
+/// The shortest time a command may be set to take: 1 ms. Every command takes at least this long
+/// (a program cannot issue commands faster than 1000 a second), so a mission's history grows with
+/// its simulated time, never without bound within it.
+pub const MIN_COMMAND_SECONDS: f64 = 1e-3;
 
 /// Sensors of one kind (sonars, lasers) on one configuration: at most 1024. Every scan reads
 /// each sensor, and the sonar statement stores one range per sonar.
@@ -60,6 +69,11 @@ impl Bound {
     pub const FACTOR: Bound = Bound::above(0.0, MAX_FACTOR);
     /// A factor that may be 0: [0, [`MAX_FACTOR`]].
     pub const FACTOR_OR_ZERO: Bound = Bound::from(0.0, MAX_FACTOR);
+
+    /// An instant or a span of simulated time that may be 0, seconds: [0, [`MAX_SECONDS`]].
+    pub const SECONDS_OR_ZERO: Bound = Bound::from(0.0, MAX_SECONDS);
+    /// How long one command takes, seconds: [[`MIN_COMMAND_SECONDS`], [`MAX_SECONDS`]].
+    pub const COMMAND_SECONDS: Bound = Bound::from(MIN_COMMAND_SECONDS, MAX_SECONDS);
 
     /// [min, max].
     pub const fn from(min: f64, max: f64) -> Bound {

@@ -18,7 +18,9 @@ use crate::tdt::{check_fractions, Tdt, TdtError};
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum LogError {
     #[error("statement {index}: time {got} is earlier than the previous statement's time {last}; times must be non-decreasing")]
-    TimeWentBack { index: usize, last: u64, got: u64 },
+    TimeWentBack { index: usize, last: f64, got: f64 },
+    #[error("statement {index}: time {got} is before the clock's start; times are seconds >= 0")]
+    NegativeTime { index: usize, got: f64 },
     #[error("statement {index}: `{field}` is not a finite number")]
     NonFinite { index: usize, field: &'static str },
     #[error(
@@ -112,6 +114,18 @@ impl MdlLog {
     /// and any non-finite number.
     pub fn append(&mut self, mds: Mds) -> Result<usize, LogError> {
         let index = self.statements.len();
+        if !mds.time.0.is_finite() {
+            return Err(LogError::NonFinite {
+                index,
+                field: "time",
+            });
+        }
+        if mds.time.0 < 0.0 {
+            return Err(LogError::NegativeTime {
+                index,
+                got: mds.time.0,
+            });
+        }
         if let Some(last) = self.statements.last() {
             if mds.time < last.time {
                 return Err(LogError::TimeWentBack {

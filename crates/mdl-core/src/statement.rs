@@ -6,10 +6,10 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A per-robot tick (Eq. 20). Robots need not share a clock; a log only requires its times to be
-/// monotone non-decreasing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-pub struct Time(pub u64);
+/// When a statement was taken (Eq. 20): seconds on the robot's clock. Robots need not share a
+/// clock; a log only requires its times to be finite, at least 0 and monotone non-decreasing.
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Serialize, Deserialize)]
+pub struct Time(pub f64);
 
 /// Index of a robot configuration `P_C` in its [`RobotSpec`](crate::RobotSpec).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]

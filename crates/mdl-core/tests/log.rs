@@ -4,7 +4,8 @@ use mdl_core::log::{FixedPose, LogError, MdlLog};
 use mdl_core::tdt::TdtKind;
 use mdl_core::{ActionReaction, GridError, GridSpec, Mds, PoseCorrection, Position, Time};
 
-fn mv(t: u64, x: f64, d: f64) -> Mds {
+/// A move statement at `t` seconds.
+fn mv(t: f64, x: f64, d: f64) -> Mds {
     Mds::new(
         Time(t),
         Position::pose(x, 0.0, 0.0),
@@ -18,15 +19,15 @@ fn mv(t: u64, x: f64, d: f64) -> Mds {
 #[test]
 fn earlier_time_is_a_typed_error() {
     let mut log = MdlLog::new();
-    log.append(mv(5, 0.0, 1.0)).unwrap();
-    log.append(mv(5, 1.0, 1.0)).unwrap(); // equal times are fine
-    let err = log.append(mv(4, 2.0, 1.0)).unwrap_err();
+    log.append(mv(5.0, 0.0, 1.0)).unwrap();
+    log.append(mv(5.0, 1.0, 1.0)).unwrap(); // equal times are fine
+    let err = log.append(mv(4.5, 2.0, 1.0)).unwrap_err();
     assert_eq!(
         err,
         LogError::TimeWentBack {
             index: 2,
-            last: 5,
-            got: 4
+            last: 5.0,
+            got: 4.5
         }
     );
     assert!(err.to_string().contains("earlier"), "{err}");
@@ -34,9 +35,44 @@ fn earlier_time_is_a_typed_error() {
 }
 
 #[test]
+fn times_are_seconds_finite_and_not_before_the_start() {
+    let mut log = MdlLog::new();
+    // Fractions of a second order as numbers do.
+    log.append(mv(0.0, 0.0, 1.0)).unwrap();
+    log.append(mv(0.25, 1.0, 1.0)).unwrap();
+    log.append(mv(0.2500001, 2.0, 1.0)).unwrap();
+    let err = log.append(mv(0.25, 3.0, 1.0)).unwrap_err();
+    assert!(
+        matches!(err, LogError::TimeWentBack { index: 3, .. }),
+        "{err:?}"
+    );
+    for bad in [f64::NAN, f64::INFINITY] {
+        assert_eq!(
+            log.append(mv(bad, 3.0, 1.0)).unwrap_err(),
+            LogError::NonFinite {
+                index: 3,
+                field: "time"
+            }
+        );
+    }
+    let mut fresh = MdlLog::new();
+    let err = fresh.append(mv(-0.5, 0.0, 1.0)).unwrap_err();
+    assert_eq!(
+        err,
+        LogError::NegativeTime {
+            index: 0,
+            got: -0.5
+        }
+    );
+    assert!(err.to_string().contains("-0.5"), "{err}");
+    assert!(fresh.is_empty());
+    assert_eq!(log.len(), 3);
+}
+
+#[test]
 fn nan_pose_is_a_typed_error_naming_the_field() {
     let mut log = MdlLog::new();
-    let mut m = mv(1, 0.0, 1.0);
+    let mut m = mv(1.0, 0.0, 1.0);
     m.position.rotation = Some(f64::NAN);
     let err = log.append(m).unwrap_err();
     assert_eq!(
@@ -46,7 +82,7 @@ fn nan_pose_is_a_typed_error_naming_the_field() {
             field: "position.rotation"
         }
     );
-    let mut m = mv(1, 0.0, 1.0);
+    let mut m = mv(1.0, 0.0, 1.0);
     m.action_reaction = Some(ActionReaction::Move {
         commanded: 1.0,
         reported: Some(f64::INFINITY),
@@ -75,7 +111,7 @@ fn zero_size_map_is_a_typed_error() {
 
 #[test]
 fn fix_outside_the_block_is_refused() {
-    let mut log = MdlLog::from_statements((0..6).map(|t| mv(t, t as f64, 1.0))).unwrap();
+    let mut log = MdlLog::from_statements((0..6).map(|t| mv(t as f64, t as f64, 1.0))).unwrap();
     let fixed = FixedPose {
         x: 3.5,
         y: 0.0,
@@ -90,7 +126,7 @@ fn fix_outside_the_block_is_refused() {
 #[test]
 fn next_block_starts_from_the_fix_correction() {
     // 11 moves along x; fixes at statement 4 (+1 in x) and statement 10 (+3 in x overall).
-    let mut log = MdlLog::from_statements((0..11).map(|t| mv(t, t as f64, 1.0))).unwrap();
+    let mut log = MdlLog::from_statements((0..11).map(|t| mv(t as f64, t as f64, 1.0))).unwrap();
     let e = TdtKind::LINEAR;
     let first = log
         .apply_fix(
@@ -136,7 +172,7 @@ fn next_block_starts_from_the_fix_correction() {
 
 #[test]
 fn corrected_iterator_agrees_with_effective_correction() {
-    let mut log = MdlLog::from_statements((0..20).map(|t| mv(t, t as f64, 1.0))).unwrap();
+    let mut log = MdlLog::from_statements((0..20).map(|t| mv(t as f64, t as f64, 1.0))).unwrap();
     log.apply_fix(
         6,
         FixedPose {
@@ -169,7 +205,7 @@ fn corrected_iterator_agrees_with_effective_correction() {
 #[test]
 fn reapply_with_another_engine_equals_using_it_from_the_start() {
     let statements: Vec<Mds> = (0..30)
-        .map(|t| mv(t, (t * t) as f64 * 0.1, 1.0 + t as f64))
+        .map(|t| mv(t as f64, (t * t) as f64 * 0.1, 1.0 + t as f64))
         .collect();
     let fixes = [
         (

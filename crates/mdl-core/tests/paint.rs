@@ -33,7 +33,7 @@ fn one_sonar_robot(width_deg: f64) -> RobotSpec {
 }
 
 fn statement(t: u64, x: f64, y: f64, th: f64, ar: ActionReaction) -> Mds {
-    Mds::new(Time(t), Position::pose(x, y, th), ar)
+    Mds::new(Time(t as f64), Position::pose(x, y, th), ar)
 }
 
 fn paint_one(spec: &RobotSpec, m: Mds) -> LocalMap {

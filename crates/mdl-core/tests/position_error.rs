@@ -7,7 +7,7 @@ use mdl_core::tdt::TdtKind;
 use mdl_core::{ActionReaction, Mds, Position, Time};
 
 fn at(t: u64, x: f64, ar: ActionReaction) -> Mds {
-    Mds::new(Time(t), Position::pose(x, 0.0, 0.0), ar)
+    Mds::new(Time(t as f64), Position::pose(x, 0.0, 0.0), ar)
 }
 
 fn mv(t: u64, x: f64, d: f64) -> Mds {

@@ -8,7 +8,7 @@ use proptest::prelude::*;
 
 fn scan(t: u64, x: f64, y: f64) -> Mds {
     Mds::new(
-        Time(t),
+        Time(t as f64),
         Position::pose(x, y, 0.0),
         ActionReaction::SonarRing {
             ranges: vec![Some(3.0); 8],
@@ -18,7 +18,7 @@ fn scan(t: u64, x: f64, y: f64) -> Mds {
 
 fn mv(t: u64, x: f64, y: f64, d: f64) -> Mds {
     Mds::new(
-        Time(t),
+        Time(t as f64),
         Position::pose(x, y, 0.0),
         ActionReaction::Move {
             commanded: d,
@@ -29,7 +29,7 @@ fn mv(t: u64, x: f64, y: f64, d: f64) -> Mds {
 
 fn rot(t: u64, x: f64, y: f64) -> Mds {
     Mds::new(
-        Time(t),
+        Time(t as f64),
         Position::pose(x, y, 0.0),
         ActionReaction::Rotate {
             commanded: 1.5,

@@ -19,12 +19,15 @@ use crate::sim::{Sim, TruePose, TruthAccess};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct RobotId(pub u32);
 
-/// One thing a robot can be told to do in a tick.
+/// One thing a robot can be told to do; each takes time ([`Sim::command_duration`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "command", rename_all = "snake_case")]
 pub enum Command {
-    /// Do nothing this tick.
+    /// Wait (the robot's `times.idle`).
     Idle,
+    /// Wait `seconds` (at least 1 ms, at most 10⁶ s; anything else, NaN included, waits the
+    /// nearer of the two).
+    Wait { seconds: f64 },
     /// Drive straight ahead (negative: back up), world units.
     Move { distance: f64 },
     /// Turn in place, radians, counter-clockwise positive.
@@ -102,10 +105,11 @@ pub enum Reading {
 }
 
 /// A radio message as the receiver sees it.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Message {
     pub from: u32,
-    pub sent_at: u64,
+    /// When it was sent, seconds on the mission clock.
+    pub sent_at: f64,
     /// The bytes, shared with every other robot that got the same intact broadcast.
     pub payload: Payload,
 }
@@ -122,14 +126,15 @@ impl RobotIo<'_> {
         self.robot
     }
 
-    /// The mission clock, in ticks.
-    pub fn clock(&self) -> u64 {
-        self.sim.tick()
+    /// The mission clock, seconds.
+    pub fn clock(&self) -> f64 {
+        self.sim.time()
     }
 
-    /// Carries out one command now and returns what the robot perceives.
-    pub fn execute(&mut self, command: &Command) -> Reading {
-        self.sim.execute_one(self.robot, command)
+    /// Starts a command now ([`Sim::begin`]); what the robot perceives comes back from
+    /// [`Sim::take_completed`] when it completes.
+    pub fn begin(&mut self, command: &Command) -> Result<(), crate::SimError> {
+        self.sim.begin(self.robot, command)
     }
 
     pub fn send(&mut self, to: Destination, payload: Vec<u8>) {

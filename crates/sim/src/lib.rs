@@ -11,6 +11,7 @@
 //! let forged = mdl_sim::TruthAccess(());
 //! ```
 
+pub mod clock;
 pub mod errors;
 pub mod geometry;
 pub mod io;
@@ -23,6 +24,6 @@ pub mod world;
 
 pub use io::{Command, Message, Reading, Refusal, RobotId, RobotIo};
 pub use sim::{
-    RobotDef, Sim, SimConfig, SimError, StartPose, TruePose, TruthAccess, WaypointConfig,
-    WaypointState,
+    CommandTimes, RobotDef, Sim, SimConfig, SimError, StartPose, TruePose, TruthAccess,
+    WaypointConfig, WaypointState,
 };

@@ -15,9 +15,12 @@
 //!   ascending recipient id, whatever the outcome and whatever the loss and corruption rates. So
 //!   changing the loss rate changes which messages are lost, not the corruption of the others, and
 //!   the order in which the caller lists positions does not matter.
-//! * Latency is at least one tick: a message sent during tick `t` cannot be heard during tick `t`,
-//!   so what a robot hears never depends on whether the runner stepped the sender before it. The
-//!   one exception is [`Radio::receive_pending`], for a closing exchange once no robot acts any more.
+//! * A message is heard at least one microsecond after it is sent (whatever its latency and
+//!   airtime), so what a robot hears at an instant never depends on the order in which robots act
+//!   at that instant. The one exception is [`Radio::receive_pending`], for a closing exchange once
+//!   no robot acts any more.
+//!
+//! Instants are microseconds of the mission clock ([`crate::clock`]).
 //!
 //! Memory follows the messages, not the messages times their recipients: a message's bytes are
 //! stored once ([`Payload`]) and every copy queued for a recipient shares them; only a copy the
@@ -41,15 +44,22 @@ use crate::rng::{splitmix64, Stream, StreamRng};
 /// for loss, one for corruption, one seeding the byte flips.
 pub const DRAWS_PER_RECIPIENT: usize = 3;
 
-/// The longest latency a radio may have, in ticks (10⁶, the longest mission's time limit).
-pub const MAX_LATENCY_TICKS: u64 = 1_000_000;
-
-/// The radio channel's properties.
+/// The radio channel's properties. Times are seconds, sizes bytes.
+///
+/// Each robot's transmitter sends one message at a time: a message of `b` bytes occupies it for
+/// `b / bandwidth` seconds (its airtime), starting when the sender's previous message is off the
+/// air, and arrives `latency` seconds after its last byte left. A broadcast is sent once, whatever
+/// the number of recipients. So a robot that broadcasts more bytes per second than the bandwidth
+/// falls behind, and what its team hears of it lags more and more. Robots do not share the medium:
+/// one robot's airtime does not delay another's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RadioConfig {
-    /// Ticks from send to delivery, ≥ 1 (see the module docs for why not 0).
-    pub latency_ticks: u64,
+    /// Seconds from a message's last byte leaving the sender to its delivery, in
+    /// [0, 10⁶]. A message is never heard at the instant it is sent (see the module docs).
+    pub latency: f64,
+    /// Bytes per second a transmitter sends, in (0, 10¹²]; 125 000 (1 Mbit/s) by default.
+    pub bandwidth: f64,
     /// Probability that a delivery to one recipient is lost, in `[0, 1]`. Each recipient of a
     /// broadcast is decided independently.
     pub loss: f64,
@@ -63,11 +73,15 @@ pub struct RadioConfig {
     pub range: Option<f64>,
 }
 
+/// The highest bandwidth a radio may have, bytes per second (10¹², a terabyte a second).
+pub const MAX_BANDWIDTH: f64 = 1e12;
+
 impl Default for RadioConfig {
-    /// A perfect radio with one tick of latency.
+    /// A perfect 1 Mbit/s radio with 10 ms of latency.
     fn default() -> Self {
         Self {
-            latency_ticks: 1,
+            latency: 0.01,
+            bandwidth: 125_000.0,
             loss: 0.0,
             corruption: 0.0,
             corrupt_bytes: 4,
@@ -98,11 +112,18 @@ fn invalid(field: &'static str, value: impl ToString, why: &'static str) -> Radi
 impl RadioConfig {
     /// Checks every field; the error names the field and its value.
     pub fn validate(&self) -> Result<(), RadioError> {
-        if self.latency_ticks == 0 {
+        if !Bound::SECONDS_OR_ZERO.contains(self.latency) {
             return Err(invalid(
-                "latency_ticks",
-                self.latency_ticks,
-                "must be >= 1 (a message must not arrive in the tick it is sent)",
+                "latency",
+                mdl_core::bounds::show(self.latency),
+                "must be a finite number of seconds in [0, 1e6]",
+            ));
+        }
+        if !Bound::above(0.0, MAX_BANDWIDTH).contains(self.bandwidth) {
+            return Err(invalid(
+                "bandwidth",
+                mdl_core::bounds::show(self.bandwidth),
+                "must be a finite number of bytes per second in (0, 1e12]",
             ));
         }
         for (field, p) in [("loss", self.loss), ("corruption", self.corruption)] {
@@ -112,13 +133,6 @@ impl RadioConfig {
         }
         if self.corrupt_bytes == 0 {
             return Err(invalid("corrupt_bytes", self.corrupt_bytes, "must be >= 1"));
-        }
-        if self.latency_ticks > MAX_LATENCY_TICKS {
-            return Err(invalid(
-                "latency_ticks",
-                self.latency_ticks,
-                "must be at most 1000000 ticks",
-            ));
         }
         if let Some(r) = self.range {
             if !Bound::LENGTH.contains(r) {
@@ -130,6 +144,11 @@ impl RadioConfig {
             }
         }
         Ok(())
+    }
+
+    /// Microseconds `bytes` bytes occupy a transmitter.
+    pub fn airtime_micros(&self, bytes: usize) -> u64 {
+        crate::clock::micros(bytes as f64 / self.bandwidth)
     }
 }
 
@@ -214,9 +233,9 @@ pub enum Destination {
 pub struct Delivery {
     pub from: u32,
     pub to: u32,
-    /// The tick the message was sent.
-    pub sent_at: u64,
-    /// The radio's send sequence number; with the delivery tick it fixes the delivery order.
+    /// When the message was sent, microseconds.
+    pub sent_at_us: u64,
+    /// The radio's send sequence number; with the delivery instant it fixes the delivery order.
     pub seq: u64,
     /// Shared with every other intact copy of the message.
     pub payload: Payload,
@@ -245,18 +264,19 @@ pub enum RadioEventKind {
     /// A send call: one message of `bytes` bytes to `to`.
     Sent { to: Destination, bytes: usize },
     /// A copy for `to` that the radio dropped: the loss draw, no such live robot when it was sent
-    /// (at the send's tick), or `to` died before it was received (at the tick of the death).
+    /// (at the send's instant), or `to` died before it was received (at the instant of the death).
     Lost { to: u32 },
     /// A copy for `to` beyond the radio's range.
     OutOfRange { to: u32 },
-    /// A copy handed to `to` (at the event's tick).
+    /// A copy handed to `to` (at the event's instant).
     Delivered { to: u32, corrupted: bool },
 }
 
 /// One radio event on the mission clock.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RadioEvent {
-    pub tick: u64,
+    /// When it happened, microseconds.
+    pub at_us: u64,
     /// The sender.
     pub from: u32,
     /// The message's send sequence number.
@@ -272,7 +292,9 @@ pub struct Radio {
     /// One stream per sender, created when it first sends.
     streams: BTreeMap<u32, StreamRng>,
     next_seq: u64,
-    /// Per recipient, copies waiting, keyed by (delivery tick, send sequence number).
+    /// Per sender, the instant its transmitter is free again.
+    free_at: BTreeMap<u32, u64>,
+    /// Per recipient, copies waiting, keyed by (delivery instant, send sequence number).
     queues: BTreeMap<u32, BTreeMap<(u64, u64), Delivery>>,
     counters: RadioCounters,
     /// Every event of the mission, in the order it happened.
@@ -288,6 +310,7 @@ impl Radio {
             mission_seed,
             streams: BTreeMap::new(),
             next_seq: 0,
+            free_at: BTreeMap::new(),
             queues: BTreeMap::new(),
             counters: RadioCounters::default(),
             events: Vec::new(),
@@ -298,7 +321,8 @@ impl Radio {
         &self.config
     }
 
-    /// Sends `payload` from robot `from` at tick `now`.
+    /// Sends `payload` from robot `from` at instant `now` (microseconds): it goes on the air when
+    /// the sender's transmitter is free, takes its airtime and arrives `latency` later.
     ///
     /// `positions` lists every live robot id with its true position at send time, in any order; a
     /// broadcast goes to every listed robot except the sender, a unicast to its target. A unicast to
@@ -318,7 +342,7 @@ impl Radio {
         self.next_seq += 1;
         self.counters.sent += 1;
         self.events.push(RadioEvent {
-            tick: now,
+            at_us: now,
             from,
             seq,
             kind: RadioEventKind::Sent {
@@ -346,7 +370,12 @@ impl Radio {
                 .map(|&(_, x, y)| (x, y))
         };
         let sender_at = position_of(from);
-        let deliver_at = now.saturating_add(self.config.latency_ticks);
+        let on_air = self.free_at.get(&from).copied().unwrap_or(0).max(now);
+        let off_air = on_air.saturating_add(self.config.airtime_micros(payload.len()));
+        self.free_at.insert(from, off_air);
+        let deliver_at = off_air
+            .saturating_add(crate::clock::micros(self.config.latency))
+            .max(now.saturating_add(1));
         let config = &self.config;
         let rng = self
             .streams
@@ -360,7 +389,7 @@ impl Radio {
             let flip_seed = rng.next_u64();
 
             let event = |kind| RadioEvent {
-                tick: now,
+                at_us: now,
                 from,
                 seq,
                 kind,
@@ -402,7 +431,7 @@ impl Radio {
                 Delivery {
                     from,
                     to,
-                    sent_at: now,
+                    sent_at_us: now,
                     seq,
                     payload: copy,
                     corrupted,
@@ -412,15 +441,15 @@ impl Radio {
         seq
     }
 
-    /// The messages for `robot` whose delivery tick is `now` or earlier, in order of delivery tick
+    /// The messages for `robot` whose delivery instant is `now` or earlier, in order of delivery instant
     /// and then send sequence number. Each is handed over once.
     pub fn receive(&mut self, now: u64, robot: u32) -> Vec<Delivery> {
         self.hand_over(now, robot, now)
     }
 
     /// Everything queued for `robot`, due or not, in the order [`Radio::receive`] would hand it
-    /// over, as delivered at `now`. For a closing exchange after the last tick, when waiting out
-    /// the latency would change nothing but the clock (and cost a tick's work per tick of latency).
+    /// over, as delivered at `now`. For a closing exchange after the mission's end, when waiting out
+    /// the latency and airtime would change nothing but the clock.
     pub fn receive_pending(&mut self, now: u64, robot: u32) -> Vec<Delivery> {
         self.hand_over(now, robot, u64::MAX)
     }
@@ -441,7 +470,7 @@ impl Radio {
                 self.counters.corrupted += 1;
             }
             self.events.push(RadioEvent {
-                tick: now,
+                at_us: now,
                 from: delivery.from,
                 seq: delivery.seq,
                 kind: RadioEventKind::Delivered {
@@ -464,7 +493,7 @@ impl Radio {
         let dropped = queue.len() as u64;
         self.counters.lost += dropped;
         self.events.extend(queue.into_values().map(|d| RadioEvent {
-            tick: now,
+            at_us: now,
             from: d.from,
             seq: d.seq,
             kind: RadioEventKind::Lost { to: robot },
@@ -513,6 +542,16 @@ fn corrupt(payload: &mut [u8], count: u32, seed: u64) {
 mod tests {
     use super::*;
 
+    /// A radio whose latency is one microsecond and whose airtime is nil: the tests count time in
+    /// microseconds as if they were the old ticks.
+    fn ticked() -> RadioConfig {
+        RadioConfig {
+            latency: 1e-6,
+            bandwidth: MAX_BANDWIDTH,
+            ..RadioConfig::default()
+        }
+    }
+
     fn radio(config: RadioConfig) -> Radio {
         Radio::new(config, 99).unwrap()
     }
@@ -524,7 +563,8 @@ mod tests {
 
     fn noisy() -> RadioConfig {
         RadioConfig {
-            latency_ticks: 3,
+            latency: 3e-6,
+            bandwidth: MAX_BANDWIDTH,
             loss: 0.3,
             corruption: 0.2,
             corrupt_bytes: 2,
@@ -609,8 +649,9 @@ mod tests {
     #[test]
     fn lossless_delivers_everything_after_exactly_latency() {
         let config = RadioConfig {
-            latency_ticks: 4,
-            ..RadioConfig::default()
+            latency: 4e-6,
+            bandwidth: MAX_BANDWIDTH,
+            ..ticked()
         };
         let mut r = radio(config);
         let pos = line(3);
@@ -628,7 +669,7 @@ mod tests {
             let got = r.receive(14, robot);
             assert_eq!(got.len(), 1);
             let d = &got[0];
-            assert_eq!((d.from, d.to, d.sent_at), (0, robot, 10));
+            assert_eq!((d.from, d.to, d.sent_at_us), (0, robot, 10));
             assert_eq!(d.payload.as_slice(), b"map");
             assert!(!d.corrupted);
             assert!(r.receive(100, robot).is_empty(), "delivered twice");
@@ -649,7 +690,7 @@ mod tests {
     fn total_loss_delivers_nothing() {
         let mut r = radio(RadioConfig {
             loss: 1.0,
-            ..RadioConfig::default()
+            ..ticked()
         });
         let pos = line(4);
         for tick in 0..100 {
@@ -673,7 +714,7 @@ mod tests {
     fn partial_loss_matches_its_rate() {
         let mut r = radio(RadioConfig {
             loss: 0.3,
-            ..RadioConfig::default()
+            ..ticked()
         });
         let pos = line(2);
         for tick in 0..10_000 {
@@ -693,7 +734,7 @@ mod tests {
         let mut r = radio(RadioConfig {
             corruption: 1.0,
             corrupt_bytes: 3,
-            ..RadioConfig::default()
+            ..ticked()
         });
         let pos = line(2);
         let original: Vec<u8> = (0..32).collect();
@@ -726,7 +767,7 @@ mod tests {
         // Partial corruption: the rate shows, and intact copies are untouched.
         let mut r = radio(RadioConfig {
             corruption: 0.25,
-            ..RadioConfig::default()
+            ..ticked()
         });
         for tick in 0..4000 {
             r.send(tick, 0, Destination::Robot(1), original.clone(), &pos);
@@ -743,7 +784,7 @@ mod tests {
     fn range_limit_blocks_far_robots() {
         let mut r = radio(RadioConfig {
             range: Some(20.0),
-            ..RadioConfig::default()
+            ..ticked()
         });
         let pos = line(4); // x = 0, 10, 20, 30
         r.send(0, 0, Destination::Broadcast, vec![1], &pos);
@@ -765,7 +806,7 @@ mod tests {
 
     #[test]
     fn unicast_reaches_only_its_target() {
-        let mut r = radio(RadioConfig::default());
+        let mut r = radio(ticked());
         let pos = line(4);
         r.send(0, 1, Destination::Robot(3), vec![5], &pos);
         r.send(0, 1, Destination::Robot(7), vec![6], &pos);
@@ -784,20 +825,23 @@ mod tests {
     }
 
     #[test]
-    fn delivery_order_is_tick_then_sequence() {
+    fn delivery_order_is_instant_then_sequence() {
         let mut r = radio(RadioConfig {
-            latency_ticks: 2,
-            ..RadioConfig::default()
+            latency: 2e-6,
+            bandwidth: MAX_BANDWIDTH,
+            ..ticked()
         });
         let pos = line(4);
-        // Sent at ticks 5, 3, 3, 4 by different robots (in that call order).
+        // Sent at instants 5, 3, 3, 4 (in that call order) by robots 1, 2, 3, 2: each sender's
+        // own sends go forward in time, as they do in a mission (a transmitter busy until 5 would
+        // hold a message sent at 4 back until then).
         let s0 = r.send(5, 1, Destination::Robot(0), vec![0], &pos);
         let s1 = r.send(3, 2, Destination::Robot(0), vec![1], &pos);
         let s2 = r.send(3, 3, Destination::Broadcast, vec![2], &pos);
-        let s3 = r.send(4, 1, Destination::Robot(0), vec![3], &pos);
+        let s3 = r.send(4, 2, Destination::Robot(0), vec![3], &pos);
         assert_eq!((s0, s1, s2, s3), (0, 1, 2, 3));
         let got = r.receive(7, 0);
-        let order: Vec<(u64, u64)> = got.iter().map(|d| (d.sent_at + 2, d.seq)).collect();
+        let order: Vec<(u64, u64)> = got.iter().map(|d| (d.sent_at_us + 2, d.seq)).collect();
         assert_eq!(order, vec![(5, 1), (5, 2), (6, 3), (7, 0)]);
     }
 
@@ -819,7 +863,7 @@ mod tests {
     fn a_broadcast_is_stored_once_and_only_corrupted_copies_own_bytes() {
         let mut r = radio(RadioConfig {
             corruption: 0.5,
-            ..RadioConfig::default()
+            ..ticked()
         });
         let pos = line(40);
         let map: Vec<u8> = (0..=255).collect();
@@ -927,8 +971,9 @@ mod tests {
     #[test]
     fn a_dead_robots_queue_is_dropped_as_lost() {
         let mut r = radio(RadioConfig {
-            latency_ticks: 10,
-            ..RadioConfig::default()
+            latency: 10e-6,
+            bandwidth: MAX_BANDWIDTH,
+            ..ticked()
         });
         let pos = line(3);
         for tick in 0..4 {
@@ -951,7 +996,7 @@ mod tests {
             .events()
             .iter()
             .filter(|e| e.kind == RadioEventKind::Lost { to: 2 })
-            .map(|e| (e.tick, e.seq))
+            .map(|e| (e.at_us, e.seq))
             .collect();
         assert_eq!(lost, vec![(5, 0), (5, 1), (5, 2), (5, 3)]);
         // Robot 1 is untouched.
@@ -963,7 +1008,8 @@ mod tests {
         // Same traffic into two radios; one is read when everything is due, the other at once.
         let pos = line(4);
         let config = RadioConfig {
-            latency_ticks: 1000,
+            latency: 1000e-6,
+            bandwidth: MAX_BANDWIDTH,
             ..noisy()
         };
         let (mut a, mut b) = (radio(config.clone()), radio(config));
@@ -995,7 +1041,7 @@ mod tests {
             .events()
             .iter()
             .filter(|e| matches!(e.kind, RadioEventKind::Delivered { .. }))
-            .all(|e| e.tick == 29));
+            .all(|e| e.at_us == 29));
     }
 
     #[test]
@@ -1022,10 +1068,15 @@ mod tests {
         })
         .starts_with("radio.corrupt_bytes is 0"));
         assert!(bad(RadioConfig {
-            latency_ticks: 0,
+            latency: -1e-6,
             ..d()
         })
-        .starts_with("radio.latency_ticks is 0"));
+        .starts_with("radio.latency is -1e-6"));
+        assert!(bad(RadioConfig {
+            bandwidth: 0.0,
+            ..d()
+        })
+        .starts_with("radio.bandwidth is 0"));
         assert!(bad(RadioConfig {
             range: Some(-5.0),
             ..d()
@@ -1040,13 +1091,44 @@ mod tests {
     }
 
     #[test]
+    fn airtime_queues_a_senders_messages_and_latency_follows_the_last_byte() {
+        // 1000 bytes a second and 0.5 s of latency: a 250-byte message is on the air 0.25 s.
+        let mut r = radio(RadioConfig {
+            latency: 0.5,
+            bandwidth: 1000.0,
+            ..ticked()
+        });
+        let pos = line(3);
+        r.send(0, 0, Destination::Robot(1), vec![0; 250], &pos);
+        // Sent at the same instant, it waits for the first to leave the air.
+        r.send(0, 0, Destination::Robot(1), vec![1; 250], &pos);
+        // Another sender's transmitter is free.
+        r.send(0, 2, Destination::Robot(1), vec![2; 250], &pos);
+        let heard_at = |r: &mut Radio, us: u64| -> Vec<u8> {
+            r.receive(us, 1).iter().map(|d| d.payload[0]).collect()
+        };
+        assert_eq!(heard_at(&mut r, 749_999), Vec::<u8>::new());
+        assert_eq!(heard_at(&mut r, 750_000), vec![0, 2]);
+        assert_eq!(heard_at(&mut r, 999_999), Vec::<u8>::new());
+        assert_eq!(heard_at(&mut r, 1_000_000), vec![1]);
+        // With no latency and no airtime a message still arrives a microsecond later.
+        let mut quick = radio(RadioConfig {
+            latency: 0.0,
+            ..ticked()
+        });
+        quick.send(7, 0, Destination::Robot(1), vec![9], &pos);
+        assert!(quick.receive(7, 1).is_empty());
+        assert_eq!(quick.receive(8, 1).len(), 1);
+    }
+
+    #[test]
     fn serde_defaults_and_unknown_fields() {
         let c: RadioConfig = toml::from_str("").unwrap();
         assert_eq!(c, RadioConfig::default());
         let c: RadioConfig = toml::from_str("loss = 0.1\nrange = 30.0\n").unwrap();
         assert_eq!(c.loss, 0.1);
         assert_eq!(c.range, Some(30.0));
-        assert_eq!(c.latency_ticks, 1);
+        assert_eq!((c.latency, c.bandwidth), (0.01, 125_000.0));
         let e = toml::from_str::<RadioConfig>("los = 0.1\n").unwrap_err();
         assert!(e.to_string().contains("los"), "{e}");
     }

@@ -1,22 +1,33 @@
 //! The simulation: the world, the robots' true state, their seeded noise, waypoints and radio, and
-//! the commands that change them.
+//! the commands that change them, on one clock ([`crate::clock`]).
 //!
-//! Truth is kept here in f64 and moved kinematically: a move is a shape cast of the robot's disc
-//! (it stops at walls, obstacles and other robots), shortened by the traction-loss model; a rotation
-//! adds its error; sensors cast rays from their mounts and add theirs. Every robot × component draws
-//! from its own [`StreamRng`], so the numbers a robot sees never depend on other robots, on the order
-//! robots are served within a tick, or on how many worker threads read the sensors.
+//! Truth is kept here in f64. Every command takes time: a move lasts its length over the robot's
+//! speed, a rotation its angle over the turn rate, a scan, a waypoint query, a deployment or a
+//! reconfiguration the robot's time for it ([`CommandTimes`]). A robot is given a command with
+//! [`Sim::begin`]; [`Sim::advance`] moves the clock on to the next instant at which some command
+//! completes, and [`Sim::take_completed`] hands back what each robot perceived. Robots act at the
+//! same time: while one scans, another drives.
 //!
-//! A tick ([`Sim::step`]) serves one command per robot in two phases: first every sensor command,
-//! read-only and spread over worker threads; then every command that changes the world, one robot at
-//! a time in id order. So all robots sense the same world, and the result is the same for any thread
-//! count.
+//! Moves are kinematic: the robot's disc slides along its heading at constant speed, shortened by
+//! the traction-loss model, and stops at the first contact. A move that nothing else can reach
+//! during its time (no other robot can get within touching distance of its swept path at its
+//! speed, and the world has no moving obstacles) is resolved at its start by one shape cast.
+//! Any other move advances in fixed sub-steps ([`SimConfig::substep`]): at each sub-step boundary
+//! the moving obstacles take their pose at that instant and then every sub-stepped robot, in id
+//! order, casts its disc to where it should be by then. So robots meet where and when they would,
+//! a teammate blocks a move mid-way, and moving obstacles move in the same time.
+//!
+//! Sensor commands read the world at the instant they are given and report when they complete.
+//! Every robot × component draws from its own [`StreamRng`], so the numbers a robot sees never
+//! depend on other robots or on the order robots are served at one instant; what robots do at the
+//! same instant is applied in robot id order. So the result is the same bit for bit on every run.
 
-use mdl_core::bounds::Bound;
+use mdl_core::bounds::{Bound, MAX_ANGLE_DEG, MAX_SECONDS, MIN_COMMAND_SECONDS};
 use mdl_core::{ConfigId, GridError, GridSpec, RobotSpec, SpecError, TruthGrid, WaypointAnswer};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::clock::{duration_micros, seconds};
 use crate::errors::{moved_distance, ErrorModel, ErrorModelError};
 use crate::io::{Command, Message, Reading, Refusal, RobotId, RobotIo};
 use crate::physics::{Hits, Physics};
@@ -47,9 +58,15 @@ pub struct StartPose {
 pub struct RobotDef {
     pub spec: RobotSpec,
     pub start: StartPose,
-    /// World units per tick; a runner uses it to give moves their duration.
+    /// How fast the robot drives, world units per second.
     #[serde(default = "default_speed")]
     pub speed: f64,
+    /// How fast it turns in place, degrees per second.
+    #[serde(default = "default_turn_rate_deg")]
+    pub turn_rate_deg: f64,
+    /// How long its other commands take.
+    #[serde(default)]
+    pub times: CommandTimes,
     /// Waypoints the robot carries for deployment.
     #[serde(default)]
     pub waypoints: u32,
@@ -58,8 +75,77 @@ pub struct RobotDef {
     pub errors: Option<ErrorModel>,
 }
 
+impl RobotDef {
+    /// A robot with the default speed, turn rate and command times, no waypoints, and the
+    /// mission's error model.
+    pub fn new(spec: RobotSpec, start: StartPose) -> Self {
+        RobotDef {
+            spec,
+            start,
+            speed: default_speed(),
+            turn_rate_deg: default_turn_rate_deg(),
+            times: CommandTimes::default(),
+            waypoints: 0,
+            errors: None,
+        }
+    }
+}
+
 fn default_speed() -> f64 {
     1.0
+}
+fn default_turn_rate_deg() -> f64 {
+    90.0
+}
+
+/// Seconds each command other than a move or a rotation takes, each in [0.001, 10⁶]. The defaults
+/// make the dissertation's robot plausible: a ring of sonars fired one after another, a laser
+/// range finder, a bumper read, a beacon's radio reply, a beacon set down, a body reshaped.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CommandTimes {
+    /// Firing the whole sonar ring (`Command::Sonar`).
+    pub sonar: f64,
+    /// One laser reading.
+    pub laser: f64,
+    /// Reading the contact sensor.
+    pub contact: f64,
+    /// Asking for a waypoint until its answer (or silence) comes back.
+    pub query: f64,
+    /// Dropping a waypoint.
+    pub deploy: f64,
+    /// Changing configuration.
+    pub reconfigure: f64,
+    /// `Command::Idle`: waiting.
+    pub idle: f64,
+}
+
+impl Default for CommandTimes {
+    fn default() -> Self {
+        CommandTimes {
+            sonar: 0.5,
+            laser: 0.05,
+            contact: 0.01,
+            query: 0.2,
+            deploy: 2.0,
+            reconfigure: 1.0,
+            idle: 0.1,
+        }
+    }
+}
+
+impl CommandTimes {
+    fn fields(&self) -> [(&'static str, f64); 7] {
+        [
+            ("sonar", self.sonar),
+            ("laser", self.laser),
+            ("contact", self.contact),
+            ("query", self.query),
+            ("deploy", self.deploy),
+            ("reconfigure", self.reconfigure),
+            ("idle", self.idle),
+        ]
+    }
 }
 
 /// Waypoint behaviour (§3.2.1, §5.2.2).
@@ -114,7 +200,35 @@ pub struct SimConfig {
     pub waypoints: WaypointConfig,
     #[serde(default)]
     pub seed: u64,
+    /// Seconds between the sub-steps of moves that may meet something that moves (see the module
+    /// docs), in [0.001, 10]: the finer, the closer two robots' meeting point to where continuous
+    /// motion would put it, and the more shape casts a move costs.
+    #[serde(default = "default_substep")]
+    pub substep: f64,
 }
+
+fn default_substep() -> f64 {
+    0.1
+}
+
+impl SimConfig {
+    /// `robots` in `world` with no errors, a perfect default radio, default waypoints, seed 0 and
+    /// the default sub-step.
+    pub fn new(world: WorldSpec, robots: Vec<RobotDef>) -> Self {
+        SimConfig {
+            world,
+            robots,
+            errors: ErrorModel::default(),
+            radio: RadioConfig::default(),
+            waypoints: WaypointConfig::default(),
+            seed: 0,
+            substep: default_substep(),
+        }
+    }
+}
+
+/// The longest sub-step, seconds.
+pub const MAX_SUBSTEP: f64 = 10.0;
 
 /// Why a simulation cannot be built or stepped. Each message is complete on its own: a variant
 /// that wraps another error prints it inside its own text (naming where it happened) and so does
@@ -151,6 +265,8 @@ pub enum SimError {
     NoRobots,
     #[error("{given} commands for {robots} robots: give exactly one per robot (Idle for none)")]
     CommandCount { given: usize, robots: usize },
+    #[error("robot {robot} is still carrying out a command: wait for it to complete")]
+    Busy { robot: u32 },
     #[error(transparent)]
     Grid(#[from] GridError),
 }
@@ -209,14 +325,85 @@ struct RobotState {
     streams: Streams,
 }
 
+/// A move under way.
+#[derive(Debug, Clone)]
+struct Motion {
+    commanded: f64,
+    /// How far the body goes if nothing stops it (the traction loss shortens it), ≥ 0.
+    target: f64,
+    from: (f64, f64),
+    /// Unit direction of travel (backwards for a negative move).
+    dir: (f64, f64),
+    radius: f64,
+    start: u64,
+    /// When the wheels have turned the commanded distance.
+    end: u64,
+    /// How far the body has gone.
+    moved: f64,
+    /// For a move resolved at its start, how far it goes and whether it bumps there; `None` for a
+    /// sub-stepped one.
+    resolved: Option<(f64, bool)>,
+    bumped: bool,
+}
+
+impl Motion {
+    /// How far the body should be along by `t` if nothing stops it.
+    fn planned(&self, t: u64) -> f64 {
+        if t >= self.end {
+            return self.target;
+        }
+        let f = (t - self.start) as f64 / (self.end - self.start) as f64;
+        (self.target * f).min(self.target)
+    }
+
+    fn reading(&self) -> Reading {
+        // The wheels turn the commanded distance unless the body is stopped; then they stop in
+        // proportion to how far the body got.
+        let reported = if self.bumped && self.target > 0.0 {
+            self.commanded * (self.moved / self.target)
+        } else {
+            self.commanded
+        };
+        Reading::Moved {
+            commanded: self.commanded,
+            reported,
+            bumped: self.bumped,
+        }
+    }
+}
+
+/// What a robot is doing, and when it will be done.
+#[derive(Debug, Clone)]
+struct Activity {
+    until: u64,
+    work: Work,
+}
+
+#[derive(Debug, Clone)]
+enum Work {
+    /// The reading is known; a rotation's true turn is applied when it completes.
+    Timed {
+        reading: Reading,
+        turn: f64,
+    },
+    Move(Motion),
+}
+
 pub struct Sim {
     config: SimConfig,
     physics: Physics,
     robots: Vec<RobotState>,
+    /// What each robot is doing; `None` when it waits for a command.
+    activities: Vec<Option<Activity>>,
+    /// Each robot's largest radius over its configurations (how close it can ever come).
+    reach_radius: Vec<f64>,
     waypoints: Vec<WaypointState>,
     waypoint_streams: Vec<StreamRng>,
+    unlocked_waypoints: usize,
     radio: Radio,
-    tick: u64,
+    /// The mission clock, microseconds.
+    now: u64,
+    substep: u64,
 }
 
 /// Errors unless `v` lies in `bound` ([`mdl_core::bounds`]), naming `field`.
@@ -240,6 +427,13 @@ fn wall_boxes(w: f64, h: f64, t: f64) -> [[f64; 4]; 4] {
     ]
 }
 
+/// Distance from `p` to the segment from `a` along `dir` (a unit vector) for `len`.
+fn distance_to_segment(p: (f64, f64), a: (f64, f64), dir: (f64, f64), len: f64) -> f64 {
+    let (px, py) = (p.0 - a.0, p.1 - a.1);
+    let along = (px * dir.0 + py * dir.1).clamp(0.0, len);
+    (px - along * dir.0).hypot(py - along * dir.1)
+}
+
 impl Sim {
     /// Validates the configuration and builds the world. Returns the simulation and the one
     /// capability to read its ground truth.
@@ -253,6 +447,11 @@ impl Sim {
             error,
         })?;
         let radio = Radio::new(config.radio.clone(), config.seed)?;
+        check(
+            "substep".into(),
+            config.substep,
+            Bound::from(MIN_COMMAND_SECONDS, MAX_SUBSTEP),
+        )?;
         let wp = &config.waypoints;
         check("waypoints.range".into(), wp.range, Bound::LENGTH)?;
         check(
@@ -298,6 +497,18 @@ impl Sim {
                 Bound::ANGLE_DEG,
             )?;
             check(format!("robots[{i}].speed"), r.speed, Bound::LENGTH)?;
+            check(
+                format!("robots[{i}].turn_rate_deg"),
+                r.turn_rate_deg,
+                Bound::above(0.0, MAX_ANGLE_DEG),
+            )?;
+            for (name, v) in r.times.fields() {
+                check(
+                    format!("robots[{i}].times.{name}"),
+                    v,
+                    Bound::COMMAND_SECONDS,
+                )?;
+            }
             if let Some(e) = &r.errors {
                 e.validate().map_err(|error| SimError::Errors {
                     field: format!("robots[{i}].errors"),
@@ -370,13 +581,22 @@ impl Sim {
                 }
             })
             .collect();
+        let reach_radius = config
+            .robots
+            .iter()
+            .map(|r| r.spec.configs.iter().map(|c| c.radius).fold(0.0, f64::max))
+            .collect();
         let mut sim = Sim {
             physics,
+            activities: vec![None; config.robots.len()],
+            reach_radius,
             robots,
             waypoints: Vec::new(),
             waypoint_streams: Vec::new(),
+            unlocked_waypoints: 0,
             radio,
-            tick: 0,
+            now: 0,
+            substep: duration_micros(config.substep),
             config,
         };
         if let Some(o) = sim.config.waypoints.origin {
@@ -393,8 +613,14 @@ impl Sim {
         &self.config
     }
 
-    pub fn tick(&self) -> u64 {
-        self.tick
+    /// The mission clock, microseconds since the start.
+    pub fn now(&self) -> u64 {
+        self.now
+    }
+
+    /// The mission clock, seconds since the start.
+    pub fn time(&self) -> f64 {
+        seconds(self.now)
     }
 
     pub fn robot_count(&self) -> usize {
@@ -423,9 +649,9 @@ impl Sim {
         &self.waypoints
     }
 
-    /// The world rasterised at the current tick (runner and metrics only).
+    /// The world rasterised now (runner and metrics only).
     pub fn truth_grid(&self, spec: GridSpec, _: &TruthAccess) -> Result<TruthGrid, SimError> {
-        Ok(self.config.world.truth(spec, self.tick as f64)?)
+        Ok(self.config.world.truth(spec, self.time())?)
     }
 
     pub fn radio_counters(&self) -> RadioCounters {
@@ -437,102 +663,62 @@ impl Sim {
         self.radio.events()
     }
 
-    /// Kills a robot: it stops answering commands and leaves the scene.
+    /// Kills a robot: it stops where it is, drops what it was doing, and leaves the scene.
     /// What was queued for it is dropped, counted lost: it will never listen again.
     pub fn kill(&mut self, robot: RobotId, _: &TruthAccess) {
         let i = robot.0 as usize;
         self.robots[i].alive = false;
+        self.activities[i] = None;
         self.physics.disable_robot(i);
-        self.radio.drop_queue(self.tick, robot.0);
+        self.radio.drop_queue(self.now, robot.0);
     }
 
-    /// The number of ticks `command` keeps `robot` busy: moves take their length over the robot's
-    /// speed (at least one tick), everything else one tick.
+    /// Whether `robot` is carrying out a command.
+    pub fn is_busy(&self, robot: RobotId) -> bool {
+        self.activities[robot.0 as usize].is_some()
+    }
+
+    /// When `robot`'s command will complete if nothing interrupts it, microseconds.
+    pub fn busy_until(&self, robot: RobotId) -> Option<u64> {
+        self.activities[robot.0 as usize].as_ref().map(|a| a.until)
+    }
+
+    /// How long `command` keeps `robot` busy if nothing interrupts it, microseconds: a move its
+    /// length over the speed, a rotation its angle over the turn rate, anything else the robot's
+    /// time for it; at least [`MIN_COMMAND_SECONDS`].
     pub fn command_duration(&self, robot: RobotId, command: &Command) -> u64 {
-        match command {
-            Command::Move { distance } => {
-                let speed = self.config.robots[robot.0 as usize].speed;
-                ((distance.abs() / speed).ceil() as u64).max(1)
-            }
-            _ => 1,
-        }
+        let def = &self.config.robots[robot.0 as usize];
+        let t = &def.times;
+        let secs = match *command {
+            Command::Move { distance } => distance.abs() / def.speed,
+            Command::Rotate { angle } => angle.abs().to_degrees() / def.turn_rate_deg,
+            Command::Sonar => t.sonar,
+            Command::Laser { .. } => t.laser,
+            Command::Contact => t.contact,
+            Command::QueryWaypoint => t.query,
+            Command::DeployWaypoint => t.deploy,
+            Command::SetConfig { .. } => t.reconfigure,
+            Command::Idle => t.idle,
+            Command::Wait { seconds } => seconds.min(MAX_SECONDS),
+        };
+        // `max` turns NaN into the minimum.
+        duration_micros(secs.max(MIN_COMMAND_SECONDS))
     }
 
-    /// Moves the clock one tick on: moving obstacles follow their paths and unlocked waypoints try
-    /// to range a locked one.
-    pub fn advance(&mut self) {
-        self.tick += 1;
-        let t = self.tick as f64;
-        for (i, m) in self.config.world.moving.iter().enumerate() {
-            let (x, y, rot) = m.pose_at(t);
-            self.physics.set_moving_pose(i, x, y, rot);
-        }
-        self.lock_waypoints();
-    }
-
-    /// Serves one command per robot (`commands[i]` for robot i) in one tick, reading sensors on up
-    /// to `threads` worker threads. Does not advance the clock.
-    pub fn step(&mut self, commands: &[Command], threads: usize) -> Result<Vec<Reading>, SimError> {
-        let mut readings = Vec::new();
-        self.step_into(commands, threads, &mut readings)?;
-        Ok(readings)
-    }
-
-    /// [`Sim::step`] into a reused buffer: once `readings` has held a tick's readings, later ticks
-    /// allocate nothing in the simulator (sonar range lists are refilled in place).
-    pub fn step_into(
-        &mut self,
-        commands: &[Command],
-        threads: usize,
-        readings: &mut Vec<Reading>,
-    ) -> Result<(), SimError> {
-        if commands.len() != self.robots.len() {
-            return Err(SimError::CommandCount {
-                given: commands.len(),
-                robots: self.robots.len(),
-            });
-        }
-        readings.resize(commands.len(), Reading::Idle);
-        // Phase 1: sensors, read-only on the world, each robot with its own streams.
-        let threads = threads.clamp(1, self.robots.len());
-        let chunk = self.robots.len().div_ceil(threads);
-        let physics = &self.physics;
-        let specs = &self.config.robots;
-        std::thread::scope(|scope| {
-            let mut base = 0;
-            for ((robots, cmds), out) in self
-                .robots
-                .chunks_mut(chunk)
-                .zip(commands.chunks(chunk))
-                .zip(readings.chunks_mut(chunk))
-            {
-                let first = base;
-                base += robots.len();
-                let work = move || {
-                    for (k, ((r, c), o)) in robots.iter_mut().zip(cmds).zip(out).enumerate() {
-                        sense(physics, &specs[first + k].spec, first + k, r, c, o);
-                    }
-                };
-                if threads == 1 {
-                    work();
-                } else {
-                    scope.spawn(work);
-                }
-            }
-        });
-        // Phase 2: everything that changes the world, in robot order.
-        for (i, c) in commands.iter().enumerate() {
-            if !is_sensor(c) {
-                readings[i] = self.act(i, c);
-            }
-        }
-        Ok(())
-    }
-
-    /// Carries out one command for one robot now (the [`RobotIo`] path).
-    pub(crate) fn execute_one(&mut self, robot: RobotId, command: &Command) -> Reading {
+    /// Gives `robot` a command, starting now. A sensor reads the world at once and reports when
+    /// the command completes; a move starts driving. Refused while the robot is busy.
+    pub fn begin(&mut self, robot: RobotId, command: &Command) -> Result<(), SimError> {
         let i = robot.0 as usize;
-        if is_sensor(command) {
+        if self.activities[i].is_some() {
+            return Err(SimError::Busy { robot: robot.0 });
+        }
+        let until = self
+            .now
+            .saturating_add(self.command_duration(robot, command));
+        let timed = |reading: Reading| Work::Timed { reading, turn: 0.0 };
+        let work = if !self.robots[i].alive {
+            timed(Reading::Refused { why: Refusal::Dead })
+        } else if is_sensor(command) {
             let spec = &self.config.robots[i].spec;
             let mut reading = Reading::Idle;
             sense(
@@ -543,10 +729,224 @@ impl Sim {
                 command,
                 &mut reading,
             );
-            reading
+            timed(reading)
         } else {
-            self.act(i, command)
+            match *command {
+                Command::Move { distance } => Work::Move(self.start_move(i, distance, until)),
+                Command::Rotate { angle } => {
+                    let r = &mut self.robots[i];
+                    let err = r.errors.rotation_error(&mut r.streams.rotation);
+                    Work::Timed {
+                        reading: Reading::Rotated {
+                            commanded: angle,
+                            reported: angle,
+                        },
+                        turn: angle + err,
+                    }
+                }
+                _ => timed(self.act(i, command)),
+            }
+        };
+        let until = match &work {
+            Work::Move(m) => match m.resolved {
+                // A bump ends the move when the body stops.
+                Some((stop, true)) if m.target > 0.0 => {
+                    let f = stop / m.target;
+                    let t = (f * (m.end - m.start) as f64).ceil() as u64;
+                    m.start + t.clamp(1, m.end - m.start)
+                }
+                _ => m.end,
+            },
+            Work::Timed { .. } => until,
+        };
+        self.activities[i] = Some(Activity { until, work });
+        Ok(())
+    }
+
+    fn start_move(&mut self, i: usize, distance: f64, end: u64) -> Motion {
+        let traction = {
+            let r = &self.robots[i];
+            self.config.world.traction_at(r.x, r.y)
+        };
+        let radius = self.radius(i);
+        let r = &mut self.robots[i];
+        let loss = r
+            .errors
+            .movement_loss(&mut r.streams.movement, distance.abs(), traction);
+        let target = moved_distance(distance, loss).abs();
+        let sign = if distance < 0.0 { -1.0 } else { 1.0 };
+        let (sin, cos) = r.heading.sin_cos();
+        let dir = (sign * cos, sign * sin);
+        let from = (r.x, r.y);
+        let mut motion = Motion {
+            commanded: distance,
+            target,
+            from,
+            dir,
+            radius,
+            start: self.now,
+            end,
+            moved: 0.0,
+            resolved: None,
+            bumped: false,
+        };
+        if self.alone_on(i, &motion) {
+            let hit = if target > 0.0 {
+                self.physics.cast_disc(i, from, radius, dir, target, SKIN)
+            } else {
+                None
+            };
+            motion.resolved = Some(match hit {
+                Some(t) => (t.clamp(0.0, target), true),
+                None => (target, false),
+            });
         }
+        motion
+    }
+
+    /// Whether nothing that moves can touch the disc anywhere along `m`'s path before it ends:
+    /// no moving obstacles, and every other live robot farther from the path than the two radii
+    /// (its largest) plus the distance it could drive at its speed in the time.
+    fn alone_on(&self, i: usize, m: &Motion) -> bool {
+        if !self.config.world.moving.is_empty() {
+            return false;
+        }
+        let secs = seconds(m.end - m.start);
+        self.robots.iter().enumerate().all(|(j, r)| {
+            if j == i || !r.alive {
+                return true;
+            }
+            let reach =
+                m.radius + self.reach_radius[j] + self.config.robots[j].speed * secs + 4.0 * SKIN;
+            distance_to_segment((r.x, r.y), m.from, m.dir, m.target) > reach
+        })
+    }
+
+    /// Moves the clock on to the first instant at which some robot's command completes, or to
+    /// `limit` if that comes first (never back: a `limit` before now changes nothing). Moves in
+    /// progress advance on the way; returns the new time, microseconds.
+    pub fn advance(&mut self, limit: u64) -> u64 {
+        while self.now < limit {
+            let mut next = limit;
+            let mut stepped = false;
+            for a in self.activities.iter().flatten() {
+                next = next.min(a.until);
+                stepped |= matches!(&a.work, Work::Move(m) if m.resolved.is_none());
+            }
+            if stepped {
+                next = next.min((self.now / self.substep + 1).saturating_mul(self.substep));
+            }
+            self.set_time(next);
+            if self.activities.iter().flatten().any(|a| a.until <= next) {
+                break;
+            }
+        }
+        self.now
+    }
+
+    /// Sets the clock to `t` and everything that moves to where it is then: the moving obstacles,
+    /// every resolved move, then every sub-stepped move in robot order.
+    fn set_time(&mut self, t: u64) {
+        self.now = t;
+        let secs = seconds(t);
+        for (k, m) in self.config.world.moving.iter().enumerate() {
+            let (x, y, rot) = m.pose_at(secs);
+            self.physics.set_moving_pose(k, x, y, rot);
+        }
+        for pass in [true, false] {
+            for i in 0..self.robots.len() {
+                let Some(Activity {
+                    until,
+                    work: Work::Move(m),
+                }) = &mut self.activities[i]
+                else {
+                    continue;
+                };
+                if m.resolved.is_some() != pass {
+                    continue;
+                }
+                let r = &mut self.robots[i];
+                match m.resolved {
+                    Some((stop, _)) => {
+                        m.moved = m.planned(t).min(stop);
+                        if t >= *until {
+                            m.moved = stop;
+                            m.bumped = m.resolved.is_some_and(|(_, b)| b);
+                        }
+                    }
+                    None => {
+                        let want = m.planned(t) - m.moved;
+                        if want <= 0.0 {
+                            continue;
+                        }
+                        match self
+                            .physics
+                            .cast_disc(i, (r.x, r.y), m.radius, m.dir, want, SKIN)
+                        {
+                            Some(hit) => {
+                                m.moved += hit.clamp(0.0, want);
+                                m.bumped = true;
+                                *until = t;
+                            }
+                            None => m.moved += want,
+                        }
+                    }
+                }
+                r.x = m.from.0 + m.moved * m.dir.0;
+                r.y = m.from.1 + m.moved * m.dir.1;
+                self.physics.set_robot_position(i, r.x, r.y);
+            }
+        }
+        if self.unlocked_waypoints > 0 {
+            self.lock_waypoints();
+        }
+    }
+
+    /// The robots whose commands have completed by now, in id order, with what each perceived;
+    /// each is then free for its next command.
+    pub fn take_completed(&mut self) -> Vec<(RobotId, Reading)> {
+        let mut done = Vec::new();
+        for i in 0..self.robots.len() {
+            if !self.activities[i]
+                .as_ref()
+                .is_some_and(|a| a.until <= self.now)
+            {
+                continue;
+            }
+            let a = self.activities[i].take().expect("checked above");
+            let reading = match a.work {
+                Work::Timed { reading, turn } => {
+                    self.robots[i].heading += turn;
+                    reading
+                }
+                Work::Move(m) => m.reading(),
+            };
+            done.push((RobotId(i as u32), reading));
+        }
+        done
+    }
+
+    /// Gives every robot one command at once (`commands[i]` for robot i; `Idle` for none) and runs
+    /// the clock until every one has completed. Returns the readings in robot order. For tests and
+    /// benchmarks that drive robots in lock-step.
+    pub fn run_together(&mut self, commands: &[Command]) -> Result<Vec<Reading>, SimError> {
+        if commands.len() != self.robots.len() {
+            return Err(SimError::CommandCount {
+                given: commands.len(),
+                robots: self.robots.len(),
+            });
+        }
+        for (i, c) in commands.iter().enumerate() {
+            self.begin(RobotId(i as u32), c)?;
+        }
+        let mut readings = vec![Reading::Idle; commands.len()];
+        while self.activities.iter().any(Option::is_some) {
+            self.advance(u64::MAX);
+            for (robot, reading) in self.take_completed() {
+                readings[robot.0 as usize] = reading;
+            }
+        }
+        Ok(readings)
     }
 
     pub(crate) fn send(&mut self, robot: RobotId, to: Destination, payload: Vec<u8>) {
@@ -560,14 +960,14 @@ impl Sim {
             .filter(|(_, r)| r.alive)
             .map(|(i, r)| (i as u32, r.x, r.y))
             .collect();
-        self.radio.send(self.tick, robot.0, to, payload, &positions);
+        self.radio.send(self.now, robot.0, to, payload, &positions);
     }
 
     pub(crate) fn receive(&mut self, robot: RobotId) -> Vec<Message> {
         if !self.robots[robot.0 as usize].alive {
             return Vec::new();
         }
-        Self::messages(self.radio.receive(self.tick, robot.0))
+        Self::messages(self.radio.receive(self.now, robot.0))
     }
 
     /// [`Radio::receive_pending`] for a live robot.
@@ -575,7 +975,7 @@ impl Sim {
         if !self.robots[robot.0 as usize].alive {
             return Vec::new();
         }
-        Self::messages(self.radio.receive_pending(self.tick, robot.0))
+        Self::messages(self.radio.receive_pending(self.now, robot.0))
     }
 
     fn messages(deliveries: Vec<Delivery>) -> Vec<Message> {
@@ -583,28 +983,15 @@ impl Sim {
             .into_iter()
             .map(|d| Message {
                 from: d.from,
-                sent_at: d.sent_at,
+                sent_at: seconds(d.sent_at_us),
                 payload: d.payload,
             })
             .collect()
     }
 
+    /// The commands that change the world at once (not moves, rotations or sensors).
     fn act(&mut self, i: usize, command: &Command) -> Reading {
-        if !self.robots[i].alive {
-            return Reading::Refused { why: Refusal::Dead };
-        }
         match *command {
-            Command::Idle => Reading::Idle,
-            Command::Move { distance } => self.do_move(i, distance),
-            Command::Rotate { angle } => {
-                let r = &mut self.robots[i];
-                let err = r.errors.rotation_error(&mut r.streams.rotation);
-                r.heading += angle + err;
-                Reading::Rotated {
-                    commanded: angle,
-                    reported: angle,
-                }
-            }
             Command::QueryWaypoint => Reading::Waypoint {
                 answer: self.query_waypoint(i),
             },
@@ -641,50 +1028,8 @@ impl Sim {
                 self.robots[i].config = config;
                 Reading::Configured { config }
             }
-            // Sensor commands are served in phase 1.
-            Command::Sonar | Command::Laser { .. } | Command::Contact => Reading::Idle,
-        }
-    }
-
-    fn do_move(&mut self, i: usize, distance: f64) -> Reading {
-        let traction = {
-            let r = &self.robots[i];
-            self.config.world.traction_at(r.x, r.y)
-        };
-        let radius = self.radius(i);
-        let r = &mut self.robots[i];
-        let loss = r
-            .errors
-            .movement_loss(&mut r.streams.movement, distance.abs(), traction);
-        let target = moved_distance(distance, loss).abs();
-        let sign = if distance < 0.0 { -1.0 } else { 1.0 };
-        let (sin, cos) = r.heading.sin_cos();
-        let dir = (sign * cos, sign * sin);
-        let free = if target > 0.0 {
-            self.physics
-                .cast_disc(i, (r.x, r.y), radius, dir, target, SKIN)
-        } else {
-            None
-        };
-        let (moved, bumped) = match free {
-            Some(t) => (t.clamp(0.0, target), true),
-            None => (target, false),
-        };
-        r.x += moved * dir.0;
-        r.y += moved * dir.1;
-        // The wheels turn the commanded distance unless the body is stopped; then they stop in
-        // proportion to how far the body got.
-        let reported = if bumped && target > 0.0 {
-            distance * (moved / target)
-        } else {
-            distance
-        };
-        let (x, y) = (r.x, r.y);
-        self.physics.set_robot_position(i, x, y);
-        Reading::Moved {
-            commanded: distance,
-            reported,
-            bumped,
+            // Moves, rotations and sensors are served by `begin`.
+            _ => Reading::Idle,
         }
     }
 
@@ -703,6 +1048,7 @@ impl Sim {
         deployed_by: Option<RobotId>,
     ) -> u32 {
         let id = self.waypoints.len() as u32;
+        self.unlocked_waypoints += usize::from(locked.is_none());
         self.waypoints.push(WaypointState {
             id,
             x: at[0],
@@ -745,6 +1091,7 @@ impl Sim {
                     let ex = e * (rng.next_f64() - 0.5);
                     let ey = e * (rng.next_f64() - 0.5);
                     self.waypoints[k].locked = Some([l[0] + dx + ex, l[1] + dy + ey]);
+                    self.unlocked_waypoints -= 1;
                     progress = true;
                 }
             }

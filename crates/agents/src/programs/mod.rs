@@ -1,15 +1,24 @@
-//! Robot programs: deterministic state machines the mission runner steps, one iteration per call.
-//! A program sees the world only through its [`MappingAgent`] and [`RobotShell`]: perceived values.
+//! Robot programs: deterministic state machines the mission runner drives, one iteration per call.
+//! A program sees the world only through its [`Robot`]: its mapping agent and perceived values.
+//!
+//! An iteration is an `async` block: each command it gives suspends it until the command completes
+//! in simulated time (see [`crate::shell`]), so robots act at the same time while each program
+//! reads as a plain sequence of commands.
 
 pub mod spacefill;
 pub mod trace;
 pub mod wander;
 
+use std::future::Future;
+use std::pin::Pin;
+
 use mdl_core::bounds::{Bound, MAX_ANGLE_DEG};
 use serde::{Deserialize, Serialize};
 
-use crate::agent::MappingAgent;
-use crate::shell::RobotShell;
+use crate::robot::Robot;
+
+/// One iteration of a program, as a future the runner drives.
+pub type StepFuture<'a> = Pin<Box<dyn Future<Output = ProgramStatus> + 'a>>;
 
 /// Whether a program wants more iterations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -20,8 +29,9 @@ pub enum ProgramStatus {
 
 pub trait Program {
     fn name(&self) -> &'static str;
-    /// One iteration of the program's loop (a pass through Table 5's `while`).
-    fn step(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) -> ProgramStatus;
+    /// One iteration of the program's loop (a pass through Table 5's `while`). An iteration that
+    /// gives no command is followed by the robot's idle wait, so time always moves on.
+    fn step<'a>(&'a mut self, robot: &'a Robot) -> StepFuture<'a>;
 }
 
 /// The programs a scenario can name.

@@ -71,9 +71,9 @@ use mdl_core::grid::{MapView, OCCUPIED_THRESHOLD};
 use mdl_core::WaypointAnswer;
 use mdl_sim::rng::{Stream, StreamRng};
 
-use super::{Program, ProgramStatus};
+use super::{Program, ProgramStatus, StepFuture};
 use crate::agent::MappingAgent;
-use crate::shell::RobotShell;
+use crate::robot::Robot;
 use crate::tunnel::Tunnel;
 
 /// Parameters of the space-fill, world units unless a name says radii.
@@ -120,6 +120,11 @@ pub struct SpaceFillParams {
     /// Iterations a robot with nothing left to map keeps listening for tunnels before it
     /// finishes, when it has heard from a teammate; 0 finishes at once.
     pub tunnel_wait: u32,
+    /// Seconds each of those iterations listens before it plans again.
+    pub listen_wait: f64,
+    /// Seconds per iteration of the random back-off wait after a bump into a teammate (§3.3.1:
+    /// 0 to 3 iterations).
+    pub backoff_wait: f64,
 }
 
 impl Default for SpaceFillParams {
@@ -144,6 +149,8 @@ impl Default for SpaceFillParams {
             tunnel_probe_radius: 0.0,
             tunnel_reach: 30.0,
             tunnel_wait: 0,
+            listen_wait: 10.0,
+            backoff_wait: 2.0,
         }
     }
 }
@@ -169,6 +176,8 @@ impl SpaceFillParams {
                 Bound::LENGTH_OR_ZERO,
             ),
             ("smear_reach", self.smear_reach, Bound::LENGTH_OR_ZERO),
+            ("listen_wait", self.listen_wait, Bound::COMMAND_SECONDS),
+            ("backoff_wait", self.backoff_wait, Bound::COMMAND_SECONDS),
         ] {
             bound
                 .check(v)
@@ -696,13 +705,10 @@ impl SpaceFill {
 
     /// FindRegistryPoint (Table 6, lines 2–12): a close waypoint other than the last one used
     /// fixes the position. Returns the answer, if any.
-    fn registry_point(
-        &mut self,
-        agent: &mut MappingAgent,
-        shell: &mut dyn RobotShell,
-    ) -> Option<WaypointAnswer> {
-        let (at, answer) = agent.query_waypoint(shell)?;
+    async fn registry_point(&mut self, robot: &Robot) -> Option<WaypointAnswer> {
+        let (at, answer) = robot.query_waypoint().await?;
         if answer.range <= self.p.fix_range && self.last_fix_waypoint != Some(answer.waypoint) {
+            let mut agent = robot.agent_mut();
             let fixed = agent.position_from(&answer);
             if agent.apply_fix(at, fixed).is_ok() {
                 self.last_fix_waypoint = Some(answer.waypoint);
@@ -715,24 +721,28 @@ impl SpaceFill {
     /// in the global map, the obstacle is
     /// probably another robot: back off a random distance and wait a random number of iterations
     /// (§3.3.1). Returns whether it backed off.
-    fn maybe_back_off(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) -> bool {
+    async fn maybe_back_off(&mut self, robot: &Robot) -> bool {
         if self.backoffs >= self.p.max_backoffs {
             return false;
         }
-        let radius = agent.spec().configs[0].radius;
-        let pose = agent.pose();
-        let view = agent.global_map().view();
-        let ahead = radius + view.spec.resolution;
-        // Just beyond the front half of the body, where it could have touched something.
-        let clear = (-4..=4).all(|k| {
-            let a = pose.heading + (k as f64 * 15.0).to_radians();
-            known_free_at(&view, pose.x + ahead * a.cos(), pose.y + ahead * a.sin())
-        });
+        let (radius, clear) = {
+            let agent = robot.agent();
+            let radius = agent.spec().configs[0].radius;
+            let pose = agent.pose();
+            let view = agent.global_map().view();
+            let ahead = radius + view.spec.resolution;
+            // Just beyond the front half of the body, where it could have touched something.
+            let clear = (-4..=4).all(|k| {
+                let a = pose.heading + (k as f64 * 15.0).to_radians();
+                known_free_at(&view, pose.x + ahead * a.cos(), pose.y + ahead * a.sin())
+            });
+            (radius, clear)
+        };
         if !clear {
             return false;
         }
         let back = radius * (0.5 + self.rng.next_f64());
-        agent.move_by(shell, -back);
+        robot.move_by(-back).await;
         self.wait = ((self.rng.next_f64() * 4.0) as u32).min(3);
         self.backoffs += 1;
         true
@@ -766,27 +776,27 @@ impl SpaceFill {
     }
 
     /// One deployment iteration (§5.2.2).
-    fn deploy_step(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) {
+    async fn deploy_step(&mut self, robot: &Robot) {
         self.deploy_iterations += 1;
         if self.deploy_iterations >= self.p.deploy_moves {
             self.phase = Phase::Fill;
         }
-        let mut ranges = agent.sonar(shell);
+        let mut ranges = robot.sonar().await;
         // Back to the fan-out heading whenever the way there is open.
-        let heading = agent.pose().heading;
+        let heading = robot.pose().heading;
         let fan = *self.fan_heading.get_or_insert(heading);
         let back = wrap(fan - heading);
         if back.abs() > 1f64.to_radians()
             && Self::open_towards(&ranges, back.to_degrees())
                 >= self.p.deploy_clearance + self.p.deploy_step
         {
-            agent.rotate_by(shell, back);
-            ranges = agent.sonar(shell);
+            robot.rotate_by(back).await;
+            ranges = robot.sonar().await;
         }
         let front = Self::open_towards(&ranges, 0.0);
         let side = Self::freer_side(&ranges);
         if front < self.p.deploy_clearance {
-            agent.rotate_by(shell, side * std::f64::consts::FRAC_PI_4);
+            robot.rotate_by(side * std::f64::consts::FRAC_PI_4).await;
             return;
         }
         let d = self
@@ -794,59 +804,60 @@ impl SpaceFill {
             .deploy_step
             .min(Self::range_at(&ranges, 0.0) - self.p.gap);
         if d <= 0.0 {
-            agent.rotate_by(shell, side * std::f64::consts::FRAC_PI_4);
+            robot.rotate_by(side * std::f64::consts::FRAC_PI_4).await;
             return;
         }
-        let (reported, bumped) = agent.move_by(shell, d);
-        if bumped && !self.maybe_back_off(agent, shell) {
-            agent.rotate_by(shell, side * std::f64::consts::FRAC_PI_2);
+        let (reported, bumped) = robot.move_by(d).await;
+        if bumped && !self.maybe_back_off(robot).await {
+            robot.rotate_by(side * std::f64::consts::FRAC_PI_2).await;
         } else if !bumped {
             self.backoffs = 0;
         }
-        match self.registry_point(agent, shell) {
+        match self.registry_point(robot).await {
             Some(a) => {
                 self.seen_waypoint = true;
                 if a.range >= self.p.deploy_spacing {
-                    self.drop_waypoint(agent, shell);
+                    self.drop_waypoint(robot).await;
                 }
             }
             None if self.seen_waypoint && reported > 0.0 => {
                 // Visibility lost: back to where a waypoint answered, drop one there if it is not
                 // too close to that one, and head another way.
-                agent.move_by(shell, -reported);
+                robot.move_by(-reported).await;
                 if self
-                    .registry_point(agent, shell)
+                    .registry_point(robot)
+                    .await
                     .is_some_and(|a| a.range >= 0.5 * self.p.deploy_spacing)
                 {
-                    self.drop_waypoint(agent, shell);
+                    self.drop_waypoint(robot).await;
                 }
-                agent.rotate_by(shell, side * std::f64::consts::FRAC_PI_2);
+                robot.rotate_by(side * std::f64::consts::FRAC_PI_2).await;
             }
             None => {}
         }
     }
 
-    fn drop_waypoint(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) {
-        if agent.deploy_waypoint(shell).is_none() {
+    async fn drop_waypoint(&mut self, robot: &Robot) {
+        if robot.deploy_waypoint().await.is_none() {
             // It carries none (any more).
             self.phase = Phase::Fill;
         }
     }
 
     /// One space-fill iteration (Table 6, lines 2–49).
-    fn fill_step(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) -> ProgramStatus {
-        let radius = agent.spec().configs[0].radius;
-        self.registry_point(agent, shell);
-        let ranges = agent.sonar(shell);
+    async fn fill_step(&mut self, robot: &Robot) -> ProgramStatus {
+        let radius = robot.agent().spec().configs[0].radius;
+        self.registry_point(robot).await;
+        let ranges = robot.sonar().await;
         let step = self.p.fill_step_radii * radius;
         let front = Self::range_at(&ranges, 0.0);
         let planned = step.min(front - self.p.gap).max(0.0);
         let (reported, bumped) = if planned > 0.0 {
-            agent.move_by(shell, planned)
+            robot.move_by(planned).await
         } else {
             (0.0, false)
         };
-        if bumped && self.maybe_back_off(agent, shell) {
+        if bumped && self.maybe_back_off(robot).await {
             return ProgramStatus::Running;
         }
         if !bumped {
@@ -855,17 +866,17 @@ impl SpaceFill {
         if bumped || reported < step - 1e-9 {
             // Lines 21–38: the boustrophedon turn.
             let turn = if self.toggle { 90f64 } else { -90f64 }.to_radians();
-            agent.rotate_by(shell, turn);
-            let (shifted, _) = agent.move_by(shell, self.p.fill_shift_radii * radius);
+            robot.rotate_by(turn).await;
+            let (shifted, _) = robot.move_by(self.p.fill_shift_radii * radius).await;
             if shifted.abs() < 0.1 * radius {
                 self.stuck += 1;
             } else {
                 self.stuck = 0;
             }
-            agent.rotate_by(shell, turn);
+            robot.rotate_by(turn).await;
             self.toggle = !self.toggle;
         }
-        let known = known_cells(&planning_map(agent));
+        let known = known_cells(&planning_map(&robot.agent()));
         if known > self.known_before {
             self.idle = 0;
         } else {
@@ -877,7 +888,7 @@ impl SpaceFill {
             // Lines 40–49: a dead end; find a new region to map.
             self.stuck = 0;
             self.idle = 0;
-            return self.find_region(agent);
+            return self.find_region(robot);
         }
         ProgramStatus::Running
     }
@@ -939,10 +950,13 @@ impl SpaceFill {
     /// FindRegion: plans a path to the nearest reachable frontier cell, first near a tunnel this
     /// robot fits through, and starts MoveTo; with none left the map is complete (after waiting
     /// for tunnels, in a team).
-    fn find_region(&mut self, agent: &mut MappingAgent) -> ProgramStatus {
-        if let Some(tunnel) = self.check_for_tunnel(agent) {
-            agent.report_tunnel(tunnel);
+    fn find_region(&mut self, robot: &Robot) -> ProgramStatus {
+        let tunnel = self.check_for_tunnel(&robot.agent());
+        if let Some(tunnel) = tunnel {
+            robot.agent_mut().report_tunnel(tunnel);
         }
+        let agent = robot.agent();
+        let agent = &*agent;
         let radius = agent.spec().configs[0].radius;
         let pose = agent.pose();
         let view = planning_map(agent);
@@ -1052,11 +1066,7 @@ impl SpaceFill {
     }
 
     /// One MoveTo segment: registry point, scan, turn towards the next point and drive to it.
-    fn move_to_step(
-        &mut self,
-        agent: &mut MappingAgent,
-        shell: &mut dyn RobotShell,
-    ) -> ProgramStatus {
+    async fn move_to_step(&mut self, robot: &Robot) -> ProgramStatus {
         let Phase::MoveTo {
             goal,
             mut segments,
@@ -1066,37 +1076,38 @@ impl SpaceFill {
         else {
             unreachable!("only called in MoveTo");
         };
-        self.registry_point(agent, shell);
-        agent.sonar(shell);
+        self.registry_point(robot).await;
+        robot.sonar().await;
         if visit && segments.is_empty() {
             // At the tunnel, having looked: map what the close look opened up.
-            self.finish_move_to(agent, goal, true);
-            return self.find_region(agent);
+            self.finish_move_to(&robot.agent(), goal, true);
+            return self.find_region(robot);
         }
-        if (!visit && goal_known(agent, goal)) || budget == 0 {
-            return self.finish_move_to(agent, goal, false);
+        if (!visit && goal_known(&robot.agent(), goal)) || budget == 0 {
+            return self.finish_move_to(&robot.agent(), goal, false);
         }
         let Some(&target) = segments.last() else {
-            return self.finish_move_to(agent, goal, false);
+            return self.finish_move_to(&robot.agent(), goal, false);
         };
-        let pose = agent.pose();
+        let pose = robot.pose();
         let (dx, dy) = (target.0 - pose.x, target.1 - pose.y);
         let dist = dx.hypot(dy);
         let mut bumped = false;
         if dist > 1e-6 {
             let turn = wrap(dy.atan2(dx) - pose.heading);
             if turn.abs() > 1e-6 {
-                agent.rotate_by(shell, turn);
+                robot.rotate_by(turn).await;
             }
-            bumped = agent.move_by(shell, dist).1;
+            bumped = robot.move_by(dist).await.1;
         }
         if bumped {
-            if !self.maybe_back_off(agent, shell) {
+            if !self.maybe_back_off(robot).await {
                 // Something unmapped or mis-mapped is in the way (the contact is on the map now):
                 // get clear of it and give up this region.
-                agent.move_by(shell, -0.5 * agent.spec().configs[0].radius);
-                agent.sonar(shell);
-                return self.finish_move_to(agent, goal, false);
+                let radius = robot.agent().spec().configs[0].radius;
+                robot.move_by(-0.5 * radius).await;
+                robot.sonar().await;
+                return self.finish_move_to(&robot.agent(), goal, false);
             }
         } else {
             self.backoffs = 0;
@@ -1117,8 +1128,15 @@ impl Program for SpaceFill {
         "space_fill"
     }
 
-    fn step(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) -> ProgramStatus {
-        if agent
+    fn step<'a>(&'a mut self, robot: &'a Robot) -> StepFuture<'a> {
+        Box::pin(self.iterate(robot))
+    }
+}
+
+impl SpaceFill {
+    async fn iterate(&mut self, robot: &Robot) -> ProgramStatus {
+        if robot
+            .agent()
             .spec()
             .configs
             .first()
@@ -1127,26 +1145,29 @@ impl Program for SpaceFill {
             self.phase = Phase::Done;
         }
         if self.wait > 0 && self.phase != Phase::Done {
-            // Random back-off delay (§3.3.1).
-            self.wait -= 1;
+            // Random back-off delay (§3.3.1): `wait` iterations of `backoff_wait` seconds.
+            robot.wait(f64::from(self.wait) * self.p.backoff_wait).await;
+            self.wait = 0;
             return ProgramStatus::Running;
         }
         match self.phase {
             Phase::Deploy => {
-                self.deploy_step(agent, shell);
+                self.deploy_step(robot).await;
                 ProgramStatus::Running
             }
-            Phase::Fill => self.fill_step(agent, shell),
-            Phase::MoveTo { .. } => self.move_to_step(agent, shell),
+            Phase::Fill => self.fill_step(robot).await,
+            Phase::MoveTo { .. } => self.move_to_step(robot).await,
             Phase::WaitForTunnels => {
+                // Listen a while for a tunnel report before planning again.
+                robot.wait(self.p.listen_wait).await;
                 // Planning costs O(cells × radius²); with nothing changed it would find nothing
                 // again, so a long tunnel_wait costs a checksum an iteration, not a plan.
-                let signature = WaitSignature::of(agent);
+                let signature = WaitSignature::of(&robot.agent());
                 if self.waited_on == Some(signature) {
-                    self.nothing_left(agent)
+                    self.nothing_left(&robot.agent())
                 } else {
                     self.waited_on = Some(signature);
-                    self.find_region(agent)
+                    self.find_region(robot)
                 }
             }
             Phase::Done => ProgramStatus::Done,

@@ -12,9 +12,9 @@ use serde::{Deserialize, Serialize};
 
 use mdl_core::log::FixedPose;
 
-use super::{Program, ProgramStatus};
-use crate::agent::{MappingAgent, Pose};
-use crate::shell::RobotShell;
+use super::{Program, ProgramStatus, StepFuture};
+use crate::agent::Pose;
+use crate::robot::Robot;
 
 /// Parameters of the trace, world units and degrees.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -103,16 +103,12 @@ impl Trace {
     /// Queries for a waypoint. A close one not used last is a registry point (Table 5, lines
     /// 15–19); with `force` any close one is. Returns the answer's waypoint and whether a fix was
     /// applied.
-    fn registry_point(
-        &mut self,
-        agent: &mut MappingAgent,
-        shell: &mut dyn RobotShell,
-        force: bool,
-    ) -> Option<(u32, f64, bool)> {
-        let (at, answer) = agent.query_waypoint(shell)?;
+    async fn registry_point(&mut self, robot: &Robot, force: bool) -> Option<(u32, f64, bool)> {
+        let (at, answer) = robot.query_waypoint().await?;
         let new = self.last_fix_waypoint != Some(answer.waypoint);
         let mut fixed = false;
         if answer.range <= self.p.fix_range && (new || force) {
+            let mut agent = robot.agent_mut();
             let pose = agent.position_from(&answer);
             if agent.apply_fix(at, pose).is_ok() {
                 self.last_fix_waypoint = Some(answer.waypoint);
@@ -123,7 +119,8 @@ impl Trace {
     }
 
     /// Uses the answer as a registry point whatever its range (the loop has closed beside it).
-    fn fix_now(&mut self, agent: &mut MappingAgent) {
+    fn fix_now(&mut self, robot: &Robot) {
+        let mut agent = robot.agent_mut();
         let Some((at, Some(answer))) =
             agent
                 .log()
@@ -148,24 +145,19 @@ impl Trace {
     /// approach heading at the stand-off, the robot is as far along that heading as it was at the
     /// start (the object's edge has not moved). That fixes the position along the approach axis;
     /// across it nothing is known, so the perceived coordinate is kept.
-    fn geometric_fix(
-        &mut self,
-        agent: &mut MappingAgent,
-        shell: &mut dyn RobotShell,
-        start: Pose,
-        front: usize,
-    ) {
+    async fn geometric_fix(&mut self, robot: &Robot, start: Pose, front: usize) {
         let heading = self.p.approach_heading_deg.to_radians();
-        let turn = heading - agent.pose().heading;
+        let turn = heading - robot.pose().heading;
         let turn =
             (turn + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-        agent.rotate_by(shell, turn);
-        let Some(r) = agent.sonar(shell).get(front).copied().flatten() else {
+        robot.rotate_by(turn).await;
+        let Some(r) = robot.sonar().await.get(front).copied().flatten() else {
             return;
         };
-        agent.move_by(shell, r - self.p.standoff);
+        robot.move_by(r - self.p.standoff).await;
         // A scan here gives the fix a statement recorded at this pose.
-        agent.sonar(shell);
+        robot.sonar().await;
+        let mut agent = robot.agent_mut();
         let here = agent.pose();
         let u = (heading.cos(), heading.sin());
         let along = (start.x - here.x) * u.0 + (start.y - here.y) * u.1;
@@ -181,19 +173,20 @@ impl Trace {
     }
 
     /// Turns the object to the left side and starts following from here.
-    fn begin_following(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) {
-        agent.rotate_by(shell, -std::f64::consts::FRAC_PI_2);
-        self.loop_start = Some(agent.pose());
-        self.origin_range_at_loop_start = agent
-            .query_waypoint(shell)
+    async fn begin_following(&mut self, robot: &Robot) {
+        robot.rotate_by(-std::f64::consts::FRAC_PI_2).await;
+        self.loop_start = Some(robot.pose());
+        self.origin_range_at_loop_start = robot
+            .query_waypoint()
+            .await
             .filter(|(_, a)| Some(a.waypoint) == self.origin_waypoint)
             .map(|(_, a)| a.range);
         self.travelled = 0.0;
         self.phase = Phase::Follow;
     }
 
-    fn step_ahead(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell, d: f64) -> bool {
-        let (reported, bumped) = agent.move_by(shell, d);
+    async fn step_ahead(&mut self, robot: &Robot, d: f64) -> bool {
+        let (reported, bumped) = robot.move_by(d).await;
         self.travelled += reported.abs();
         bumped
     }
@@ -204,47 +197,58 @@ impl Program for Trace {
         "trace"
     }
 
-    fn step(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) -> ProgramStatus {
-        let n = agent.spec().configs.first().map_or(0, |c| c.sonars.len());
+    fn step<'a>(&'a mut self, robot: &'a Robot) -> StepFuture<'a> {
+        Box::pin(self.iterate(robot))
+    }
+}
+
+impl Trace {
+    async fn iterate(&mut self, robot: &Robot) -> ProgramStatus {
+        let n = robot
+            .agent()
+            .spec()
+            .configs
+            .first()
+            .map_or(0, |c| c.sonars.len());
         if n == 0 {
             // Nothing to trace with.
             self.phase = Phase::Done;
             return ProgramStatus::Done;
         }
-        let radius = agent.spec().configs[0].radius;
+        let radius = robot.agent().spec().configs[0].radius;
         let (front, front_left, left) = (sonar_at(n, 0.0), sonar_at(n, 45.0), sonar_at(n, 90.0));
         let d = self.p.standoff;
         match self.phase {
             Phase::Start => {
                 // Find Registry Point, Remember Origin (Table 5, lines 3–7).
-                self.origin_waypoint = self.registry_point(agent, shell, true).map(|(w, _, _)| w);
-                self.start = Some(agent.pose());
-                let turn = self.p.approach_heading_deg.to_radians() - agent.pose().heading;
+                self.origin_waypoint = self.registry_point(robot, true).await.map(|(w, _, _)| w);
+                self.start = Some(robot.pose());
+                let turn = self.p.approach_heading_deg.to_radians() - robot.pose().heading;
                 if turn.abs() > 1e-9 {
-                    agent.rotate_by(shell, turn);
+                    robot.rotate_by(turn).await;
                 }
                 self.phase = Phase::Approach;
             }
             Phase::Approach => {
-                let ranges = agent.sonar(shell);
+                let ranges = robot.sonar().await;
                 match ranges.get(front).copied().flatten() {
                     Some(r) if r <= d + 0.5 => {
                         // Turn the object to the left side and start following.
-                        self.begin_following(agent, shell);
+                        self.begin_following(robot).await;
                     }
                     Some(r) => {
-                        if self.step_ahead(agent, shell, (r - d).min(3.0 * self.p.step)) {
-                            self.begin_following(agent, shell);
+                        if self.step_ahead(robot, (r - d).min(3.0 * self.p.step)).await {
+                            self.begin_following(robot).await;
                         }
                     }
                     None => {
-                        self.step_ahead(agent, shell, 2.0 * self.p.step);
+                        self.step_ahead(robot, 2.0 * self.p.step).await;
                     }
                 }
             }
             Phase::Follow => {
-                let ranges = agent.sonar(shell);
-                let seen = self.registry_point(agent, shell, false);
+                let ranges = robot.sonar().await;
+                let seen = self.registry_point(robot, false).await;
                 if let Some((w, range, fixed)) = seen {
                     let close = self
                         .origin_range_at_loop_start
@@ -252,7 +256,7 @@ impl Program for Trace {
                     if Some(w) == self.origin_waypoint && self.travelled > self.p.min_loop && close
                     {
                         if !fixed {
-                            self.fix_now(agent);
+                            self.fix_now(robot);
                         }
                         self.phase = Phase::Return;
                         return ProgramStatus::Running;
@@ -263,11 +267,11 @@ impl Program for Trace {
                 let max_turn = self.p.max_turn_deg.to_radians();
                 if f.is_some_and(|f| f < d + self.p.step) {
                     // Concave corner: something ahead, turn clockwise away from it.
-                    agent.rotate_by(shell, -max_turn);
+                    robot.rotate_by(-max_turn).await;
                 } else if l.is_none_or(|l| l > 3.0 * d) && fl.is_none_or(|fl| fl > 3.0 * d) {
                     // Convex corner: the object fell away on the left; swing round it.
-                    self.step_ahead(agent, shell, self.p.step);
-                    agent.rotate_by(shell, max_turn);
+                    self.step_ahead(robot, self.p.step).await;
+                    robot.rotate_by(max_turn).await;
                 } else {
                     // Eq. 42: the edge runs from A (left echo) to B (front-left echo).
                     let mut turn = 0.0;
@@ -286,12 +290,12 @@ impl Program for Trace {
                     }
                     let turn = turn.clamp(-max_turn, max_turn);
                     if turn.abs() > 1f64.to_radians() {
-                        agent.rotate_by(shell, turn);
+                        robot.rotate_by(turn).await;
                     }
-                    self.step_ahead(agent, shell, self.p.step);
+                    self.step_ahead(robot, self.p.step).await;
                 }
                 let start = self.loop_start.expect("set when following begins");
-                let here = agent.pose();
+                let here = robot.pose();
                 if self.travelled > self.p.min_loop
                     && (here.x - start.x).hypot(here.y - start.y) < self.p.close_radius
                 {
@@ -301,21 +305,22 @@ impl Program for Trace {
             Phase::Return => {
                 // Move To Origin, Find Registry Point, Adjust Correction Factors, Halt (lines 10–13).
                 let start = self.start.expect("start is remembered first");
-                let here = agent.pose();
+                let here = robot.pose();
                 let (dx, dy) = (start.x - here.x, start.y - here.y);
                 let dist = dx.hypot(dy);
                 if dist > 0.5 {
                     let turn = dy.atan2(dx) - here.heading;
                     let turn = (turn + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
                         - std::f64::consts::PI;
-                    agent.rotate_by(shell, turn);
-                    agent.move_by(shell, dist);
+                    robot.rotate_by(turn).await;
+                    robot.move_by(dist).await;
                 }
                 if !self
-                    .registry_point(agent, shell, true)
+                    .registry_point(robot, true)
+                    .await
                     .is_some_and(|(_, _, fixed)| fixed)
                 {
-                    self.geometric_fix(agent, shell, start, front);
+                    self.geometric_fix(robot, start, front).await;
                 }
                 self.phase = Phase::Done;
             }

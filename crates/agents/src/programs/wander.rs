@@ -7,9 +7,9 @@ use serde::{Deserialize, Serialize};
 
 use mdl_sim::rng::{Stream, StreamRng};
 
-use super::{Program, ProgramStatus};
+use super::{Program, ProgramStatus, StepFuture};
 use crate::agent::MappingAgent;
-use crate::shell::RobotShell;
+use crate::robot::Robot;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -71,24 +71,31 @@ impl Program for Wander {
         }
     }
 
-    fn step(&mut self, agent: &mut MappingAgent, shell: &mut dyn RobotShell) -> ProgramStatus {
-        let ranges = agent.sonar(shell);
+    fn step<'a>(&'a mut self, robot: &'a Robot) -> StepFuture<'a> {
+        Box::pin(self.iterate(robot))
+    }
+}
+
+impl Wander {
+    async fn iterate(&mut self, robot: &Robot) -> ProgramStatus {
+        let ranges = robot.sonar().await;
         let blocked = ranges
             .first()
             .copied()
             .flatten()
             .is_some_and(|r| r < self.p.clearance);
-        let bumped = !blocked && agent.move_by(shell, self.p.step).1;
+        let bumped = !blocked && robot.move_by(self.p.step).await.1;
         if blocked || bumped {
             let turn = if self.attracted {
                 // Towards the open cone with the most unknown space behind it.
                 let n = ranges.len().max(1);
+                let agent = robot.agent();
                 let heading = agent.pose().heading;
                 let best = (1..n)
                     .filter(|&k| ranges[k].is_none_or(|r| r > self.p.clearance))
                     .max_by_key(|&k| {
                         let a = heading + std::f64::consts::TAU * k as f64 / n as f64;
-                        (Self::unknown_along(agent, a, 30.0), std::cmp::Reverse(k))
+                        (Self::unknown_along(&agent, a, 30.0), std::cmp::Reverse(k))
                     });
                 best.map_or(std::f64::consts::PI, |k| {
                     std::f64::consts::TAU * k as f64 / n as f64
@@ -96,7 +103,7 @@ impl Program for Wander {
             } else {
                 std::f64::consts::PI * (2.0 * self.rng.next_f64() - 1.0)
             };
-            agent.rotate_by(shell, turn);
+            robot.rotate_by(turn).await;
         }
         ProgramStatus::Running
     }
