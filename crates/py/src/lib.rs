@@ -432,7 +432,8 @@ impl PyRobot {
             })
             .max()
             .unwrap_or(0);
-        let mut time = Vec::with_capacity(n);
+        // Seconds on the robot's clock (Eq. 20).
+        let mut time: Vec<f64> = Vec::with_capacity(n);
         let (mut x, mut y, mut theta) = (Vec::new(), Vec::new(), Vec::new());
         let mut config = Vec::with_capacity(n);
         let mut kind = Vec::with_capacity(n);
@@ -556,7 +557,8 @@ struct PyMission {
     /// Grid geometry: width, height, resolution (world units per cell), origin x, origin y.
     #[pyo3(get)]
     grid: (u32, u32, f64, f64, f64),
-    /// What ended the mission, ticks, seed, TDT, radio counters and per-robot metrics, as JSON.
+    /// What ended the mission, its simulated duration (seconds), seed, TDT, radio counters and
+    /// per-robot metrics, as JSON.
     #[pyo3(get)]
     summary_json: String,
 }
@@ -569,7 +571,7 @@ impl PyMission {
             "seed": r.seed,
             "tdt": r.tdt,
             "end": r.end,
-            "ticks": r.ticks,
+            "duration": r.duration,
             "radio": r.radio,
             "cov_raw": score.cov_raw,
             "cov_corrected": score.cov_corrected,
@@ -656,7 +658,7 @@ fn run_row<'py>(py: Python<'py>, r: &RunRow) -> PyResult<Bound<'py, PyDict>> {
 /// The score columns of a sweep row, as `runs.json` has them.
 fn set_score(d: &Bound<'_, PyDict>, s: &Score) -> PyResult<()> {
     d.set_item("end", &s.end)?;
-    d.set_item("ticks", s.ticks)?;
+    d.set_item("duration", s.duration)?;
     d.set_item("cov_raw", s.cov_raw)?;
     d.set_item("cov_corrected", s.cov_corrected)?;
     d.set_item("gain_abs", s.gain_abs)?;

@@ -24,6 +24,8 @@ def test_unknown_key_names_the_key_and_suggests():
     sc = mdlsim.preset("exp1-potato")
     raises(lambda: sc.set("errors.movment_error", 0.2), "errors.movment_error", "0.2", "movement_error")
     raises(lambda: sc.set("radio.nope", 1), "radio.nope", "nope")
+    # The radio's delay is seconds now; the tick key is gone.
+    raises(lambda: sc.set("radio.latency_ticks", 1), "radio.latency_ticks", "`latency`")
     raises(lambda: sc.set("a..b", 1), "a..b", "empty part")
     raises(lambda: sc.set("robots.7.start.x", 5), "robots.7.start.x", "index 7")
 
@@ -34,6 +36,8 @@ def test_bad_values_name_the_key_and_value():
     raises(lambda: sc.set("errors.movement_error", -0.5), "errors.movement_error", "-0.5")
     raises(lambda: sc.set("robots.0.start.x", 500), "robots.0.start.x", "500")
     raises(lambda: sc.set("time_limit", "soon"), "time_limit", "soon")
+    raises(lambda: sc.set("time_limit", 0), "time_limit", "0", "seconds")
+    raises(lambda: sc.set("radio.latency", -0.1), "radio.latency", "-0.1", "seconds")
     raises(lambda: sc.set("seed", 1.5), "seed", "1.5")
     raises(lambda: sc.set("errors.movement_error", None), "errors.movement_error", "None")
     raises(lambda: sc.set("errors.movement_error", object()), "errors.movement_error")
@@ -46,14 +50,21 @@ def test_bad_values_name_the_key_and_value():
 def test_accepted_values_take_effect():
     sc = mdlsim.preset("exp1-potato")
     sc.seed = 7
-    sc.set("errors.movement_error", 0.2).set("tdt", "stepped").set("time_limit", 300)
+    sc.set("errors.movement_error", 0.2).set("tdt", "stepped").set("time_limit", 100)
+    sc.set("radio.latency", 0.05).set("team.exchange_period", 2.5)
     assert (sc.seed, sc.tdt) == (7, "stepped")
     text = sc.to_toml()
-    assert "movement_error = 0.2" in text and "time_limit = 300" in text
-    # An int where the scenario holds a float becomes that float.
+    # An int where the scenario holds a float (time_limit is seconds) becomes that float.
+    assert "movement_error = 0.2" in text and "time_limit = 100.0" in text
+    assert "latency = 0.05" in text and "exchange_period = 2.5" in text
     sc.set("robots.0.start.x", 40)
     assert mdlsim.Scenario.from_toml(sc.to_toml()) == sc
-    assert sc.run().metrics["tdt"] == "stepped"
+    res = sc.run()
+    assert res.metrics["tdt"] == "stepped"
+    # 100 simulated seconds cut the potato's trace short: at 1 unit/s the robot drives some 230
+    # units round it, and scans and queries on the way.
+    assert (res.end, res.duration) == ("time_limit", 100.0)
+    assert res.robots[0].log["time"][-1] <= 100.0
 
 
 def test_bad_tdt_in_scenario_and_repaint(potato):

@@ -1,5 +1,7 @@
 """The statement log as a structured array and as objects; re-correction with every TDT."""
 
+import tomllib
+
 import numpy as np
 import pytest
 
@@ -27,9 +29,12 @@ def test_log_is_a_structured_array_of_every_statement(potato):
     for field in ["time", "x", "y", "theta", "config", "kind", "commanded", "reported", "ranges",
                   "waypoint", "brush", "dx", "dy", "dtheta", "own_correction"]:
         assert field in log.dtype.names
-    assert log.dtype["time"] == np.uint64 and log.dtype["x"] == np.float64
+    assert log.dtype["time"] == np.float64 and log.dtype["x"] == np.float64
     assert len(log) == r.metrics["statements"] > 50
-    assert np.all(np.diff(log["time"].astype(np.int64)) >= 0)  # time order (Eq. 20)
+    # Seconds on the robot's clock, in time order (Eq. 20), within the mission.
+    assert np.all(np.isfinite(log["time"])) and log["time"][0] >= 0
+    assert np.all(np.diff(log["time"]) >= 0)
+    assert log["time"][-1] <= potato.duration
     kinds = set(log["kind"])
     assert {"move", "rotate", "sonar_ring", "waypoint_fix"} <= kinds
     counters = r.metrics["counters"]
@@ -43,12 +48,32 @@ def test_log_is_a_structured_array_of_every_statement(potato):
     assert np.all(moves["commanded"] > 0) and np.all(moves["brush"] == "footprint")
 
 
+def test_the_clock_runs_in_seconds_of_the_commands(potato):
+    # One robot tracing a shape, no team to wait for: the mission lasts exactly as long as its
+    # commands take at the scenario's rates — moves at `speed` units/s, turns at `turn_rate_deg`
+    # degrees/s, each sonar ring and waypoint query the seconds of the robot's `times` table —
+    # to the microsecond each command's duration is rounded to.
+    robot = tomllib.loads(mdlsim.preset("exp1-potato").to_toml())["robots"][0]
+    log = potato.robots[0].log
+    kind = log["kind"]
+    assert set(kind) == {"move", "rotate", "sonar_ring", "waypoint_fix"}
+    expected = (
+        np.abs(log["commanded"][kind == "move"]).sum() / robot["speed"]
+        + np.degrees(np.abs(log["commanded"][kind == "rotate"]).sum()) / robot["turn_rate_deg"]
+        + (kind == "sonar_ring").sum() * robot["times"]["sonar"]
+        + (kind == "waypoint_fix").sum() * robot["times"]["query"]
+    )
+    assert potato.end == "completed"
+    assert potato.duration == pytest.approx(expected, abs=1e-6 * len(log))
+
+
 def test_statements_as_objects_agree_with_the_array(potato):
     r = potato.robots[0]
     log, statements = r.log, r.statements()
     assert len(statements) == len(log)
     for s in statements[:: max(1, len(statements) // 40)]:
         row = log[s.index]
+        assert isinstance(s.time, float)
         assert s.time == row["time"] and s.kind == row["kind"]
         assert s.x == pytest.approx(row["x"]) and s.theta == pytest.approx(row["theta"])
         assert s.correction == pytest.approx((row["dx"], row["dy"], row["dtheta"]))

@@ -1,6 +1,7 @@
 """Maps: shapes, dtypes, values, orientation (against `mdlsim export`), determinism."""
 
 import subprocess
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -132,7 +133,12 @@ def test_same_seed_same_arrays_other_seed_other_arrays():
 def test_metrics_report_the_end_the_counters_and_both_maps(potato):
     m = potato.metrics
     assert m["end"] in {"completed", "time_limit", "all_robots_dead", "coverage_reached"}
-    assert m["ticks"] > 0 and m["seed"] == 11 and m["tdt"] == "linear"
+    assert m["seed"] == 11 and m["tdt"] == "linear"
+    # Simulated seconds: more than nothing, at most the preset's time limit.
+    limit = tomllib.loads(mdlsim.preset("exp1-potato").to_toml())["time_limit"]
+    assert isinstance(m["duration"], float) and 0 < m["duration"] <= limit
+    assert potato.duration == m["duration"]
+    assert f"duration={m['duration']:g} s" in repr(potato)
     robot = m["robots"][0]
     for band in ("raw", "corrected", "global"):
         assert set(robot[band]) >= {"paper_coverage", "known_cells", "known_accuracy", "occupied_iou"}

@@ -22,7 +22,7 @@ key = "radio.loss"
 values = [0.0, 0.2]
 """
 
-NUMBERS = ["seed", "ticks", "cov_raw", "cov_corrected", "gain_abs", "gain_pct", "pos_err_raw",
+NUMBERS = ["seed", "duration", "cov_raw", "cov_corrected", "gain_abs", "gain_pct", "pos_err_raw",
            "pos_err_corrected"]
 
 

@@ -907,9 +907,9 @@ impl Sim {
     pub fn take_completed(&mut self) -> Vec<(RobotId, Reading)> {
         let mut done = Vec::new();
         for i in 0..self.robots.len() {
-            if !self.activities[i]
+            if self.activities[i]
                 .as_ref()
-                .is_some_and(|a| a.until <= self.now)
+                .is_none_or(|a| a.until > self.now)
             {
                 continue;
             }

@@ -12,6 +12,7 @@ Quick start::
     sc.seed = 7
     sc.set("errors.movement_error", 0.2)    # any key of docs/scenarios.md, validated
     res = sc.run()                          # the GIL is released while it runs
+    res.duration                            # simulated seconds the mission lasted
     res.truth                               # uint8 (H, W): 255 occupied, 0 free
     robot = res.robots[0]
     robot.local_map(corrected=True)         # uint8 (H, W), band b1: 0 free .. 255 occupied
@@ -203,7 +204,8 @@ class Statement:
     """
 
     index: int
-    time: int
+    #: Seconds on the robot's clock when the statement was taken (Eq. 20).
+    time: float
     x: Optional[float]
     y: Optional[float]
     theta: Optional[float]
@@ -226,7 +228,7 @@ def _log_array(columns: Dict[str, Any]) -> np.ndarray:
     brushes = columns["brush"]
     dtype = np.dtype(
         [
-            ("time", np.uint64),
+            ("time", np.float64),
             ("x", np.float64),
             ("y", np.float64),
             ("theta", np.float64),
@@ -388,9 +390,9 @@ class Result:
         ]
         summary = json.loads(native.summary_json)
         summary["robots"] = [r.metrics for r in self.robots]
-        #: What ended the mission (``end``), ``ticks``, ``seed``, ``tdt``, the radio counters,
-        #: the mean Cov raw and corrected over the robots with their gains, and per robot the
-        #: raw, corrected and global metrics and the counters.
+        #: What ended the mission (``end``), its simulated ``duration`` in seconds, ``seed``,
+        #: ``tdt``, the radio counters, the mean Cov raw and corrected over the robots with their
+        #: gains, and per robot the raw, corrected and global metrics and the counters.
         self.metrics: Dict[str, Any] = summary
         self.grid = Grid(*native.grid)
 
@@ -403,6 +405,12 @@ class Result:
     def end(self) -> str:
         """What ended the mission: completed, time_limit, all_robots_dead, coverage_reached."""
         return self.metrics["end"]
+
+    @property
+    def duration(self) -> float:
+        """The mission's simulated duration in seconds: the clock when it ended (at most the
+        scenario's ``time_limit``)."""
+        return self.metrics["duration"]
 
     def global_map(self, robot: int = 0) -> np.ma.MaskedArray:
         """Robot ``robot``'s fused global map; unknown cells masked (:meth:`RobotResult.global_map`)."""
@@ -422,7 +430,7 @@ class Result:
     def __repr__(self) -> str:
         m = self.metrics
         return (
-            f"Result(end={m['end']!r}, ticks={m['ticks']}, seed={m['seed']}, "
+            f"Result(end={m['end']!r}, duration={m['duration']:g} s, seed={m['seed']}, "
             f"robots={len(self.robots)})"
         )
 
