@@ -405,7 +405,7 @@ mod tests {
             tdt,
             score: Score {
                 end: "Completed".into(),
-                ticks: 1,
+                duration: 1.0,
                 cov_raw: 0.0,
                 cov_corrected: 0.0,
                 gain_abs: 0.0,

@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release -p mdl-agents --example fault_matrix [-- --threads N] [--missions]`
 //!
-//! `--missions` also lists every mission (cell, seed, faults, end, ticks, survivors' coverage).
+//! `--missions` also lists every mission (cell, seed, faults, end, duration, survivors' coverage).
 //!
 //! The table is the same for any thread count: each mission is seeded and run alone.
 
@@ -17,7 +17,7 @@ use std::sync::Mutex;
 use fault_matrix::{check, mean_ci, scenario, Cell, Outcome, SEEDS};
 use mdl_agents::{run, EndReason};
 
-fn run_all(jobs: Vec<(Cell, u64, u64)>, threads: usize) -> BTreeMap<(usize, u64), Outcome> {
+fn run_all(jobs: Vec<(Cell, u64, f64)>, threads: usize) -> BTreeMap<(usize, u64), Outcome> {
     let queue = Mutex::new(jobs.into_iter());
     let out = Mutex::new(BTreeMap::new());
     std::thread::scope(|scope| {
@@ -63,8 +63,8 @@ fn main() {
         }
     }
     // The fault-free missions first: each seed's fault times are drawn from its duration.
-    let clean = run_all(SEEDS.map(|s| (Cell::None, s, 0)).collect(), threads);
-    let window: BTreeMap<u64, u64> = clean.iter().map(|(&(_, s), o)| (s, o.ticks)).collect();
+    let clean = run_all(SEEDS.map(|s| (Cell::None, s, 0.0)).collect(), threads);
+    let window: BTreeMap<u64, f64> = clean.iter().map(|(&(_, s), o)| (s, o.duration)).collect();
     let faulted = run_all(
         Cell::ALL[1..]
             .iter()
@@ -79,13 +79,13 @@ fn main() {
             let faults: Vec<String> = o
                 .faults
                 .iter()
-                .map(|f| format!("{:?} {} at {}", f.kind, f.robot, f.tick))
+                .map(|f| format!("{:?} {} at {} s", f.kind, f.robot, f.time))
                 .collect();
             println!(
-                "{:<40} seed {seed}: {:?} after {} ticks, survivors {:?} know {:.3}{}",
+                "{:<40} seed {seed}: {:?} after {:.1} s, survivors {:?} know {:.3}{}",
                 Cell::ALL[index].label(),
                 o.end,
-                o.ticks,
+                o.duration,
                 o.survivors,
                 o.free_known,
                 if faults.is_empty() {
@@ -99,7 +99,7 @@ fn main() {
     }
 
     println!(
-        "| fault | missions | survivors' free space known (mean ± 95 % CI) | survivors' Cov (mean ± 95 % CI) | ended: coverage / completed / time limit / all dead | mean ticks | faults applied |"
+        "| fault | missions | survivors' free space known (mean ± 95 % CI) | survivors' Cov (mean ± 95 % CI) | ended: coverage / completed / time limit / all dead | mean duration (s) | faults applied |"
     );
     println!("|---|---|---|---|---|---|---|");
     for (index, cell) in Cell::ALL.iter().enumerate() {
@@ -111,7 +111,7 @@ fn main() {
             mean_ci(&rows.iter().map(|o| o.free_known).collect::<Vec<_>>());
         let (cov, cov_ci, _) = mean_ci(&rows.iter().map(|o| o.cov).collect::<Vec<_>>());
         let ended = |e: EndReason| rows.iter().filter(|o| o.end == e).count();
-        let ticks = rows.iter().map(|o| o.ticks as f64).sum::<f64>() / rows.len() as f64;
+        let duration = rows.iter().map(|o| o.duration).sum::<f64>() / rows.len() as f64;
         let applied: usize = rows.iter().map(|o| o.faults.len()).sum();
         let survivors = if with_survivors == rows.len() {
             String::new()
@@ -130,7 +130,7 @@ fn main() {
             ended(EndReason::Completed),
             ended(EndReason::TimeLimit),
             ended(EndReason::AllRobotsDead),
-            ticks,
+            duration,
             applied,
         );
     }

@@ -4,8 +4,9 @@
 //! program or its time limit, never a hang), never panic, report its faults, keep its radio's
 //! counters whole and lose no map a dead robot sent; see `support/fault_matrix.rs` for exactly what
 //! is checked. These are the missions of the README's table (seeds 400–429), which
-//! `cargo run --release -p mdl-agents --example fault_matrix` prints; 210 short missions, some
-//! 15 s in the test profile.
+//! `cargo run --release -p mdl-agents --example fault_matrix` prints: 210 missions of a few hundred
+//! simulated seconds, and for each robot killed after its first broadcast the same mission re-run
+//! up to that broadcast; 8–20 s in release on one core, depending on the machine's load.
 
 mod support;
 
@@ -13,7 +14,7 @@ use support::fault_matrix::{check, mean_ci, scenario, Cell, Outcome, SEEDS};
 
 use mdl_agents::{run, EndReason};
 
-fn outcomes(cell: Cell, windows: &[(u64, u64)]) -> Vec<Outcome> {
+fn outcomes(cell: Cell, windows: &[(u64, f64)]) -> Vec<Outcome> {
     windows
         .iter()
         .map(|&(seed, window)| {
@@ -27,9 +28,9 @@ fn outcomes(cell: Cell, windows: &[(u64, u64)]) -> Vec<Outcome> {
 #[test]
 fn every_fault_ends_reports_itself_and_loses_no_dead_robots_map() {
     let clean: Vec<(u64, Outcome)> = SEEDS
-        .map(|seed| (seed, outcomes(Cell::None, &[(seed, 0)]).remove(0)))
+        .map(|seed| (seed, outcomes(Cell::None, &[(seed, 0.0)]).remove(0)))
         .collect();
-    let windows: Vec<(u64, u64)> = clean.iter().map(|(s, o)| (*s, o.ticks)).collect();
+    let windows: Vec<(u64, f64)> = clean.iter().map(|(s, o)| (*s, o.duration)).collect();
     let baseline = mean_ci(&clean.iter().map(|(_, o)| o.free_known).collect::<Vec<_>>()).0;
     for cell in &Cell::ALL[1..] {
         let got = outcomes(*cell, &windows);

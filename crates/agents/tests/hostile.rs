@@ -48,7 +48,8 @@ fn the_largest_space_fill_steps_run_without_panicking() {
     )
     .unwrap();
     let r = run(&s).unwrap();
-    assert!(r.ticks <= 40 + s.radio.latency_ticks, "{} ticks", r.ticks);
+    // The closing round takes no time, so the mission ends by its time limit at the latest.
+    assert!(r.duration <= 40.0, "{} s", r.duration);
     assert!(r.robots.iter().all(|robot| !robot.log.is_empty()));
 }
 
@@ -78,7 +79,7 @@ fn a_smear_reach_beyond_the_grid_plans_exactly_as_one_the_size_of_the_grid() {
     let base = with(&exp2(), &["time_limit=150"]).unwrap();
     let huge = run(&with(&base, &["program.space_fill.smear_reach=1e6"]).unwrap()).unwrap();
     let grid = run(&with(&base, &["program.space_fill.smear_reach=100"]).unwrap()).unwrap();
-    assert_eq!(huge.ticks, grid.ticks);
+    assert_eq!(huge.duration, grid.duration);
     for (a, b) in huge.robots.iter().zip(&grid.robots) {
         assert_eq!(a.log, b.log);
         assert_eq!(a.corrected, b.corrected);
@@ -105,9 +106,13 @@ fn every_length_angle_and_factor_has_an_upper_bound() {
         ("waypoints.range=1e300", "waypoints.range"),
         ("waypoints.ranging_error=1e300", "waypoints.ranging_error"),
         ("radio.range=1e300", "radio.range"),
+        ("radio.latency=1e300", "radio.latency"),
+        ("radio.latency=1000001", "radio.latency"),
+        ("radio.bandwidth=1e300", "radio.bandwidth"),
+        ("team.exchange_period=1e300", "team.exchange_period"),
         (
-            "radio.latency_ticks=9223372036854775807",
-            "radio.latency_ticks",
+            "faults.0={ kind = \"kill\", robot = 0, at = 1e300 }",
+            "faults[0].at",
         ),
         ("program.space_fill.segment_max=1e300", "segment_max"),
         ("program.space_fill.tunnel_reach=1e300", "tunnel_reach"),
@@ -117,6 +122,7 @@ fn every_length_angle_and_factor_has_an_upper_bound() {
             "obstacles[0].rotation_deg",
         ),
         ("time_limit=10000000", "time_limit"),
+        ("time_limit=1000000.5", "time_limit"),
     ] {
         let e = refused(&exp2(), &[set]);
         assert!(e.contains(key), "{set}: {e}");
@@ -137,6 +143,18 @@ fn every_length_angle_and_factor_has_an_upper_bound() {
         assert!(e.contains(key), "{set}: {e}");
     }
     assert!(with(&exp2(), &[&format!("time_limit={MAX_TIME_LIMIT}")]).is_ok());
+    assert!(with(&exp2(), &["radio.latency=1000000"]).is_ok());
+}
+
+#[test]
+fn a_latency_in_ticks_is_refused_pointing_at_the_latency_in_seconds() {
+    // The tick clock's key is gone; an old command line gets told what replaced it.
+    let e = refused(&exp2(), &["radio.latency_ticks=5"]);
+    assert!(
+        e.contains("unknown field `latency_ticks`")
+            && e.contains("times are in seconds now: use `latency (seconds)`"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -183,8 +201,12 @@ fn too_many_obstacles_are_refused_naming_the_limit_and_how_to_raise_it() {
 
 #[test]
 fn a_team_whose_maps_would_not_fit_is_refused_before_the_first_tick() {
-    // 500 robots of radius 1 in a 100 × 100 world: each would keep the other 499 maps.
+    // 500 robots of radius 1 in a 100 × 100 world: each would keep the other 499 maps (7.5 × 10⁹
+    // bytes at 10⁴ cells), and the radio's event log would hold 500² events per exchange. The time
+    // limit is cut to 2000 s so that what is left without the exchange, mostly 500 robots' history
+    // at 512 bytes a second (0.5 GB), fits.
     let mut s = exp2();
+    s.time_limit = 2000.0;
     let robot = s.robots[0].clone();
     s.robots = (0..500)
         .map(|i| {
@@ -202,7 +224,7 @@ fn a_team_whose_maps_would_not_fit_is_refused_before_the_first_tick() {
         "{e}"
     );
     // Without the map exchange the team fits.
-    s.team.exchange_period = 0;
+    s.team.exchange_period = 0.0;
     assert!(!s
         .validate()
         .is_err_and(|e| e.to_string().contains("limits.")));
@@ -292,16 +314,28 @@ fn a_hundred_thousand_point_polygon_validates_in_one_sweep() {
 
 #[test]
 fn messages_on_the_air_for_a_long_latency_count_towards_the_memory_limit() {
-    // Every exchange within the latency leaves a map in the air: with 10⁵ ticks of latency and
-    // an exchange every tick, 10⁵ maps per robot (6 GB for two robots at 10⁴ cells).
-    let base = with(&exp2(), &["time_limit=100000"]).unwrap();
-    let e = refused(&base, &["radio.latency_ticks=100000"]);
-    assert!(e.contains("limits.memory_mib"), "{e}");
-    // The same mission with a short latency, or exchanging rarely, fits.
-    assert!(with(&base, &["radio.latency_ticks=1"]).is_ok());
+    // Every exchange within the latency leaves a map in the air: with 10⁵ s of latency and an
+    // exchange every second, 10⁵ + 1 maps per robot, 3 bytes a cell: 6.0 × 10⁹ bytes (5.6 GiB)
+    // for two robots at 10⁴ cells, over the default 4 GiB. The rest of the estimate is small:
+    // 2 × 10⁵ s of history at 512 bytes a second (98 MiB) and 4 × 10⁵ radio events.
+    let base = with(&exp2(), &["time_limit=100000", "team.exchange_period=1"]).unwrap();
+    assert_eq!(base.grid().unwrap().cells(), 10_000);
+    let e = refused(&base, &["radio.latency=100000"]);
+    assert!(
+        e.contains("estimated memory") && e.contains("limits.memory_mib = 4096"),
+        "{e}"
+    );
+    // The same mission with a short latency (the default 10 ms: one map in the air per robot), or
+    // exchanging rarely (every 1000 s: 101 maps per robot, 6 MB), fits; so does the long latency
+    // with the memory limit raised above the estimate.
+    assert_eq!(base.radio.latency, 0.01);
+    assert!(with(&base, &["radio.latency=1"]).is_ok());
     assert!(with(
         &base,
-        &["radio.latency_ticks=100000", "team.exchange_period=1000"]
+        &["radio.latency=100000", "team.exchange_period=1000"]
     )
     .is_ok());
+    assert!(with(&base, &["radio.latency=100000", "limits.memory_mib=8192"]).is_ok());
+    // Half the latency halves the maps in the air: 3.0 × 10⁹ bytes, which fits.
+    assert!(with(&base, &["radio.latency=50000"]).is_ok());
 }

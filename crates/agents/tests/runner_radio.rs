@@ -1,21 +1,24 @@
 //! The runner's side of the radio and of faults: a finished robot keeps hearing the team, so
 //! nothing piles up in its inbox however long the others go on; the closing exchange round takes
-//! no time whatever the latency, and `ticks` is the mission's own; every fault that took effect is
-//! reported with its tick, and a killed robot's result says when it died.
+//! no time whatever the latency, and `duration` is the mission's own; every fault that took effect
+//! is reported with its instant, and a killed robot's result says when it died.
 
 mod support;
+
+use std::collections::BTreeSet;
 
 use mdl_agents::runner::{FaultKind, FaultReport};
 use mdl_agents::scenario::{Fault, RobotEntry};
 use mdl_agents::{run, EndReason, MissionResult, Scenario};
+use mdl_sim::clock::micros;
 use mdl_sim::radio::RadioEventKind;
 use mdl_sim::world::PaperShape;
 use support::fault_matrix::check_radio_counters;
 
 /// Two tracing robots around the potato: robot 0 has no sonars, so its program is done at once;
 /// robot 1 starts away from the object, meets the outer wall and follows it round without ever
-/// closing its loop, so it runs to the time limit.
-fn one_finished(time_limit: u64) -> Scenario {
+/// closing its loop, so it runs to the time limit (seconds).
+fn one_finished(time_limit: f64) -> Scenario {
     let mut s = Scenario::paper_experiment_one(PaperShape::Potato, 2.0, 0.25, "linear", 0);
     let mut idle = RobotEntry::paper(20.0, 20.0, 0.0);
     idle.body.sonars = 0;
@@ -34,38 +37,55 @@ fn holds_final_map(r: &MissionResult, from: usize, to: usize) -> bool {
         .all(|(&k, &g)| k == 0 || g != 0)
 }
 
-/// The send and delivery ticks of every copy delivered to robot `to`.
+/// The send and delivery instants (µs) of every copy delivered to robot `to`.
 fn delivery_delays(r: &MissionResult, to: u32) -> Vec<(u64, u64)> {
     let sent: std::collections::BTreeMap<u64, u64> = r
         .radio_events
         .iter()
         .filter(|e| matches!(e.kind, RadioEventKind::Sent { .. }))
-        .map(|e| (e.seq, e.tick))
+        .map(|e| (e.seq, e.at_us))
         .collect();
     r.radio_events
         .iter()
         .filter(|e| matches!(e.kind, RadioEventKind::Delivered { to: t, .. } if t == to))
-        .map(|e| (sent[&e.seq], e.tick))
+        .map(|e| (sent[&e.seq], e.at_us))
         .collect()
 }
 
 #[test]
 fn a_finished_robot_keeps_hearing_so_its_inbox_never_fills() {
-    let r = run(&one_finished(2000)).unwrap();
+    let s = one_finished(2000.0);
+    let period = s.team.exchange_period;
+    assert_eq!(period, 10.0, "the default exchange period");
+    let r = run(&s).unwrap();
     assert_eq!(r.end, EndReason::TimeLimit);
-    assert_eq!(r.ticks, 2000);
+    assert_eq!(r.duration, 2000.0);
     assert!(r.robots[0].finished && !r.robots[1].finished);
     assert_eq!(r.robots[0].counters.commands, 0, "robot 0 never acted");
-    // Everything robot 1 sent reached robot 0, one map per tick...
+    // Robot 1 broadcast its map at every exchange, t = 10, 20, …, 2000 s (the one at the time
+    // limit included), and once more in the closing round; everything it sent reached robot 0.
     let maps = r.robots[1].counters.maps_sent;
-    assert!(maps > 1900, "{maps}");
+    assert_eq!(maps, (2000.0 / period) as u64 + 1);
     assert_eq!(r.robots[0].counters.maps_received, maps);
-    // ...and was taken off the radio the tick it arrived (the exchange period is 1, the latency
-    // 1), not left queued until the mission's end: what the radio holds for a finished robot is
-    // one exchange's worth, not the whole mission's.
+    // And each copy was taken off the radio at the first exchange after it arrived (sent at an
+    // exchange, it arrives 10 ms of latency and a fraction of a second of airtime later, well
+    // before the next exchange, one period on), not left queued until the mission's end: what the
+    // radio holds for a finished robot is one exchange's worth, not the whole mission's. Only what
+    // was sent at the end itself (the exchange at the time limit and the closing round) is handed
+    // over by the closing round, at once.
+    let end = micros(r.duration);
     let delays = delivery_delays(&r, 0);
-    let late = delays.iter().filter(|(s, d)| d - s > 1).count();
-    assert_eq!(late, 0, "{late} of {} copies waited", delays.len());
+    assert!(delays.len() as u64 >= maps, "{} copies", delays.len());
+    let late: Vec<&(u64, u64)> = delays
+        .iter()
+        .filter(|&&(s, d)| !(d - s == micros(period) || s == end && d == end))
+        .collect();
+    assert!(
+        late.is_empty(),
+        "{} of {} copies: {late:?}",
+        late.len(),
+        delays.len()
+    );
     // The closing round still fuses robot 1's last map into robot 0's global map.
     assert!(holds_final_map(&r, 1, 0) && holds_final_map(&r, 0, 1));
     check_radio_counters(&r).unwrap();
@@ -74,18 +94,23 @@ fn a_finished_robot_keeps_hearing_so_its_inbox_never_fills() {
 #[test]
 fn the_closing_round_takes_no_time_whatever_the_latency() {
     let mut s = Scenario::paper_experiment_two(2, 2.0, 0.25, "linear", 3);
-    s.time_limit = 300;
+    s.time_limit = 300.0;
     let quick = run(&s).unwrap();
-    s.radio.latency_ticks = 1_000_000;
+    // The longest latency there is: 10⁶ s, far beyond the mission.
+    s.radio.latency = 1e6;
     let slow = run(&s).unwrap();
     for r in [&quick, &slow] {
-        assert!(r.ticks <= s.time_limit, "ticks {} past the limit", r.ticks);
-        // Nothing happens after the mission's last tick: the closing round is at it.
-        let last = r.radio_events.iter().map(|e| e.tick).max().unwrap();
         assert!(
-            last <= r.ticks,
-            "a radio event at {last}, after {}",
-            r.ticks
+            r.duration <= s.time_limit,
+            "{} s, past the limit",
+            r.duration
+        );
+        // Nothing happens after the mission's last instant: the closing round is at it.
+        let last = r.radio_events.iter().map(|e| e.at_us).max().unwrap();
+        assert!(
+            last <= micros(r.duration),
+            "a radio event at {last} µs, after {} s",
+            r.duration
         );
         // And it still did its work: each robot's global map holds the other's final map.
         assert!(holds_final_map(r, 0, 1) && holds_final_map(r, 1, 0));
@@ -93,7 +118,7 @@ fn the_closing_round_takes_no_time_whatever_the_latency() {
     }
     // With a latency longer than the mission nothing arrives before the closing round, so the
     // robots map alone for longer; every copy still arrives then.
-    assert!(slow.ticks >= quick.ticks);
+    assert!(slow.duration >= quick.duration);
     assert_eq!(
         delivery_delays(&slow, 0)
             .iter()
@@ -101,73 +126,113 @@ fn the_closing_round_takes_no_time_whatever_the_latency() {
             .count(),
         0
     );
-    assert!(slow
+    let delivered: Vec<u64> = slow
         .radio_events
         .iter()
         .filter(|e| matches!(e.kind, RadioEventKind::Delivered { .. }))
-        .all(|e| e.tick == slow.ticks));
+        .map(|e| e.at_us)
+        .collect();
+    assert!(!delivered.is_empty());
+    assert!(delivered.iter().all(|&at| at == micros(slow.duration)));
+    // With the default 10 ms latency, by contrast, maps are heard during the mission.
+    assert!(quick
+        .radio_events
+        .iter()
+        .any(|e| matches!(e.kind, RadioEventKind::Delivered { .. })
+            && e.at_us < micros(quick.duration)));
     assert_eq!(slow.radio.lost + slow.radio.out_of_range, 0);
 }
 
 #[test]
 fn the_time_limit_is_the_reported_length() {
     // A mission that runs out of time reports the limit, not the limit plus the closing round.
-    let r = run(&one_finished(150)).unwrap();
-    assert_eq!((r.end, r.ticks), (EndReason::TimeLimit, 150));
+    let r = run(&one_finished(150.0)).unwrap();
+    assert_eq!((r.end, r.duration), (EndReason::TimeLimit, 150.0));
 }
 
 #[test]
-fn faults_that_took_effect_are_reported_with_their_ticks() {
+fn faults_that_took_effect_are_reported_with_their_instants() {
     let mut s = Scenario::paper_experiment_two(3, 2.0, 0.25, "linear", 11);
+    // Robot 1 dies between the exchanges at 20 s and 30 s, after it has broadcast twice and while
+    // the maps the others broadcast at 20 s are on their way to it; robot 2 is excluded between
+    // the exchanges at 10 s and 20 s. Neither instant is one at which anything else happens.
+    let (killed, excluded) = (25.123_457, 17.25);
     s.faults = vec![
         Fault::Kill {
             robot: 0,
-            at: 99_999,
+            at: 99_999.0,
         }, // after the end: never happens
-        Fault::Exclude { robot: 2, at: 7 },
-        Fault::Kill { robot: 1, at: 5 },
-        Fault::Kill { robot: 1, at: 8 },    // already dead
-        Fault::Exclude { robot: 2, at: 9 }, // already excluded
+        Fault::Exclude {
+            robot: 2,
+            at: excluded,
+        },
+        Fault::Kill {
+            robot: 1,
+            at: killed,
+        },
+        Fault::Kill { robot: 1, at: 30.0 },    // already dead
+        Fault::Exclude { robot: 2, at: 40.0 }, // already excluded
     ];
     let r = run(&s).unwrap();
-    assert!(r.ticks > 9 && r.ticks < 99_999, "{}", r.ticks);
+    assert!(r.duration > 40.0 && r.duration < 99_999.0, "{}", r.duration);
+    // The clock stopped at each fault's instant exactly, so the reports carry the scheduled times.
     assert_eq!(
         r.faults,
         vec![
             FaultReport {
-                kind: FaultKind::Killed,
-                robot: 1,
-                tick: 5
-            },
-            FaultReport {
                 kind: FaultKind::Excluded,
                 robot: 2,
-                tick: 7
+                time: excluded
+            },
+            FaultReport {
+                kind: FaultKind::Killed,
+                robot: 1,
+                time: killed
             },
         ]
     );
-    let died: Vec<Option<u64>> = r.robots.iter().map(|x| x.died_at).collect();
-    assert_eq!(died, vec![None, Some(5), None]);
-    let excluded: Vec<Option<u64>> = r.robots.iter().map(|x| x.excluded_at).collect();
-    assert_eq!(excluded, vec![None, None, Some(7)]);
+    let died: Vec<Option<f64>> = r.robots.iter().map(|x| x.died_at).collect();
+    assert_eq!(died, vec![None, Some(killed), None]);
+    let excluded_at: Vec<Option<f64>> = r.robots.iter().map(|x| x.excluded_at).collect();
+    assert_eq!(excluded_at, vec![None, None, Some(excluded)]);
     assert!(!r.robots[1].true_pose.alive && r.robots[0].true_pose.alive);
     // A dead robot did nothing from its death on.
-    assert!(r.robots[1].log.statements().iter().all(|m| m.time.0 < 5));
-    // It reached nobody after it died, and what was on its way to it was dropped as lost.
+    assert!(!r.robots[1].log.is_empty());
+    assert!(r.robots[1]
+        .log
+        .statements()
+        .iter()
+        .all(|m| m.time.0 < killed));
+    assert!(r.robots[1].path.iter().all(|p| p.time <= killed));
+    // It reached nobody after it died, and what was on its way to it was dropped as lost then.
+    let death = micros(killed);
+    let mut sent_by_1 = 0;
+    let mut dropped_for_1 = BTreeSet::new();
     for e in &r.radio_events {
         if e.from == 1 && matches!(e.kind, RadioEventKind::Sent { .. }) {
-            assert!(e.tick < 5, "robot 1 sent at {}", e.tick);
+            assert!(e.at_us < death, "robot 1 sent at {} µs", e.at_us);
+            sent_by_1 += 1;
         }
-        if let RadioEventKind::Delivered { to: 1, .. } = e.kind {
-            assert!(e.tick < 5, "robot 1 heard at {}", e.tick);
+        match e.kind {
+            RadioEventKind::Delivered { to: 1, .. } => {
+                assert!(e.at_us < death, "robot 1 heard at {} µs", e.at_us)
+            }
+            RadioEventKind::Lost { to: 1 } => {
+                assert_eq!(e.at_us, death, "a copy for robot 1 lost at {} µs", e.at_us);
+                dropped_for_1.insert(e.from);
+            }
+            _ => {}
         }
     }
+    assert!(sent_by_1 >= 2, "robot 1 sent {sent_by_1} messages");
+    assert_eq!(dropped_for_1, BTreeSet::from([0, 2]));
     check_radio_counters(&r).unwrap();
     // The report serialises, and a result saved before faults were reported still reads.
     let mut json = serde_json::to_value(&r).unwrap();
-    assert_eq!(json["faults"][0]["kind"], "killed");
-    assert_eq!(json["faults"][1]["kind"], "excluded");
-    assert_eq!(json["robots"][1]["died_at"], 5);
+    assert_eq!(json["faults"][0]["kind"], "excluded");
+    assert_eq!(json["faults"][1]["kind"], "killed");
+    assert_eq!(json["faults"][1]["time"], killed);
+    assert_eq!(json["robots"][1]["died_at"], killed);
     json.as_object_mut().unwrap().remove("faults");
     for x in json["robots"].as_array_mut().unwrap() {
         let x = x.as_object_mut().unwrap();
