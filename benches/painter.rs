@@ -33,7 +33,7 @@ fn sonar_log(n: usize) -> MdlLog {
             .map(|_| (next() < 0.67).then(|| 3.0 + 26.0 * next()))
             .collect();
         log.append(Mds::new(
-            Time(t as u64),
+            Time(t as f64),
             Position::pose(x, y, th),
             ActionReaction::SonarRing { ranges },
         ))

@@ -1,5 +1,5 @@
-//! Simulator speed: one sonar-ring scan, one move, and a full tick (every robot sensing or moving,
-//! then the clock advancing) for 1, 8 and 64 robots.
+//! Simulator speed: one sonar-ring scan, one move, and a full round (every robot given a sensing or
+//! moving command at once and the clock run until all complete) for 1, 8 and 64 robots.
 //!
 //! `cargo bench --bench sim`
 
@@ -9,27 +9,20 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use mdl_core::RobotSpec;
 use mdl_sim::errors::ErrorModel;
 use mdl_sim::world::WorldSpec;
-use mdl_sim::{Command, RobotDef, RobotId, Sim, SimConfig, StartPose};
+use mdl_sim::{Command, RobotDef, Sim, SimConfig, StartPose};
 
 /// A simulation of paper robots (full error set) starting at `starts` in `world`.
 fn sim_in(world: WorldSpec, starts: impl IntoIterator<Item = (f64, f64, f64)>) -> Sim {
     let robots = starts
         .into_iter()
-        .map(|(x, y, heading_deg)| RobotDef {
-            spec: RobotSpec::paper_robot(),
-            start: StartPose { x, y, heading_deg },
-            speed: 1.0,
-            waypoints: 0,
-            errors: None,
+        .map(|(x, y, heading_deg)| {
+            RobotDef::new(RobotSpec::paper_robot(), StartPose { x, y, heading_deg })
         })
         .collect();
     let (sim, _) = Sim::new(SimConfig {
-        world,
-        robots,
         errors: ErrorModel::paper(2.0, 0.2),
-        radio: Default::default(),
-        waypoints: Default::default(),
         seed: 1,
+        ..SimConfig::new(world, robots)
     })
     .unwrap();
     sim
@@ -62,21 +55,21 @@ fn bench_sim(c: &mut Criterion) {
     // The experiment-two world: three objects to echo off.
     let mut one = sim_in(WorldSpec::paper_three_objects(), [(15.0, 15.0, 30.0)]);
     group.bench_function("sonar_ring", |b| {
-        b.iter(|| black_box(one.io(RobotId(0)).execute(&Command::Sonar)))
+        b.iter(|| black_box(one.run_together(&[Command::Sonar]).unwrap()))
     });
     let mut forward = true;
     group.bench_function("move", |b| {
         b.iter(|| {
             let d = if forward { 5.0 } else { -5.0 };
             forward = !forward;
-            black_box(one.io(RobotId(0)).execute(&Command::Move { distance: d }))
+            black_box(one.run_together(&[Command::Move { distance: d }]).unwrap())
         })
     });
 
     for n in [1usize, 8, 64] {
         let mut sim = open_world_with(n);
-        // Four ticks of commands, built once and cycled: the bench measures the simulator only.
-        let ticks: Vec<Vec<Command>> = (0..4u64)
+        // Four rounds of commands, built once and cycled: the bench measures the simulator only.
+        let rounds: Vec<Vec<Command>> = (0..4u64)
             .map(|k| {
                 (0..n)
                     .map(|i| match (k + i as u64) % 4 {
@@ -89,14 +82,11 @@ fn bench_sim(c: &mut Criterion) {
             })
             .collect();
         let mut k = 0usize;
-        let mut readings = Vec::new();
         group.throughput(Throughput::Elements(n as u64));
-        group.bench_with_input(BenchmarkId::new("step", n), &n, |b, _| {
+        group.bench_with_input(BenchmarkId::new("round", n), &n, |b, _| {
             b.iter(|| {
                 k = (k + 1) % 4;
-                sim.step_into(&ticks[k], 1, &mut readings).unwrap();
-                sim.advance();
-                black_box(&readings);
+                black_box(sim.run_together(&rounds[k]).unwrap())
             })
         });
     }

@@ -1,21 +1,23 @@
 //! `run --record FILE.mcap`: one mission as an MCAP recording for Foxglove and the `mcap` tools.
 //!
 //! Every channel carries JSON messages (message encoding `json`) described by a small JSON Schema
-//! (schema encoding `jsonschema`). Time: **one tick is one second of mission clock**, so a message's
-//! log time (and publish time, the same) is its tick × 10⁹ ns, counted from the mission's start
-//! (not the Unix epoch).
+//! (schema encoding `jsonschema`). Time is the mission clock: a message's log time (and publish
+//! time, the same) is its instant in nanoseconds from the mission's start (not the Unix epoch), so
+//! seconds × 10⁹; the mission's instants are whole microseconds, so every log time is a whole number
+//! of microseconds × 1000. The `time` fields of the messages are the same instant in seconds (a
+//! JSON number).
 //!
 //! | topic | messages |
 //! |---|---|
 //! | `/robot<i>/statements` | every statement of robot i's log, with its index, the pose correction painting applies to it and the robot's true location `[x, y]` when it took it (ground truth) |
 //! | `/robot<i>/pose/perceived` | the pose recorded in each statement that has a location (x, y, theta) |
-//! | `/robot<i>/fixes` | each applied fix, at the tick of the statement it was taken at |
-//! | `/robot<i>/pose/true` | the true pose (ground truth) at tick 0 and at every tick it changed |
-//! | `/robot<i>/pose/believed` | the robot's belief of its pose, corrected by every fix so far, at tick 0 and at every tick it changed |
-//! | `/robot<i>/map/local_corrected`, `/robot<i>/map/global` | one `foxglove.Grid` snapshot at the last tick |
-//! | `/truth` | the ground truth as one `foxglove.Grid` at the last tick |
-//! | `/scenario` | the scenario the mission ran (TOML, overrides and seed applied) at tick 0, so a viewer can repaint the logs with each robot's sensor geometry |
-//! | `/radio/counters` | one message at the last tick with the radio's totals |
+//! | `/robot<i>/fixes` | each applied fix, at the time of the statement it was taken at |
+//! | `/robot<i>/pose/true` | the true pose (ground truth) at 0 s and at every instant it changed (a command's completion, a kill) |
+//! | `/robot<i>/pose/believed` | the robot's belief of its pose, corrected by every fix so far, at the same instants |
+//! | `/robot<i>/map/local_corrected`, `/robot<i>/map/global` | one `foxglove.Grid` snapshot at the mission's end (its duration, seconds) |
+//! | `/truth` | the ground truth as one `foxglove.Grid` at the mission's end |
+//! | `/scenario` | the scenario the mission ran (TOML, overrides and seed applied) at 0 s, so a viewer can repaint the logs with each robot's sensor geometry |
+//! | `/radio/counters` | one message at the mission's end with the radio's totals |
 //! | `/radio/events` | every send, and what happened to each copy: lost, out of range, or delivered (with the true corruption flag) |
 //!
 //! Grids have two UINT8 fields interleaved per cell (cell stride 2): `occupancy` (band b1, 0 free …
@@ -30,15 +32,23 @@ use anyhow::{Context, Result};
 use base64::Engine as _;
 use mdl_agents::{MissionResult, Scenario};
 use mdl_core::GridSpec;
+use mdl_sim::clock::{micros, seconds};
 use mdl_sim::radio::{Destination, RadioEvent, RadioEventKind};
 use serde_json::{json, Value};
 
-/// Nanoseconds of one tick of mission clock (1 tick = 1 s).
-pub const NS_PER_TICK: u64 = 1_000_000_000;
+/// Nanoseconds in a microsecond of mission clock.
+pub const NS_PER_MICROSECOND: u64 = 1_000;
 
-/// Log time of a tick.
-pub fn tick_ns(tick: u64) -> u64 {
-    tick.saturating_mul(NS_PER_TICK)
+/// Log time (nanoseconds from the mission's start) of an instant in microseconds.
+pub fn log_time_ns_of_micros(us: u64) -> u64 {
+    us.saturating_mul(NS_PER_MICROSECOND)
+}
+
+/// Log time (nanoseconds from the mission's start) of an instant in seconds: through the whole
+/// microseconds the mission clock counts in (`mdl_sim::clock::micros`), so an instant reported in
+/// seconds gets exactly the log time of the microseconds it came from.
+pub fn log_time_ns(seconds: f64) -> u64 {
+    log_time_ns_of_micros(micros(seconds))
 }
 
 const NUM: &str = r#"{"type": "number"}"#;
@@ -50,8 +60,8 @@ fn schema_statement() -> Value {
         "type": "object",
         "properties": {
             "index": {"type": "integer", "minimum": 0, "description": "Position in the log"},
-            "tick": {"type": "integer", "minimum": 0},
-            "statement": {"type": "object", "description": "The statement: time, position, action_reaction, brush, corfac"},
+            "time": seconds_schema(),
+            "statement": {"type": "object", "description": "The statement: time (seconds), position, action_reaction, brush, corfac"},
             "effective_pose_correction": pose_correction_schema(),
             "true_location": {
                 "type": "array",
@@ -61,8 +71,13 @@ fn schema_statement() -> Value {
                 "description": "[x, y]: where the robot truly was when it took the statement (ground truth)",
             },
         },
-        "required": ["index", "tick", "statement", "effective_pose_correction", "true_location"],
+        "required": ["index", "time", "statement", "effective_pose_correction", "true_location"],
     })
+}
+
+/// A `time` field: seconds of mission clock from the mission's start.
+fn seconds_schema() -> Value {
+    json!({"type": "number", "minimum": 0, "description": "Seconds of mission clock from the mission's start"})
 }
 
 fn pose_correction_schema() -> Value {
@@ -108,10 +123,10 @@ fn schema_fix() -> Value {
 fn schema_true_pose() -> Value {
     json!({
         "title": "mdlsim.TruePose",
-        "description": "Where the robot really was (ground truth), from this tick until the next message",
+        "description": "Where the robot really was (ground truth), from this time until the next message",
         "type": "object",
         "properties": {
-            "tick": {"type": "integer", "minimum": 0},
+            "time": seconds_schema(),
             "x": {"type": "number"},
             "y": {"type": "number"},
             "heading": {"type": "number", "description": "Radians, unwrapped"},
@@ -124,15 +139,15 @@ fn schema_true_pose() -> Value {
 fn schema_believed() -> Value {
     json!({
         "title": "mdlsim.BelievedPose",
-        "description": "Where the robot believed it was, corrected by every fix so far, from this tick until the next message",
+        "description": "Where the robot believed it was, corrected by every fix so far, from this time until the next message",
         "type": "object",
         "properties": {
-            "tick": {"type": "integer", "minimum": 0},
+            "time": seconds_schema(),
             "x": {"type": "number"},
             "y": {"type": "number"},
             "heading": {"type": "number", "description": "Radians, counter-clockwise from +x"},
         },
-        "required": ["tick", "x", "y", "heading"],
+        "required": ["time", "x", "y", "heading"],
     })
 }
 
@@ -156,34 +171,34 @@ fn schema_radio_event() -> Value {
         "description": "One radio event: a send, or what happened to one copy of a message",
         "type": "object",
         "properties": {
-            "tick": n, "from": n, "seq": n,
+            "time": seconds_schema(), "from": n, "seq": n,
             "event": {"enum": ["sent", "lost", "out_of_range", "delivered"]},
             "to": {"type": ["integer", "string"], "description": "Recipient id, or \"broadcast\" on a send"},
             "bytes": {"type": "integer", "minimum": 0, "description": "Payload size, on a send"},
             "corrupted": {"type": "boolean", "description": "Ground truth, on a delivery"},
         },
-        "required": ["tick", "from", "seq", "event", "to"],
+        "required": ["time", "from", "seq", "event", "to"],
     })
 }
 
 fn radio_event_message(e: &RadioEvent) -> Value {
-    let (tick, from, seq) = (e.tick, e.from, e.seq);
+    let (time, from, seq) = (seconds(e.at_us), e.from, e.seq);
     match e.kind {
         RadioEventKind::Sent { to, bytes } => {
             let to = match to {
                 Destination::Broadcast => json!("broadcast"),
                 Destination::Robot(id) => json!(id),
             };
-            json!({"tick": tick, "from": from, "seq": seq, "event": "sent", "to": to, "bytes": bytes})
+            json!({"time": time, "from": from, "seq": seq, "event": "sent", "to": to, "bytes": bytes})
         }
         RadioEventKind::Lost { to } => {
-            json!({"tick": tick, "from": from, "seq": seq, "event": "lost", "to": to})
+            json!({"time": time, "from": from, "seq": seq, "event": "lost", "to": to})
         }
         RadioEventKind::OutOfRange { to } => {
-            json!({"tick": tick, "from": from, "seq": seq, "event": "out_of_range", "to": to})
+            json!({"time": time, "from": from, "seq": seq, "event": "out_of_range", "to": to})
         }
         RadioEventKind::Delivered { to, corrupted } => json!({
-            "tick": tick, "from": from, "seq": seq, "event": "delivered", "to": to, "corrupted": corrupted,
+            "time": time, "from": from, "seq": seq, "event": "delivered", "to": to, "corrupted": corrupted,
         }),
     }
 }
@@ -257,14 +272,15 @@ fn schema_grid() -> Value {
 }
 
 /// A `foxglove.Grid` message of one map: b1 and b2 interleaved, row 0 at the bottom.
-fn grid_message(spec: &GridSpec, occupancy: &[u8], known: Option<&[u8]>, tick: u64) -> Value {
+/// `log_time` (nanoseconds from the mission's start) is the grid's timestamp too.
+fn grid_message(spec: &GridSpec, occupancy: &[u8], known: Option<&[u8]>, log_time: u64) -> Value {
     let mut data = Vec::with_capacity(occupancy.len() * 2);
     for (i, &o) in occupancy.iter().enumerate() {
         data.push(o);
         data.push(known.map_or(1, |k| k[i]));
     }
     json!({
-        "timestamp": {"sec": tick, "nsec": 0},
+        "timestamp": {"sec": log_time / 1_000_000_000, "nsec": log_time % 1_000_000_000},
         "frame_id": "map",
         "pose": {
             "position": {"x": spec.origin_x, "y": spec.origin_y, "z": 0.0},
@@ -282,10 +298,10 @@ fn grid_message(spec: &GridSpec, occupancy: &[u8], known: Option<&[u8]>, tick: u
     })
 }
 
-/// One message waiting to be written: channel id, tick, JSON body.
+/// One message waiting to be written: channel id, log time (ns), JSON body.
 struct Pending {
     channel: u16,
-    tick: u64,
+    log_time: u64,
     body: Value,
 }
 
@@ -307,22 +323,23 @@ impl<W: std::io::Write + std::io::Seek> Recorder<W> {
             .add_channel(schema_id, topic, "json", &BTreeMap::new())?)
     }
 
-    fn push(&mut self, channel: u16, tick: u64, body: Value) {
+    /// Queues `body` on `channel` at `log_time` (nanoseconds from the mission's start).
+    fn push(&mut self, channel: u16, log_time: u64, body: Value) {
         self.pending.push(Pending {
             channel,
-            tick,
+            log_time,
             body,
         });
     }
 
-    /// Writes every pending message in tick order (stable, so equal ticks keep the order they
-    /// were pushed in), with per-channel sequence numbers from 0.
+    /// Writes every pending message in log time order (stable, so equal times keep the order
+    /// they were pushed in), with per-channel sequence numbers from 0.
     fn finish(mut self) -> Result<()> {
-        self.pending.sort_by_key(|p| p.tick);
+        self.pending.sort_by_key(|p| p.log_time);
         let mut sequence: BTreeMap<u16, u32> = BTreeMap::new();
         for p in &self.pending {
             let seq = sequence.entry(p.channel).or_insert(0);
-            let t = tick_ns(p.tick);
+            let t = p.log_time;
             self.writer.write_to_known_channel(
                 &mcap::records::MessageHeader {
                     channel_id: p.channel,
@@ -367,7 +384,8 @@ fn record_into(file: std::fs::File, s: &Scenario, r: &MissionResult) -> Result<(
         writer,
         pending: Vec::new(),
     };
-    let end = r.ticks;
+    // The snapshots at the mission's end: its duration, on the clock's microsecond grid.
+    let end = log_time_ns(r.duration);
     let scenario = rec.channel("/scenario", &schema_scenario())?;
     rec.push(
         scenario,
@@ -391,13 +409,14 @@ fn record_into(file: std::fs::File, s: &Scenario, r: &MissionResult) -> Result<(
             x.true_locations.len()
         );
         for (k, (m, truth)) in log.statements().iter().zip(&x.true_locations).enumerate() {
-            let tick = m.time.0;
+            let time = m.time.0;
+            let at = log_time_ns(time);
             rec.push(
                 statements,
-                tick,
+                at,
                 json!({
                     "index": k,
-                    "tick": tick,
+                    "time": time,
                     "statement": m,
                     "effective_pose_correction": log.effective_pose_correction(k),
                     "true_location": truth,
@@ -406,16 +425,16 @@ fn record_into(file: std::fs::File, s: &Scenario, r: &MissionResult) -> Result<(
             if let Some(loc) = m.position.location {
                 rec.push(
                     perceived,
-                    tick,
+                    at,
                     json!({"index": k, "x": loc.x, "y": loc.y, "theta": m.position.rotation}),
                 );
             }
         }
         for (n, f) in log.applied_fixes().iter().enumerate() {
-            let tick = log.get(f.point.at).map_or(end, |m| m.time.0);
+            let at = log.get(f.point.at).map_or(end, |m| log_time_ns(m.time.0));
             rec.push(
                 fixes,
-                tick,
+                at,
                 json!({
                     "fix": n,
                     "at": f.point.at,
@@ -427,17 +446,18 @@ fn record_into(file: std::fs::File, s: &Scenario, r: &MissionResult) -> Result<(
             );
         }
         for p in &x.path {
+            let at = log_time_ns(p.time);
             let t = p.true_pose;
             rec.push(
                 true_pose,
-                p.tick,
-                json!({"tick": p.tick, "x": t.x, "y": t.y, "heading": t.heading, "config": t.config, "alive": t.alive}),
+                at,
+                json!({"time": p.time, "x": t.x, "y": t.y, "heading": t.heading, "config": t.config, "alive": t.alive}),
             );
             let b = p.believed;
             rec.push(
                 believed,
-                p.tick,
-                json!({"tick": p.tick, "x": b.x, "y": b.y, "heading": b.heading}),
+                at,
+                json!({"time": p.time, "x": b.x, "y": b.y, "heading": b.heading}),
             );
         }
         let v = x.corrected.view();
@@ -463,7 +483,11 @@ fn record_into(file: std::fs::File, s: &Scenario, r: &MissionResult) -> Result<(
     rec.push(radio, end, serde_json::to_value(r.radio)?);
     let radio_events = rec.channel("/radio/events", &schema_radio_event())?;
     for e in &r.radio_events {
-        rec.push(radio_events, e.tick, radio_event_message(e));
+        rec.push(
+            radio_events,
+            log_time_ns_of_micros(e.at_us),
+            radio_event_message(e),
+        );
     }
     rec.finish()
 }

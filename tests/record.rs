@@ -11,6 +11,17 @@ fn potato() -> mdl_agents::MissionResult {
     mdl_agents::run(&mdl_agents::Scenario::from_toml_str(text).unwrap()).unwrap()
 }
 
+/// The log time of an instant of `seconds` of mission clock: nanoseconds from the mission's start.
+/// The clock counts whole microseconds, so this is exact.
+fn ns(seconds: f64) -> u64 {
+    let us = (seconds * 1e6).round();
+    assert!(
+        (us / 1e6 - seconds).abs() <= 1e-9 * seconds.max(1.0),
+        "{seconds} s is not a whole number of microseconds"
+    );
+    us as u64 * 1000
+}
+
 fn temp_mcap(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("mdlsim-record-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -66,7 +77,8 @@ fn run_record_writes_mcap_matching_the_library_run() {
     let r = potato();
     assert_eq!(r.robots.len(), 1, "exp1-potato has one robot");
     let x = &r.robots[0];
-    let end_ns = r.ticks * 1_000_000_000;
+    let end_ns = ns(r.duration);
+    assert!(r.duration > 0.0);
 
     let expected: BTreeMap<&str, (&str, usize)> = [
         ("/robot0/statements", ("mdlsim.Statement", x.log.len())),
@@ -119,12 +131,17 @@ fn run_record_writes_mcap_matching_the_library_run() {
     }
     assert!(x.log.len() > 10 && !x.log.applied_fixes().is_empty());
 
-    // Statements: the right index, tick, correction and true location, in order, each at its tick.
+    // Statements: the right index, time, correction and true location, in order, each at its time.
     assert_eq!(x.true_locations.len(), x.log.len());
     for (k, (log_time, _, body)) in channels["/robot0/statements"].2.iter().enumerate() {
         let m = &x.log.statements()[k];
         assert_eq!(body["index"], k as u64, "statement {k}");
-        assert_eq!(*log_time, m.time.0 * 1_000_000_000, "statement {k}");
+        assert_eq!(*log_time, ns(m.time.0), "statement {k}");
+        assert_close(
+            &body["time"],
+            &serde_json::json!(m.time.0),
+            &format!("time {k}"),
+        );
         assert_close(
             &body["statement"],
             &serde_json::to_value(m).unwrap(),
@@ -152,9 +169,43 @@ fn run_record_writes_mcap_matching_the_library_run() {
         );
     }
 
-    // Snapshots at the last tick; the truth grid decodes to the library's truth.
-    for topic in ["/truth", "/radio/counters"] {
+    // Commands take fractions of a second, so most statements fall between whole seconds: the
+    // log times keep them (not rounded to seconds).
+    let between = channels["/robot0/statements"]
+        .2
+        .iter()
+        .filter(|m| m.0 % 1_000_000_000 != 0)
+        .count();
+    assert!(
+        between > x.log.len() / 2,
+        "only {between} of {} statements between whole seconds",
+        x.log.len()
+    );
+
+    // Snapshots at the mission's end; the truth grid decodes to the library's truth.
+    for topic in [
+        "/truth",
+        "/radio/counters",
+        "/robot0/map/global",
+        "/robot0/map/local_corrected",
+    ] {
         assert_eq!(channels[topic].2[0].0, end_ns, "{topic}");
+    }
+    let stamp = &channels["/truth"].2[0].2["timestamp"];
+    assert_eq!(
+        stamp["sec"].as_u64().unwrap() * 1_000_000_000 + stamp["nsec"].as_u64().unwrap(),
+        end_ns
+    );
+    // Poses: one message per path sample, at its time, with its time.
+    for topic in ["/robot0/pose/true", "/robot0/pose/believed"] {
+        for (k, (p, (log_time, _, body))) in x.path.iter().zip(&channels[topic].2).enumerate() {
+            assert_eq!(*log_time, ns(p.time), "{topic} {k}");
+            assert_close(
+                &body["time"],
+                &serde_json::json!(p.time),
+                &format!("{topic} {k}"),
+            );
+        }
     }
     // The true path: it ends where the robot really ended, and it moves (the trace goes round).
     let true_path = &channels["/robot0/pose/true"].2;
@@ -302,15 +353,19 @@ fn radio_events_itemise_the_counters() {
     let corrupted = events.iter().filter(|m| m.2["corrupted"] == true).count() as u64;
     assert_eq!(Some(corrupted), counters["corrupted"].as_u64());
     assert!(count("sent") > 10 && count("lost") > 0 && count("delivered") > 0);
+    // Each event is logged at its time.
+    for m in events {
+        assert_eq!(m.0, ns(m.2["time"].as_f64().unwrap()), "{}", m.2);
+    }
     // Every delivery and loss belongs to a send of the same sequence number at or before it.
-    let sent: BTreeMap<u64, u64> = events
+    let sent: BTreeMap<u64, f64> = events
         .iter()
         .filter(|m| m.2["event"] == "sent")
-        .map(|m| (m.2["seq"].as_u64().unwrap(), m.2["tick"].as_u64().unwrap()))
+        .map(|m| (m.2["seq"].as_u64().unwrap(), m.2["time"].as_f64().unwrap()))
         .collect();
     for m in events.iter().filter(|m| m.2["event"] != "sent") {
         let seq = m.2["seq"].as_u64().unwrap();
-        assert!(sent[&seq] <= m.2["tick"].as_u64().unwrap(), "{}", m.2);
+        assert!(sent[&seq] <= m.2["time"].as_f64().unwrap(), "{}", m.2);
     }
     let _ = std::fs::remove_file(&path);
 }

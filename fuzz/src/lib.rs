@@ -4,8 +4,9 @@
 //! binary runs on saved inputs, and what `cargo test` here runs on every file under
 //! `regressions/<target>/` and on a fixed set of inputs made from the seed corpus.
 //!
-//! Each target bounds its own work up front (input bytes, map cells, robots, ticks), so that a
-//! slow input is a finding about the code under test and not about the size of what was asked for.
+//! Each target bounds its own work up front (input bytes, map cells, robots, simulated seconds), so
+//! that a slow input is a finding about the code under test and not about the size of what was
+//! asked for.
 //! The bounds are the constants below; the README lists them.
 
 pub mod alloc;
@@ -77,5 +78,5 @@ pub fn target(name: &str) -> Option<Target> {
 
 pub use scenario::{
     MAX_BYTES as SCENARIO_MAX_BYTES, MAX_CELLS as SCENARIO_MAX_CELLS,
-    MAX_ROBOTS as SCENARIO_MAX_ROBOTS, MAX_TICKS as SCENARIO_MAX_TICKS,
+    MAX_ROBOTS as SCENARIO_MAX_ROBOTS, MAX_SECONDS as SCENARIO_MAX_SECONDS,
 };

@@ -231,7 +231,7 @@ impl FuzzMds {
             FuzzBrush::Null => BrushKind::Null,
         };
         Mds {
-            time: Time(time),
+            time: Time(time as f64),
             position: Position {
                 location: self.location.map(|(x, y)| Location::xy(x.0, y.0)),
                 rotation: self.rotation.map(|r| r.0),

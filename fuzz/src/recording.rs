@@ -9,14 +9,14 @@ use mdl_core::LocalMap;
 use mdl_viewer::recording::read;
 use mdl_viewer::Mission;
 
-/// Longest input tried: a recording of a 30-tick mission of one robot is about 60 KiB.
+/// Longest input tried: a recording of one robot's mission of about 30 commands is about 60 KiB.
 pub const MAX_BYTES: usize = 256 * 1024;
 /// Cells of a map the viewer is asked to paint after reading (the scenario's grid).
 pub const MAX_CELLS: usize = 160 * 160;
 
 /// What the viewer does with a mission it has read, before anything is on screen: paint every
 /// robot's log, raw and corrected, on the mission's grid, and look up the waypoints and radio
-/// contacts at the last tick.
+/// contacts at the mission's end.
 fn show(m: &Mission) {
     if m.grid.cells() > MAX_CELLS {
         return;
@@ -24,16 +24,16 @@ fn show(m: &Mission) {
     let mut map = LocalMap::new(m.grid).expect("the mission's grid is valid");
     for r in &m.robots {
         for mode in [PaintMode::Raw, PaintMode::Corrected] {
-            let n = r.statements_until(m.end_tick);
+            let n = r.statements_until(m.duration);
             r.painter.paint_range(&r.log, 0..n, mode, &mut map);
         }
-        let _ = r.pose_at(m.end_tick);
+        let _ = r.pose_at(m.duration);
     }
-    let _ = m.waypoints_until(m.end_tick);
+    let _ = m.waypoints_until(m.duration);
     let n = m.robots.len() as u32;
     for a in 0..n.min(4) {
         for b in 0..n.min(4) {
-            let _ = m.heard_from(a, b, m.end_tick);
+            let _ = m.heard_from(a, b, m.duration);
         }
     }
 }

@@ -8,8 +8,10 @@ use mdl_sim::world::Shape;
 
 /// Longest scenario text tried: the shipped scenarios are under 3 KiB.
 pub const MAX_BYTES: usize = 16 * 1024;
-/// Ticks a fuzzed mission runs at most (its `time_limit` is lowered to this).
-pub const MAX_TICKS: u64 = 30;
+/// Simulated seconds a fuzzed mission runs at most (its `time_limit` is lowered to this): with the
+/// default command times about 30 commands a robot, as the 30 ticks of the lock-step clock were. A
+/// scenario that sets its command times to the 1 ms floor gets up to 30 000.
+pub const MAX_SECONDS: f64 = 30.0;
 /// Robots in a fuzzed mission.
 pub const MAX_ROBOTS: usize = 4;
 /// Cells of a fuzzed mission's map: the paper world at its resolution is 100 × 100.
@@ -23,7 +25,7 @@ pub const MAX_MOUNTS: usize = 64;
 
 /// Why a scenario is too big to fuzz, or `None` when it is within every bound. These are sizes of
 /// lists a file spells out (every item costs the fuzzer bytes), not numeric keys: a number like
-/// `body.sonars` or `radio.latency_ticks` is the code's to bound, and the fuzzer's to try.
+/// `body.sonars` or `radio.latency` is the code's to bound, and the fuzzer's to try.
 fn too_big(s: &Scenario) -> Option<&'static str> {
     let w = &s.world;
     let points = |shape: &Shape| match shape {
@@ -71,7 +73,8 @@ fn too_big(s: &Scenario) -> Option<&'static str> {
 }
 
 /// Target `scenario_run`: the bytes as a scenario file, parsed and validated by
-/// `Scenario::from_toml_str`, then run by `mdl_agents::run` for at most [`MAX_TICKS`] ticks.
+/// `Scenario::from_toml_str`, then run by `mdl_agents::run` for at most [`MAX_SECONDS`] simulated
+/// seconds.
 pub fn scenario_run(data: &[u8]) {
     if data.len() > MAX_BYTES {
         return;
@@ -94,7 +97,7 @@ pub fn scenario_run(data: &[u8]) {
             return;
         }
     };
-    scenario.time_limit = scenario.time_limit.min(MAX_TICKS);
+    scenario.time_limit = scenario.time_limit.min(MAX_SECONDS);
     if let Err(e) = mdl_agents::run(&scenario) {
         let _ = e.to_string();
     }

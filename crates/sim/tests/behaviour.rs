@@ -3,9 +3,10 @@
 //! waypoints answer only in range and sight, and bad input is refused with the field named.
 
 use mdl_core::{ConfigSpec, RobotSpec, SonarMount};
+use mdl_sim::clock::micros;
 use mdl_sim::errors::ErrorModel;
 use mdl_sim::io::{Command, Reading, RobotId};
-use mdl_sim::sim::{RobotDef, Sim, SimConfig, StartPose, WaypointConfig};
+use mdl_sim::sim::{RobotDef, Sim, SimConfig, StartPose};
 use mdl_sim::world::{ObstacleSpec, Shape, TerrainPatch, WorldSpec};
 
 fn world(obstacles: Vec<ObstacleSpec>) -> WorldSpec {
@@ -21,22 +22,33 @@ fn world(obstacles: Vec<ObstacleSpec>) -> WorldSpec {
 
 fn robot(x: f64, y: f64, heading_deg: f64) -> RobotDef {
     RobotDef {
-        spec: RobotSpec::paper_robot(),
-        start: StartPose { x, y, heading_deg },
-        speed: 1.0,
         waypoints: 2,
-        errors: None,
+        ..RobotDef::new(RobotSpec::paper_robot(), StartPose { x, y, heading_deg })
     }
 }
 
 fn config(world: WorldSpec, robots: Vec<RobotDef>, errors: ErrorModel) -> SimConfig {
     SimConfig {
-        world,
-        robots,
         errors,
-        radio: Default::default(),
-        waypoints: WaypointConfig::default(),
         seed: 7,
+        ..SimConfig::new(world, robots)
+    }
+}
+
+/// Gives `robot` one command now and runs the clock until it completes (the other robots wait);
+/// returns what it perceived.
+fn execute(sim: &mut Sim, robot: RobotId, command: &Command) -> Reading {
+    sim.begin(robot, command).unwrap();
+    loop {
+        assert!(sim.is_busy(robot), "the command vanished");
+        sim.advance(u64::MAX);
+        if let Some((_, reading)) = sim
+            .take_completed()
+            .into_iter()
+            .find(|(id, _)| *id == robot)
+        {
+            return reading;
+        }
     }
 }
 
@@ -58,7 +70,7 @@ fn a_robot_driven_into_a_wall_stops_at_its_surface_and_feels_it() {
     ))
     .unwrap();
     let r = RobotId(0);
-    let reading = sim.io(r).execute(&Command::Move { distance: 100.0 });
+    let reading = execute(&mut sim, r, &Command::Move { distance: 100.0 });
     let Reading::Moved {
         reported, bumped, ..
     } = reading
@@ -74,13 +86,13 @@ fn a_robot_driven_into_a_wall_stops_at_its_surface_and_feels_it() {
         "encoders counted {reported}"
     );
     assert_eq!(
-        sim.io(r).execute(&Command::Contact),
+        execute(&mut sim, r, &Command::Contact),
         Reading::Contact { hit: true }
     );
     // Backing away works and the contact sensor then clears.
-    sim.io(r).execute(&Command::Move { distance: -10.0 });
+    execute(&mut sim, r, &Command::Move { distance: -10.0 });
     assert_eq!(
-        sim.io(r).execute(&Command::Contact),
+        execute(&mut sim, r, &Command::Contact),
         Reading::Contact { hit: false }
     );
 }
@@ -93,8 +105,7 @@ fn robots_stop_at_each_other() {
         ErrorModel::none(),
     ))
     .unwrap();
-    sim.io(RobotId(0))
-        .execute(&Command::Move { distance: 50.0 });
+    execute(&mut sim, RobotId(0), &Command::Move { distance: 50.0 });
     let pose = sim.true_pose(RobotId(0), &truth);
     assert!((pose.x - 50.0).abs() < 1e-4, "{}", pose.x);
 }
@@ -135,11 +146,11 @@ fn sonar_and_laser_read_a_known_wall_within_the_error_range() {
     .unwrap();
     let (mut sonar, mut laser) = (Vec::new(), Vec::new());
     for _ in 0..400 {
-        match sim.io(RobotId(0)).execute(&Command::Sonar) {
+        match execute(&mut sim, RobotId(0), &Command::Sonar) {
             Reading::Sonar { ranges } => sonar.push(ranges[0].unwrap()),
             other => panic!("{other:?}"),
         }
-        match sim.io(RobotId(0)).execute(&Command::Laser { mount: 0 }) {
+        match execute(&mut sim, RobotId(0), &Command::Laser { mount: 0 }) {
             Reading::Laser { range, .. } => laser.push(range.unwrap()),
             other => panic!("{other:?}"),
         }
@@ -167,7 +178,7 @@ fn with_all_errors_zero_dead_reckoning_equals_truth_over_1000_moves() {
     let r = RobotId(0);
     let (mut x, mut y, mut th) = (30.0f64, 30.0f64, 0.0f64);
     for k in 0..1000 {
-        match sim.io(r).execute(&Command::Move { distance: 10.0 }) {
+        match execute(&mut sim, r, &Command::Move { distance: 10.0 }) {
             Reading::Moved {
                 reported, bumped, ..
             } => {
@@ -178,9 +189,13 @@ fn with_all_errors_zero_dead_reckoning_equals_truth_over_1000_moves() {
             other => panic!("{other:?}"),
         }
         if k % 4 == 3 {
-            match sim.io(r).execute(&Command::Rotate {
-                angle: std::f64::consts::FRAC_PI_2,
-            }) {
+            match execute(
+                &mut sim,
+                r,
+                &Command::Rotate {
+                    angle: std::f64::consts::FRAC_PI_2,
+                },
+            ) {
                 Reading::Rotated { reported, .. } => th += reported,
                 other => panic!("{other:?}"),
             }
@@ -199,7 +214,7 @@ fn traction_loss_makes_the_robot_fall_short_along_its_heading() {
     let mut perceived = 20.0;
     for _ in 0..6 {
         if let Reading::Moved { reported, .. } =
-            sim.io(r).execute(&Command::Move { distance: 10.0 })
+            execute(&mut sim, r, &Command::Move { distance: 10.0 })
         {
             perceived += reported;
         }
@@ -232,8 +247,7 @@ fn slippery_terrain_loses_more() {
             c.seed = seed;
             let (mut sim, truth) = Sim::new(c).unwrap();
             for _ in 0..5 {
-                sim.io(RobotId(0))
-                    .execute(&Command::Move { distance: 10.0 });
+                execute(&mut sim, RobotId(0), &Command::Move { distance: 10.0 });
             }
             total += 60.0 - sim.true_pose(RobotId(0), &truth).x;
         }
@@ -258,7 +272,8 @@ fn waypoints_answer_in_range_and_sight_only() {
     c.waypoints.origin = Some([30.0, 80.0]);
     c.waypoints.ranging_error = 0.0;
     let (mut sim, truth) = Sim::new(c).unwrap();
-    let Reading::Waypoint { answer: Some(a) } = sim.io(RobotId(0)).execute(&Command::QueryWaypoint)
+    let Reading::Waypoint { answer: Some(a) } =
+        execute(&mut sim, RobotId(0), &Command::QueryWaypoint)
     else {
         panic!("robot 0 sees the origin")
     };
@@ -267,19 +282,22 @@ fn waypoints_answer_in_range_and_sight_only() {
     assert!((a.bearing - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
     // Robot 1 is 58 away (beyond the 30 range).
     assert_eq!(
-        sim.io(RobotId(1)).execute(&Command::QueryWaypoint),
+        execute(&mut sim, RobotId(1), &Command::QueryWaypoint),
         Reading::Waypoint { answer: None }
     );
     // A waypoint dropped behind the obstacle, out of sight of the origin, stays unlocked.
-    sim.io(RobotId(1)).execute(&Command::DeployWaypoint);
+    execute(&mut sim, RobotId(1), &Command::DeployWaypoint);
     assert_eq!(sim.waypoints(&truth)[1].locked, None);
     // One dropped in sight of the origin locks onto it, at its true position (no ranging error).
-    sim.io(RobotId(0)).execute(&Command::Rotate {
-        angle: std::f64::consts::FRAC_PI_2,
-    });
-    sim.io(RobotId(0))
-        .execute(&Command::Move { distance: 10.0 });
-    sim.io(RobotId(0)).execute(&Command::DeployWaypoint);
+    execute(
+        &mut sim,
+        RobotId(0),
+        &Command::Rotate {
+            angle: std::f64::consts::FRAC_PI_2,
+        },
+    );
+    execute(&mut sim, RobotId(0), &Command::Move { distance: 10.0 });
+    execute(&mut sim, RobotId(0), &Command::DeployWaypoint);
     let w = sim.waypoints(&truth)[2];
     assert_eq!(w.locked, Some([w.x, w.y]));
 }
@@ -299,7 +317,12 @@ fn radio_messages_reach_the_others_after_the_latency() {
     sim.io(RobotId(0))
         .send(mdl_sim::radio::Destination::Broadcast, b"map".to_vec());
     assert!(sim.io(RobotId(1)).receive().is_empty());
-    sim.advance();
+    // The default radio: 10 ms of latency after the 3 bytes' airtime at 125 000 bytes a second.
+    let due = micros(0.01 + 3.0 / 125_000.0);
+    sim.advance(due - 1);
+    assert!(sim.io(RobotId(1)).receive().is_empty(), "heard early");
+    sim.advance(due);
+    assert_eq!(sim.now(), due);
     for r in [1, 2] {
         let got = sim.io(RobotId(r)).receive();
         assert_eq!(got.len(), 1);
@@ -380,26 +403,32 @@ fn reconfiguring_changes_the_body() {
     let (mut sim, truth) = Sim::new(config(world(vec![]), vec![r], ErrorModel::none())).unwrap();
     let c = mdl_core::ConfigId(1);
     assert_eq!(
-        sim.io(RobotId(0))
-            .execute(&Command::SetConfig { config: c }),
+        execute(&mut sim, RobotId(0), &Command::SetConfig { config: c }),
         Reading::Configured { config: c }
     );
-    sim.io(RobotId(0))
-        .execute(&Command::Move { distance: 100.0 });
+    execute(&mut sim, RobotId(0), &Command::Move { distance: 100.0 });
     assert!((sim.true_pose(RobotId(0), &truth).x - 97.0).abs() < 1e-4);
     assert_eq!(
-        sim.io(RobotId(0)).execute(&Command::SetConfig {
-            config: mdl_core::ConfigId(9)
-        }),
+        execute(
+            &mut sim,
+            RobotId(0),
+            &Command::SetConfig {
+                config: mdl_core::ConfigId(9)
+            }
+        ),
         Reading::Refused {
             why: mdl_sim::io::Refusal::NoSuchConfig
         }
     );
     // Back to radius 5 against the wall: no room.
     assert_eq!(
-        sim.io(RobotId(0)).execute(&Command::SetConfig {
-            config: mdl_core::ConfigId(0)
-        }),
+        execute(
+            &mut sim,
+            RobotId(0),
+            &Command::SetConfig {
+                config: mdl_core::ConfigId(0)
+            }
+        ),
         Reading::Refused {
             why: mdl_sim::io::Refusal::NoRoomToReconfigure
         }
@@ -433,15 +462,15 @@ fn moving_obstacles_follow_their_path_in_the_physics_scene() {
         ErrorModel::none(),
     ))
     .unwrap();
-    let laser = |sim: &mut Sim| match sim.io(RobotId(0)).execute(&Command::Laser { mount: 0 }) {
+    let laser = |sim: &mut Sim| match execute(sim, RobotId(0), &Command::Laser { mount: 0 }) {
         Reading::Laser { range, .. } => range,
         other => panic!("{other:?}"),
     };
     // At first the beam (from x = 25) reaches past its 60-unit range: the wall is 74 away.
     assert_eq!(laser(&mut sim), None);
-    for _ in 0..10 {
-        sim.advance();
-    }
+    // The obstacle reaches the end of its path at 10 s; the clock runs there with nothing to do.
+    sim.advance(micros(10.0));
+    assert_eq!(sim.time(), 10.0);
     // Now the disc of radius 4 sits at (50, 50): its near side is at x = 46 (a 64-gon, so within
     // a fraction of a unit).
     let r = laser(&mut sim).expect("the obstacle is in the way");

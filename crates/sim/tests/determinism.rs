@@ -1,4 +1,5 @@
-//! Same scenario and seed ⇒ bit-identical readings and true poses, whatever the worker thread count.
+//! Same scenario, seed and commands ⇒ bit-identical readings, true poses and clock on every fresh
+//! simulation.
 
 use mdl_core::RobotSpec;
 use mdl_sim::errors::ErrorModel;
@@ -25,21 +26,22 @@ impl Hash {
     }
 }
 
-/// The scripted run: 3 robots, `ticks` ticks, each robot a command per tick from a fixed script.
-fn run(ticks: usize, threads: usize) -> u64 {
+/// The scripted run: 3 robots, `rounds` rounds, each robot a command per round from a fixed
+/// script, all given at once and run until every one completes.
+fn run(rounds: usize) -> u64 {
     let world = WorldSpec::paper_three_objects();
     let robots = [(15.0, 15.0), (85.0, 15.0), (50.0, 88.0)]
         .into_iter()
         .map(|(x, y)| RobotDef {
-            spec: RobotSpec::paper_robot(),
-            start: StartPose {
-                x,
-                y,
-                heading_deg: 0.0,
-            },
-            speed: 1.0,
             waypoints: 3,
-            errors: None,
+            ..RobotDef::new(
+                RobotSpec::paper_robot(),
+                StartPose {
+                    x,
+                    y,
+                    heading_deg: 0.0,
+                },
+            )
         })
         .collect();
     let waypoints = WaypointConfig {
@@ -47,17 +49,15 @@ fn run(ticks: usize, threads: usize) -> u64 {
         ..Default::default()
     };
     let (mut sim, truth) = Sim::new(SimConfig {
-        world,
-        robots,
         errors: ErrorModel::paper(2.0, 0.25),
-        radio: Default::default(),
         waypoints,
         seed: 2026,
+        ..SimConfig::new(world, robots)
     })
     .unwrap();
     let mut h = Hash(0xcbf2_9ce4_8422_2325);
     let mut script = 0x1234_5678u64;
-    for _ in 0..ticks {
+    for _ in 0..rounds {
         let commands: Vec<Command> = (0..3)
             .map(|_| {
                 script = script
@@ -85,26 +85,25 @@ fn run(ticks: usize, threads: usize) -> u64 {
                 }
             })
             .collect();
-        for r in sim.step(&commands, threads).unwrap() {
+        for r in sim.run_together(&commands).unwrap() {
             h.reading(&r);
         }
+        h.add(sim.now());
         for i in 0..3 {
             let p = sim.true_pose(RobotId(i), &truth);
             h.f(p.x);
             h.f(p.y);
             h.f(p.heading);
         }
-        sim.advance();
     }
     h.0
 }
 
 #[test]
-fn identical_across_runs_and_thread_counts() {
-    let a = run(5000, 1);
-    assert_eq!(a, run(5000, 1));
-    assert_eq!(a, run(5000, 2));
-    assert_eq!(a, run(5000, 3));
+fn identical_across_fresh_simulations() {
+    let a = run(5000);
+    assert_eq!(a, run(5000));
+    assert_eq!(a, run(5000));
     // And the hash sees the run: a different length hashes differently.
-    assert_ne!(a, run(4999, 1));
+    assert_ne!(a, run(4999));
 }

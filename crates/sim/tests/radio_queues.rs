@@ -5,11 +5,13 @@
 use mdl_core::RobotSpec;
 use mdl_sim::errors::ErrorModel;
 use mdl_sim::io::RobotId;
-use mdl_sim::radio::{Destination, RadioConfig, RadioEventKind};
-use mdl_sim::sim::{RobotDef, Sim, SimConfig, StartPose, WaypointConfig};
+use mdl_sim::radio::{Destination, RadioConfig, RadioEventKind, MAX_BANDWIDTH};
+use mdl_sim::sim::{RobotDef, Sim, SimConfig, StartPose};
 use mdl_sim::world::WorldSpec;
 
-fn sim(robots: usize, latency_ticks: u64) -> (Sim, mdl_sim::TruthAccess) {
+/// `robots` robots 20 apart with a radio of `latency_us` microseconds and no airtime to speak of,
+/// so instants count like the old ticks.
+fn sim(robots: usize, latency_us: u32) -> (Sim, mdl_sim::TruthAccess) {
     let world = WorldSpec {
         width: 100.0,
         height: 100.0,
@@ -19,30 +21,34 @@ fn sim(robots: usize, latency_ticks: u64) -> (Sim, mdl_sim::TruthAccess) {
         moving: vec![],
     };
     let robots = (0..robots)
-        .map(|i| RobotDef {
-            spec: RobotSpec::paper_robot(),
-            start: StartPose {
-                x: 15.0 + 20.0 * i as f64,
-                y: 50.0,
-                heading_deg: 0.0,
-            },
-            speed: 1.0,
-            waypoints: 0,
-            errors: None,
+        .map(|i| {
+            RobotDef::new(
+                RobotSpec::paper_robot(),
+                StartPose {
+                    x: 15.0 + 20.0 * i as f64,
+                    y: 50.0,
+                    heading_deg: 0.0,
+                },
+            )
         })
         .collect();
     Sim::new(SimConfig {
-        world,
-        robots,
         errors: ErrorModel::none(),
         radio: RadioConfig {
-            latency_ticks,
+            latency: f64::from(latency_us) * 1e-6,
+            bandwidth: MAX_BANDWIDTH,
             ..RadioConfig::default()
         },
-        waypoints: WaypointConfig::default(),
         seed: 3,
+        ..SimConfig::new(world, robots)
     })
     .unwrap()
+}
+
+/// Moves the clock on one microsecond (no robot is busy).
+fn step(sim: &mut Sim) {
+    let next = sim.now() + 1;
+    assert_eq!(sim.advance(next), next);
 }
 
 #[test]
@@ -51,7 +57,7 @@ fn a_killed_robots_queue_is_dropped_and_counted_lost() {
     for _ in 0..4 {
         sim.io(RobotId(0))
             .send(Destination::Broadcast, vec![7; 10_000]);
-        sim.advance();
+        step(&mut sim);
     }
     sim.kill(RobotId(2), &truth);
     let c = sim.radio_counters();
@@ -60,11 +66,11 @@ fn a_killed_robots_queue_is_dropped_and_counted_lost() {
         .radio_events(&truth)
         .iter()
         .filter(|e| e.kind == RadioEventKind::Lost { to: 2 })
-        .map(|e| e.tick)
+        .map(|e| e.at_us)
         .collect();
     assert_eq!(lost, vec![4; 4], "lost when it died");
     for _ in 0..10 {
-        sim.advance();
+        step(&mut sim);
     }
     assert!(sim.io(RobotId(2)).receive().is_empty());
     assert_eq!(sim.io(RobotId(1)).receive().len(), 4);
@@ -76,7 +82,7 @@ fn every_robot_hears_the_same_bytes_of_a_broadcast() {
     let (mut sim, _) = sim(4, 1);
     sim.io(RobotId(0))
         .send(Destination::Broadcast, vec![1, 2, 3, 4]);
-    sim.advance();
+    step(&mut sim);
     let got: Vec<_> = (1..4)
         .map(|r| sim.io(RobotId(r)).receive().remove(0))
         .collect();
@@ -91,13 +97,13 @@ fn receive_pending_hands_over_everything_queued_without_moving_the_clock() {
     let (mut sim, truth) = sim(2, 1_000);
     for k in 0..3u8 {
         sim.io(RobotId(0)).send(Destination::Robot(1), vec![k]);
-        sim.advance();
+        step(&mut sim);
     }
     assert!(sim.io(RobotId(1)).receive().is_empty());
     let got = sim.io(RobotId(1)).receive_pending(&truth);
     let payloads: Vec<u8> = got.iter().map(|m| m.payload[0]).collect();
     assert_eq!(payloads, vec![0, 1, 2]);
-    assert_eq!(sim.tick(), 3);
+    assert_eq!(sim.now(), 3);
     assert_eq!(sim.radio_counters().delivered, 3);
     // A dead robot hears nothing, pending or not.
     sim.io(RobotId(1)).send(Destination::Robot(0), vec![9]);

@@ -23,36 +23,37 @@ fn mission() -> Mission {
     Mission::run("stress-8robots-1000", scenario).expect("the stress scenario runs")
 }
 
-/// Every robot's map settled at `tick`.
-fn maps_at(m: &Mission, tick: u64) -> Vec<TimedMap> {
+/// Every robot's map settled at `time` (seconds).
+fn maps_at(m: &Mission, time: f64) -> Vec<TimedMap> {
     let blank = LocalMap::new(m.grid).unwrap();
     m.robots
         .iter()
         .map(|r| {
             let mut t = TimedMap::new(blank.clone(), m.tdt.clone(), PaintMode::Corrected);
-            t.set_target(r, r.statements_until(tick), PaintMode::Corrected, &m.tdt);
+            t.set_target(r, r.statements_until(time), PaintMode::Corrected, &m.tdt);
             t.finish(&r.painter);
             t
         })
         .collect()
 }
 
-/// One frame of map work: every robot moved to `tick` and painted within its share of the budget.
-fn frame(m: &Mission, maps: &mut [TimedMap], tick: u64) {
+/// One frame of map work: every robot moved to `time` (seconds) and painted within its share of
+/// the budget.
+fn frame(m: &Mission, maps: &mut [TimedMap], time: f64) {
     let share = DEFAULT_PAINT_BUDGET / m.robots.len() as u64;
     for (r, t) in m.robots.iter().zip(maps) {
-        t.set_target(r, r.statements_until(tick), PaintMode::Corrected, &m.tdt);
+        t.set_target(r, r.statements_until(time), PaintMode::Corrected, &m.tdt);
         t.step(&r.painter, share);
     }
 }
 
 type App = Harness<'static, ViewerApp>;
 
-/// The viewer on the mission at `tick`, settled, at the size of the README's screenshots.
-fn app_at(m: &Mission, tick: u64) -> App {
+/// The viewer on the mission at `time` (seconds), settled, at the size of the README's screenshots.
+fn app_at(m: &Mission, time: f64) -> App {
     let mut app = ViewerApp::default();
     app.open(m.clone());
-    app.set_tick(tick);
+    app.set_time(time);
     let mut h = Harness::builder()
         .with_size([1280.0, 800.0])
         .build_ui_state(|ui, app: &mut ViewerApp| app.ui(ui), app);
@@ -79,47 +80,47 @@ fn bench(c: &mut Criterion) {
     let statements: usize = m.robots.iter().map(|r| r.log.len()).sum();
     let fixes: usize = m.robots.iter().map(|r| r.log.registry_points().len()).sum();
     eprintln!(
-        "stress mission: {} robots, {} x {} cells, {} ticks, {statements} statements, {fixes} fixes",
+        "stress mission: {} robots, {} x {} cells, {:.1} s, {statements} statements, {fixes} fixes",
         m.robots.len(),
         m.grid.width,
         m.grid.height,
-        m.end_tick
+        m.duration
     );
-    let end = m.end_tick;
-    let mid = end / 2;
+    let end = m.duration;
+    let mid = end / 2.0;
 
     // Frames to settle, and the longest of them, as a person would meet them.
     let mut h = app_at(&m, end);
-    h.state_mut().set_tick(mid);
+    h.state_mut().set_time(mid);
     let (frames, longest) = settle(&mut h);
     eprintln!(
-        "jump back from the end to tick {mid}: settled after {frames} frames, longest {longest:.1?}"
+        "jump back from the end to {mid:.1} s: settled after {frames} frames, longest {longest:.1?}"
     );
     h.state_mut().set_tdt("stepped").unwrap();
     let (frames, longest) = settle(&mut h);
     eprintln!(
-        "TDT linear -> stepped at tick {mid}: settled after {frames} frames, longest {longest:.1?}"
+        "TDT linear -> stepped at {mid:.1} s: settled after {frames} frames, longest {longest:.1?}"
     );
     h.state_mut().set_corrections(false);
     let (frames, longest) = settle(&mut h);
     eprintln!(
-        "corrections off at tick {mid}: settled after {frames} frames, longest {longest:.1?}"
+        "corrections off at {mid:.1} s: settled after {frames} frames, longest {longest:.1?}"
     );
 
     let at_mid = maps_at(&m, mid);
     let mut g = c.benchmark_group("scrub 8 robots 1000x1000");
     g.sample_size(20);
-    g.bench_function("map work: play forward 10 ticks", |b| {
+    g.bench_function("map work: play forward 10 s", |b| {
         b.iter_batched(
             || at_mid.clone(),
-            |mut maps| frame(&m, &mut maps, mid + 10),
+            |mut maps| frame(&m, &mut maps, mid + 10.0),
             BatchSize::LargeInput,
         )
     });
     g.bench_function("map work: first slice after a jump back", |b| {
         b.iter_batched(
             || at_mid.clone(),
-            |mut maps| frame(&m, &mut maps, mid / 2),
+            |mut maps| frame(&m, &mut maps, mid / 2.0),
             BatchSize::LargeInput,
         )
     });
@@ -127,12 +128,12 @@ fn bench(c: &mut Criterion) {
         b.iter(|| maps_at(&m, end))
     });
 
-    let mut h = app_at(&m, 0);
-    let mut tick = 0;
-    g.bench_function("ui frame while playing (10 ticks a frame)", |b| {
+    let mut h = app_at(&m, 0.0);
+    let mut time = 0.0;
+    g.bench_function("ui frame while playing (10 s a frame)", |b| {
         b.iter(|| {
-            tick = (tick + 10) % (end + 1);
-            h.state_mut().set_tick(tick);
+            time = if time + 10.0 > end { 0.0 } else { time + 10.0 };
+            h.state_mut().set_time(time);
             h.step();
         })
     });
@@ -143,7 +144,7 @@ fn bench(c: &mut Criterion) {
         |b| {
             b.iter(|| {
                 back = !back;
-                h.state_mut().set_tick(if back { mid } else { end });
+                h.state_mut().set_time(if back { mid } else { end });
                 h.step();
             })
         },

@@ -190,6 +190,11 @@ struct Loaded {
     next_score: usize,
 }
 
+/// An instant or a span of mission clock as the viewer prints it: seconds, to the millisecond.
+fn seconds_text(s: f64) -> String {
+    format!("{s:.3} s")
+}
+
 /// The viewer's state.
 pub struct ViewerApp {
     preset: String,
@@ -199,10 +204,10 @@ pub struct ViewerApp {
     /// On the web the mission runs on this thread: the request waits one frame so "running…" shows.
     deferred: Option<LoadRequest>,
     loaded: Option<Loaded>,
-    tick: u64,
-    tick_fraction: f64,
+    /// The scrubbed instant, seconds of mission clock.
+    time: f64,
     playing: bool,
-    /// Mission ticks per second of playback.
+    /// Seconds of mission clock per second of playback.
     speed: f64,
     corrections: bool,
     tdt_name: String,
@@ -230,8 +235,7 @@ impl Default for ViewerApp {
             pending: None,
             deferred: None,
             loaded: None,
-            tick: 0,
-            tick_fraction: 0.0,
+            time: 0.0,
             playing: false,
             speed: 50.0,
             corrections: true,
@@ -296,8 +300,9 @@ impl ViewerApp {
         self.pending.is_some() || self.deferred.is_some()
     }
 
-    pub fn tick(&self) -> u64 {
-        self.tick
+    /// The scrubbed instant, seconds of mission clock.
+    pub fn time(&self) -> f64 {
+        self.time
     }
 
     /// The error shown to the user, if any.
@@ -380,9 +385,9 @@ impl ViewerApp {
         self.install(mission);
     }
 
-    /// Moves the scrubber (clamped to the mission).
-    pub fn set_tick(&mut self, tick: u64) {
-        self.tick = tick;
+    /// Moves the scrubber to `time`, seconds of mission clock (clamped to the mission).
+    pub fn set_time(&mut self, time: f64) {
+        self.time = time;
     }
 
     /// Switches corrections on or off, as the Corrections checkbox does.
@@ -413,10 +418,10 @@ impl ViewerApp {
             .map(|_| TimedMap::new(blank.clone(), tdt.clone(), mode))
             .collect();
         self.status = Ok(format!(
-            "{}: {} robot(s), {} ticks, {} × {} cells",
+            "{}: {} robot(s), {} of mission clock, {} × {} cells",
             mission.source,
             mission.robots.len(),
-            mission.end_tick,
+            seconds_text(mission.duration),
             mission.grid.width,
             mission.grid.height
         ));
@@ -424,7 +429,7 @@ impl ViewerApp {
         if TdtKind::from_name(&self.tdt_name).is_err() {
             self.tdt_name = "linear".into();
         }
-        self.tick = mission.end_tick;
+        self.time = mission.duration;
         self.playing = false;
         self.selected = None;
         self.provenance = None;
@@ -475,27 +480,29 @@ impl ViewerApp {
                 }
             }
         }
-        let Some(end) = self.loaded.as_ref().map(|l| l.mission.end_tick) else {
+        let Some(end) = self.loaded.as_ref().map(|l| l.mission.duration) else {
             return;
         };
         if self.playing {
             let dt = ctx.input(|i| i.stable_dt).min(0.1) as f64;
-            self.tick_fraction += dt * self.speed;
-            let whole = self.tick_fraction.floor();
-            self.tick_fraction -= whole;
-            self.tick = self.tick.saturating_add(whole as u64).min(end);
-            if self.tick >= end {
+            self.time = (self.time + dt * self.speed).min(end);
+            if self.time >= end {
                 self.playing = false;
             }
             ctx.request_repaint();
         }
-        self.tick = self.tick.min(end);
-        let (mode, tdt, tick, budget) = (self.mode(), self.tdt(), self.tick, self.paint_budget);
+        // Clamped to the mission (NaN, which no slider or caller should give, to its start).
+        self.time = if self.time.is_nan() {
+            0.0
+        } else {
+            self.time.clamp(0.0, end)
+        };
+        let (mode, tdt, time, budget) = (self.mode(), self.tdt(), self.time, self.paint_budget);
         let Some(l) = &mut self.loaded else { return };
         let robots = l.mission.robots.len().max(1) as u64;
         let mut busy = false;
         for (track, map) in l.mission.robots.iter().zip(&mut l.maps) {
-            map.set_target(track, track.statements_until(tick), mode, &tdt);
+            map.set_target(track, track.statements_until(time), mode, &tdt);
             busy |= map.step(&track.painter, budget / robots);
         }
         // Score the settled maps whose rows are stale, round robin from where the last frame
@@ -621,15 +628,15 @@ impl ViewerApp {
     }
 
     fn time_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(end) = self.loaded.as_ref().map(|l| l.mission.end_tick) else {
+        let Some(end) = self.loaded.as_ref().map(|l| l.mission.duration) else {
             ui.label("No mission loaded.");
             return;
         };
         ui.horizontal_wrapped(|ui| {
             let play = if self.playing { "Pause" } else { "Play" };
             if ui.button(play).clicked() {
-                if !self.playing && self.tick >= end {
-                    self.tick = 0;
+                if !self.playing && self.time >= end {
+                    self.time = 0.0;
                 }
                 self.playing = !self.playing;
             }
@@ -639,7 +646,11 @@ impl ViewerApp {
             }
             ui.separator();
             ui.spacing_mut().slider_width = (ui.available_width() - 420.0).max(150.0);
-            ui.add(egui::Slider::new(&mut self.tick, 0..=end).text("Tick"));
+            ui.add(
+                egui::Slider::new(&mut self.time, 0.0..=end)
+                    .text("Time")
+                    .suffix(" s"),
+            );
             ui.separator();
             ui.checkbox(&mut self.corrections, "Corrections");
             ui.label("TDT");
@@ -667,7 +678,7 @@ impl ViewerApp {
         ui.checkbox(&mut self.panels.coverage, "Coverage map");
         ui.checkbox(&mut self.panels.statements, "Statements");
         ui.separator();
-        ui.heading("Coverage at this tick");
+        ui.heading("Coverage at this time");
         let mode = if self.corrections {
             format!("corrected, {}", self.tdt_name)
         } else {
@@ -877,11 +888,11 @@ impl ViewerApp {
     fn global_caption(&self) -> Option<String> {
         let l = self.loaded.as_ref()?;
         let k = self.global_robot;
-        if self.tick >= l.mission.end_tick && l.mission.robots.get(k)?.global_at_end.is_some() {
+        if self.time >= l.mission.duration && l.mission.robots.get(k)?.global_at_end.is_some() {
             Some(format!("robot {k}'s own global map at the mission's end"))
         } else {
             Some(format!(
-                "Γ of the local maps at this tick of robot {k} and the robots it had heard from"
+                "Γ of the local maps at this time of robot {k} and the robots it had heard from"
             ))
         }
     }
@@ -893,7 +904,7 @@ impl ViewerApp {
         kind: PanelKind,
         robot: usize,
     ) -> Option<TextureHandle> {
-        let tick = self.tick;
+        let time = self.time;
         let l = self.loaded.as_mut()?;
         let mission = &l.mission;
         let version = match kind {
@@ -902,17 +913,17 @@ impl ViewerApp {
             PanelKind::Global => {
                 let heard: Vec<u64> = (0..mission.robots.len())
                     .map(|j| {
-                        if mission.heard_from(robot as u32, j as u32, tick) {
+                        if mission.heard_from(robot as u32, j as u32, time) {
                             l.maps[j].version() + 1
                         } else {
                             0
                         }
                     })
-                    .chain([robot as u64, u64::from(tick >= mission.end_tick)])
+                    .chain([robot as u64, u64::from(time >= mission.duration)])
                     .collect();
                 if l.global.as_ref().is_none_or(|(key, _)| *key != heard) {
                     let global = match &mission.robots[robot].global_at_end {
-                        Some(g) if tick >= mission.end_tick => g.clone(),
+                        Some(g) if time >= mission.duration => g.clone(),
                         _ => {
                             let maps: Vec<(AgentId, &LocalMap)> = heard
                                 .iter()
@@ -969,7 +980,7 @@ impl ViewerApp {
         to_screen: &dyn Fn(f64, f64) -> Pos2,
         cell_px: f32,
     ) {
-        let tick = self.tick;
+        let time = self.time;
         let mode = self.mode();
         let selected = self.selected;
         let inspector = self.inspector_robot;
@@ -989,7 +1000,7 @@ impl ViewerApp {
                         Color32::from_rgb(90, 50, 0),
                     );
                 }
-                for (id, x, y) in mission.waypoints_until(tick) {
+                for (id, x, y) in mission.waypoints_until(time) {
                     let p = to_screen(x, y);
                     let s = 5.0;
                     painter.add(egui::Shape::convex_polygon(
@@ -1012,7 +1023,7 @@ impl ViewerApp {
                 }
                 for (i, track) in mission.robots.iter().enumerate() {
                     let colour = robot_colour(i);
-                    let upto = track.path.partition_point(|p| p.tick <= tick);
+                    let upto = track.samples_until(time);
                     let truth: Vec<Pos2> = track.path[..upto]
                         .iter()
                         .map(|p| to_screen(p.true_pose.x, p.true_pose.y))
@@ -1028,7 +1039,7 @@ impl ViewerApp {
                         6.0,
                         4.0,
                     ));
-                    if let Some(p) = track.pose_at(tick) {
+                    if let Some(p) = track.pose_at(time) {
                         let radius = track.spec.configs.first().map_or(1.0, |c| c.radius);
                         let r = (radius as f32 * px_per_unit).max(3.0);
                         let c = to_screen(p.true_pose.x, p.true_pose.y);
@@ -1084,7 +1095,7 @@ impl ViewerApp {
                         );
                     }
                 }
-                if let Some(p) = mission.believed_at(robot, tick) {
+                if let Some(p) = mission.believed_at(robot, time) {
                     painter.circle_stroke(
                         to_screen(p.x, p.y),
                         4.0,
@@ -1195,7 +1206,9 @@ impl ViewerApp {
                         let value = if e.value >= 128 { "occupied" } else { "free" };
                         let text = format!(
                             "#{} t={} {} → {value}; CorFac {cf}",
-                            e.index, e.time, e.summary
+                            e.index,
+                            seconds_text(e.time),
+                            e.summary
                         );
                         if ui
                             .selectable_label(self.selected == Some(e.index), text)
@@ -1253,7 +1266,7 @@ impl ViewerApp {
             })
             .collect();
         ui.weak(format!(
-            "{} of {} statements; {n} up to this tick (later ones greyed). Columns: index, time, position, A/R, brush, CorFac",
+            "{} of {} statements; {n} up to this time (later ones greyed). Columns: index, time, position, A/R, brush, CorFac",
             rows.len(),
             track.log.len()
         ));
@@ -1277,7 +1290,7 @@ impl ViewerApp {
                     };
                     let text = format!(
                         "#{i} t={} {} {} [{}] CorFac {cf}",
-                        m.time.0,
+                        seconds_text(m.time.0),
                         inspect::position_summary(m),
                         inspect::action_summary(m),
                         inspect::brush_name(m.brush.kind)

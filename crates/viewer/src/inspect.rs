@@ -116,7 +116,8 @@ pub fn footprint(
 #[derive(Debug, Clone, PartialEq)]
 pub struct PaintedBy {
     pub index: usize,
-    pub time: u64,
+    /// The statement's time, seconds.
+    pub time: f64,
     /// The b1 value it wrote (0 free, 255 occupied).
     pub value: u8,
     pub correction: Option<PoseCorrection>,

@@ -8,6 +8,7 @@ use mdl_core::log::MdlLog;
 use mdl_core::paint::Painter;
 use mdl_core::tdt::TdtKind;
 use mdl_core::{ActionReaction, GlobalMap, GridSpec, RobotSpec, TruthGrid};
+use mdl_sim::clock::seconds;
 use mdl_sim::radio::{RadioEvent, RadioEventKind};
 use mdl_sim::world::TerrainPatch;
 
@@ -18,7 +19,8 @@ pub struct RobotTrack {
     pub painter: Painter,
     /// The whole log with the corrections of the mission's TDT and every registry point.
     pub log: MdlLog,
-    /// True and believed pose over the mission, by tick.
+    /// True and believed pose over the mission, by time (seconds): at the start and wherever either
+    /// changed.
     pub path: Vec<PathSample>,
     /// The robot's own fused global map at the end of the mission.
     pub global_at_end: Option<GlobalMap>,
@@ -28,14 +30,19 @@ pub struct RobotTrack {
 }
 
 impl RobotTrack {
-    /// Number of statements with time ≤ `tick`.
-    pub fn statements_until(&self, tick: u64) -> usize {
-        self.log.statements().partition_point(|m| m.time.0 <= tick)
+    /// Number of statements with time ≤ `time` (seconds).
+    pub fn statements_until(&self, time: f64) -> usize {
+        self.log.statements().partition_point(|m| m.time.0 <= time)
     }
 
-    /// The path sample in force at `tick` (the last one at or before it).
-    pub fn pose_at(&self, tick: u64) -> Option<&PathSample> {
-        let k = self.path.partition_point(|p| p.tick <= tick);
+    /// Number of path samples with time ≤ `time` (seconds).
+    pub fn samples_until(&self, time: f64) -> usize {
+        self.path.partition_point(|p| p.time <= time)
+    }
+
+    /// The path sample in force at `time`, seconds (the last one at or before it).
+    pub fn pose_at(&self, time: f64) -> Option<&PathSample> {
+        let k = self.samples_until(time);
         k.checked_sub(1).and_then(|k| self.path.get(k))
     }
 }
@@ -51,8 +58,9 @@ pub struct Mission {
     /// The TDT the mission ran with.
     pub tdt: TdtKind,
     pub robots: Vec<RobotTrack>,
-    pub end_tick: u64,
-    /// Every radio event, for who had heard from whom by a given tick.
+    /// How long the mission ran, seconds of mission clock: the scrubber runs from 0 to this.
+    pub duration: f64,
+    /// Every radio event, for who had heard from whom by a given time.
     pub radio_events: Vec<RadioEvent>,
 }
 
@@ -119,7 +127,7 @@ impl Mission {
             truth: result.truth,
             tdt,
             robots,
-            end_tick: result.ticks,
+            duration: result.duration,
             radio_events: result.radio_events,
         })
     }
@@ -129,11 +137,11 @@ impl Mission {
     }
 
     /// Waypoints known to the mission: those placed by the scenario and the locked positions every
-    /// waypoint answer up to `tick` reported, once each.
-    pub fn waypoints_until(&self, tick: u64) -> Vec<(u32, f64, f64)> {
+    /// waypoint answer up to `time` (seconds) reported, once each.
+    pub fn waypoints_until(&self, time: f64) -> Vec<(u32, f64, f64)> {
         let mut out: Vec<(u32, f64, f64)> = Vec::new();
         for r in &self.robots {
-            for m in r.log.statements().iter().take_while(|m| m.time.0 <= tick) {
+            for m in r.log.statements().iter().take_while(|m| m.time.0 <= time) {
                 if let Some(ActionReaction::WaypointFix { answer: Some(a) }) = &m.action_reaction {
                     if !out.iter().any(|w| w.0 == a.waypoint) {
                         out.push((a.waypoint, a.locked_x, a.locked_y));
@@ -146,19 +154,19 @@ impl Mission {
     }
 
     /// Whether robot `receiver` had been handed at least one undamaged map message from `sender`
-    /// by `tick` (a robot always knows its own map).
-    pub fn heard_from(&self, receiver: u32, sender: u32, tick: u64) -> bool {
+    /// by `time`, seconds (a robot always knows its own map).
+    pub fn heard_from(&self, receiver: u32, sender: u32, time: f64) -> bool {
         receiver == sender
             || self.radio_events.iter().any(|e| {
-                e.tick <= tick
+                seconds(e.at_us) <= time
                     && e.from == sender
                     && matches!(e.kind, RadioEventKind::Delivered { to, corrupted: false } if to == receiver)
             })
     }
 
-    /// The believed pose of robot `i` at `tick`.
-    pub fn believed_at(&self, i: usize, tick: u64) -> Option<Pose> {
-        self.robots.get(i)?.pose_at(tick).map(|p| p.believed)
+    /// The believed pose of robot `i` at `time`, seconds.
+    pub fn believed_at(&self, i: usize, time: f64) -> Option<Pose> {
+        self.robots.get(i)?.pose_at(time).map(|p| p.believed)
     }
 }
 

@@ -14,14 +14,16 @@ use mdl_agents::{PathSample, Pose, Scenario};
 use mdl_core::log::{FixedPose, MdlLog};
 use mdl_core::paint::Painter;
 use mdl_core::{ConfigId, GlobalMap, GridSpec, Mds, TruthGrid};
+use mdl_sim::clock::{micros, seconds};
 use mdl_sim::radio::{RadioEvent, RadioEventKind};
 use mdl_sim::TruePose;
 use serde_json::Value;
 
 use crate::mission::{Mission, RobotTrack};
 
-/// Nanoseconds of one tick of mission clock in a recording.
-const NS_PER_TICK: u64 = 1_000_000_000;
+/// Nanoseconds of one microsecond of mission clock: a recording's log times are nanoseconds from
+/// the mission's start, on the clock's microsecond grid.
+const NS_PER_MICROSECOND: u64 = 1_000;
 
 /// What one robot's channels held.
 #[derive(Default)]
@@ -29,8 +31,10 @@ struct RobotChannels {
     /// Each statement with its index and, when recorded, its true location.
     statements: Vec<(u64, Mds, Option<[f64; 2]>)>,
     fixes: Vec<(usize, FixedPose)>,
-    true_poses: Vec<(u64, TruePose)>,
-    believed: Vec<(u64, Pose)>,
+    /// Each true pose with its time, seconds.
+    true_poses: Vec<(f64, TruePose)>,
+    /// Each believed pose with its time, seconds.
+    believed: Vec<(f64, Pose)>,
     global: Option<GlobalMap>,
 }
 
@@ -43,6 +47,18 @@ fn number(v: &Value, topic: &str, key: &str) -> Result<f64, String> {
     field(v, topic, key)?
         .as_f64()
         .ok_or_else(|| format!("{topic}: field `{key}` is not a number"))
+}
+
+/// Field `key`, an instant in seconds of mission clock: a number, at least 0.
+fn time(v: &Value, topic: &str, key: &str) -> Result<f64, String> {
+    let t = number(v, topic, key)?;
+    if t >= 0.0 {
+        Ok(t)
+    } else {
+        Err(format!(
+            "{topic}: field `{key}` is {t}, a time before the mission's start"
+        ))
+    }
 }
 
 fn integer(v: &Value, topic: &str, key: &str) -> Result<u64, String> {
@@ -316,7 +332,7 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
             "/radio/events" => {
                 if field(&v, topic, "event")?.as_str() == Some("delivered") {
                     radio_events.push(RadioEvent {
-                        tick: integer(&v, topic, "tick")?,
+                        at_us: micros(time(&v, topic, "time")?),
                         from: integer_as(&v, topic, "from")?,
                         seq: integer(&v, topic, "seq")?,
                         kind: RadioEventKind::Delivered {
@@ -364,7 +380,7 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
                                 })?,
                             },
                         };
-                        r.true_poses.push((integer(&v, topic, "tick")?, pose));
+                        r.true_poses.push((time(&v, topic, "time")?, pose));
                     }
                     "pose/believed" => {
                         let pose = Pose {
@@ -372,7 +388,7 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
                             y: number(&v, topic, "y")?,
                             heading: number(&v, topic, "heading")?,
                         };
-                        r.believed.push((integer(&v, topic, "tick")?, pose));
+                        r.believed.push((time(&v, topic, "time")?, pose));
                     }
                     "map/global" => {
                         let (spec, occupancy, known) = grid(&v, topic)?;
@@ -457,8 +473,8 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
             .true_poses
             .iter()
             .zip(&ch.believed)
-            .map(|((tick, true_pose), (_, believed))| PathSample {
-                tick: *tick,
+            .map(|((time, true_pose), (_, believed))| PathSample {
+                time: *time,
                 true_pose: *true_pose,
                 believed: *believed,
             })
@@ -479,7 +495,7 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
         truth,
         tdt,
         robots: tracks,
-        end_tick: end_ns / NS_PER_TICK,
+        duration: seconds(end_ns / NS_PER_MICROSECOND),
         radio_events,
     })
 }
@@ -526,10 +542,10 @@ mod tests {
 
     /// The channels of a recording of `exp1-potato` that the reader needs (the scenario, the
     /// truth, robot 0's statements), each statement's `true_location` what `truth(k, true
-    /// location)` gives, or no such field for `None`: (topic, tick, message) in the order written.
+    /// location)` gives, or no such field for `None`: (topic, time in seconds, message) in the order written.
     fn messages(
         truth: impl Fn(usize, [f64; 2]) -> Option<Value>,
-    ) -> (&'static MissionResult, Vec<(String, u64, Value)>) {
+    ) -> (&'static MissionResult, Vec<(String, f64, Value)>) {
         static RUN: std::sync::OnceLock<(Scenario, MissionResult)> = std::sync::OnceLock::new();
         let (scenario, result) = RUN.get_or_init(|| {
             let scenario = mdl_agents::preset("exp1-potato").unwrap().unwrap();
@@ -539,19 +555,19 @@ mod tests {
         let mut messages = Vec::new();
         messages.push((
             "/scenario".to_string(),
-            0,
+            0.0,
             json!({"name": scenario.name, "toml": scenario.to_toml_string()}),
         ));
         let spec = result.truth.spec;
         let data: Vec<u8> = result.truth.occupied.iter().flat_map(|&o| [o, 1]).collect();
         messages.push((
             "/truth".to_string(),
-            result.ticks,
+            result.duration,
             grid_message(&spec, &data),
         ));
         let x = &result.robots[0];
         for (k, (m, t)) in x.log.statements().iter().zip(&x.true_locations).enumerate() {
-            let mut body = json!({"index": k, "tick": m.time.0, "statement": m});
+            let mut body = json!({"index": k, "time": m.time.0, "statement": m});
             if let Some(t) = truth(k, *t) {
                 body["true_location"] = t;
             }
@@ -571,19 +587,20 @@ mod tests {
     }
 
     /// The MCAP file of `messages`.
-    fn mcap(messages: &[(String, u64, Value)]) -> Vec<u8> {
+    fn mcap(messages: &[(String, f64, Value)]) -> Vec<u8> {
         let mut w = mcap::WriteOptions::new()
             .compression(None)
             .create(std::io::Cursor::new(Vec::new()))
             .unwrap();
         let schema = w.add_schema("test", "jsonschema", b"{}").unwrap();
         let mut channels = BTreeMap::new();
-        for (sequence, (topic, tick, body)) in messages.iter().enumerate() {
+        for (sequence, (topic, time, body)) in messages.iter().enumerate() {
             let channel = *channels.entry(topic.clone()).or_insert_with(|| {
                 w.add_channel(schema, topic, "json", &BTreeMap::new())
                     .unwrap()
             });
-            let t = tick.saturating_mul(NS_PER_TICK);
+            // Nanoseconds from the start, on the mission clock's microsecond grid.
+            let t = (time * 1e6).round() as u64 * 1000;
             w.write_to_known_channel(
                 &mcap::records::MessageHeader {
                     channel_id: channel,
@@ -663,7 +680,7 @@ mod tests {
     }
 
     /// `messages` with `extra` appended.
-    fn with(mut messages: Vec<(String, u64, Value)>, extra: Vec<(&str, u64, Value)>) -> Vec<u8> {
+    fn with(mut messages: Vec<(String, f64, Value)>, extra: Vec<(&str, f64, Value)>) -> Vec<u8> {
         messages.extend(extra.into_iter().map(|(t, k, v)| (t.to_string(), k, v)));
         mcap(&messages)
     }
@@ -677,7 +694,7 @@ mod tests {
     fn a_global_map_on_the_scenario_grid_is_read() {
         let (result, messages) = messages(|_, t| Some(json!(t)));
         let spec = result.truth.spec;
-        let bytes = with(messages, vec![("/robot0/map/global", 9, global(&spec))]);
+        let bytes = with(messages, vec![("/robot0/map/global", 9.0, global(&spec))]);
         let m = read("global.mcap", &bytes).unwrap();
         let g = m.robots[0].global_at_end.as_ref().expect("read");
         assert_eq!(g.spec, m.grid);
@@ -699,7 +716,7 @@ mod tests {
         for other in [narrower, moved, finer] {
             let bytes = with(
                 messages.clone(),
-                vec![("/robot0/map/global", 9, global(&other))],
+                vec![("/robot0/map/global", 9.0, global(&other))],
             );
             let err = refused("global.mcap", &bytes);
             assert!(
@@ -713,11 +730,11 @@ mod tests {
     fn values_a_field_cannot_hold_are_errors_naming_the_field() {
         let (_, messages) = messages(|_, t| Some(json!(t)));
         let event = |from: Value, to: Value, corrupted: Value| {
-            json!({"tick": 3, "event": "delivered", "from": from, "seq": 0, "to": to,
+            json!({"time": 3.5, "event": "delivered", "from": from, "seq": 0, "to": to,
                    "corrupted": corrupted})
         };
         let pose = |config: Value, alive: Value| {
-            json!({"tick": 0, "x": 1.0, "y": 2.0, "heading": 0.0, "config": config,
+            json!({"time": 0.0, "x": 1.0, "y": 2.0, "heading": 0.0, "config": config,
                    "alive": alive})
         };
         let too_big = json!(1u64 << 32);
@@ -750,7 +767,7 @@ mod tests {
             ),
             ("/robot0/pose/true", pose(json!(0), json!(1)), "`alive`"),
         ] {
-            let bytes = with(messages.clone(), vec![(topic, 3, body.clone())]);
+            let bytes = with(messages.clone(), vec![(topic, 3.5, body.clone())]);
             let err = refused("bad.mcap", &bytes);
             assert!(err.contains(topic) && err.contains(key), "{body}: {err}");
         }
@@ -759,11 +776,78 @@ mod tests {
             messages,
             vec![(
                 "/robot0/pose/true",
-                0,
-                json!({"tick": 0, "x": 1.0, "y": 2.0, "heading": 0.0}),
+                0.0,
+                json!({"time": 0.0, "x": 1.0, "y": 2.0, "heading": 0.0}),
             )],
         );
         read("old.mcap", &bytes).unwrap();
+    }
+
+    #[test]
+    fn times_are_read_back_in_seconds() {
+        let (result, messages) = messages(|_, t| Some(json!(t)));
+        let pose = |t: f64, x: f64| json!({"time": t, "x": x, "y": 2.0, "heading": 0.0, "config": 0, "alive": true});
+        let belief = |t: f64, x: f64| json!({"time": t, "x": x, "y": 2.0, "heading": 0.0});
+        let delivery = |t: f64, from: u32| {
+            json!({"time": t, "event": "delivered", "from": from, "seq": 0, "to": 0,
+                   "corrupted": false})
+        };
+        // The last message, later than every statement: a whole number of microseconds.
+        let end = result.duration.ceil() + 0.125;
+        let bytes = with(
+            messages,
+            vec![
+                ("/robot0/pose/true", 0.0, pose(0.0, 1.0)),
+                ("/robot0/pose/believed", 0.0, belief(0.0, 1.5)),
+                ("/robot0/pose/true", 2.345678, pose(2.345678, 5.0)),
+                ("/robot0/pose/believed", 2.345678, belief(2.345678, 5.5)),
+                ("/radio/events", 1.5, delivery(1.5, 1)),
+                ("/radio/events", 1.75, delivery(1.75, 2)),
+                ("/radio/counters", end, json!({})),
+            ],
+        );
+        let m = read("times.mcap", &bytes).unwrap();
+        assert_eq!(m.duration, end);
+        let track = &m.robots[0];
+        let times: Vec<f64> = track.path.iter().map(|p| p.time).collect();
+        assert_eq!(times.len(), 2);
+        assert_eq!(times[0], 0.0);
+        assert!((times[1] - 2.345678).abs() < 1e-12, "{times:?}");
+        // The sample in force is the last at or before the time asked.
+        assert_eq!(track.pose_at(2.3).unwrap().true_pose.x, 1.0);
+        assert_eq!(track.pose_at(2.35).unwrap().true_pose.x, 5.0);
+        assert_eq!(m.believed_at(0, 2.35).unwrap().x, 5.5);
+        assert!(!m.heard_from(0, 1, 1.499_999));
+        assert!(m.heard_from(0, 1, 1.5));
+        assert!(!m.heard_from(0, 2, 1.7));
+        assert!(m.heard_from(0, 2, end));
+        // Statements are counted up to a time in seconds, fractions included.
+        let statements = track.log.statements();
+        let k = (statements.len() / 2..statements.len())
+            .find(|&k| statements[k].time.0.fract() != 0.0)
+            .expect("a statement between whole seconds");
+        let t = statements[k].time.0;
+        let upto = statements.iter().filter(|s| s.time.0 <= t).count();
+        assert_eq!(track.statements_until(t), upto);
+        assert!(track.statements_until(t - 1e-6) < upto);
+    }
+
+    #[test]
+    fn a_time_before_the_start_is_an_error_naming_the_field() {
+        let (_, messages) = messages(|_, t| Some(json!(t)));
+        let bytes = with(
+            messages,
+            vec![(
+                "/robot0/pose/believed",
+                0.0,
+                json!({"time": -0.5, "x": 1.0, "y": 2.0, "heading": 0.0}),
+            )],
+        );
+        let err = refused("early.mcap", &bytes);
+        assert!(
+            err.contains("/robot0/pose/believed") && err.contains("`time`"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -836,21 +920,21 @@ mod tests {
         // Structure-aware: one value of one message replaced (so most files still parse as MCAP
         // and JSON and reach the reader's own checks), then bytes flipped or cut off.
         let (result, mut base) = messages(|_, t| Some(json!(t)));
-        base.push(("/robot0/map/global".into(), 9, global(&result.truth.spec)));
+        base.push(("/robot0/map/global".into(), 9.0, global(&result.truth.spec)));
         base.push((
             "/robot0/fixes".into(),
-            9,
+            9.0,
             json!({"at": 3, "fixed": {"x": 20.0, "y": 20.0}}),
         ));
         base.push((
             "/robot0/pose/true".into(),
-            0,
-            json!({"tick": 0, "x": 1.0, "y": 2.0, "heading": 0.0, "config": 0, "alive": true}),
+            0.0,
+            json!({"time": 0.0, "x": 1.0, "y": 2.0, "heading": 0.0, "config": 0, "alive": true}),
         ));
         base.push((
             "/radio/events".into(),
-            1,
-            json!({"tick": 1, "event": "delivered", "from": 0, "seq": 0, "to": 0,
+            1.25,
+            json!({"time": 1.25, "event": "delivered", "from": 0, "seq": 0, "to": 0,
                    "corrupted": false}),
         ));
         // The scenario's own keys are the scenario validation's to bound; the TOML text is kept.

@@ -145,6 +145,39 @@ fn assert_shown(
     }
 }
 
+/// The same mission as `full` stopped in its second half, and an instant `t` at which the scrubber
+/// shows exactly its logs.
+///
+/// A statement is stamped with the instant its command started and joins the log when the command
+/// completes, so the mission stopped at a time limit lacks the statements of the commands in
+/// progress then, which the scrubber at that time counts (it shows every statement with time ≤ t).
+/// So this tries whole-second time limits from the middle on until, for `t` the latest statement
+/// of the stopped mission, every robot's statements with time ≤ `t` in `full` are exactly those of
+/// the stopped mission (whole seconds lie on the motion's sub-step grid, so stopping there changes
+/// nothing the robots did before).
+fn stopped_mid_mission(full: &MissionResult) -> (f64, MissionResult) {
+    let from = (full.duration / 2.0).floor();
+    assert!(from > 0.0, "the mission ran {} s", full.duration);
+    for limit in (0..200).map(|k| from + k as f64) {
+        let mut short = scenario();
+        short.time_limit = limit;
+        let then = mdl_agents::run(&short).unwrap();
+        let t = then
+            .robots
+            .iter()
+            .filter_map(|r| r.log.statements().last())
+            .map(|m| m.time.0)
+            .fold(0.0, f64::max);
+        let same = full.robots.iter().zip(&then.robots).all(|(a, b)| {
+            a.log.statements().iter().filter(|m| m.time.0 <= t).count() == b.log.len()
+        });
+        if same && t < full.duration {
+            return (t, then);
+        }
+    }
+    panic!("no time limit from {from} s on stops the mission between commands");
+}
+
 #[test]
 fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
     let full = mdl_agents::run(&scenario()).unwrap();
@@ -156,8 +189,8 @@ fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
     settle(&mut h);
     assert!(h.state().error().is_none(), "{:?}", h.state().error());
     assert_eq!(
-        h.state().tick(),
-        full.ticks,
+        h.state().time(),
+        full.duration,
         "a new mission opens at its end"
     );
     assert_eq!(
@@ -192,18 +225,15 @@ fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
     );
 
     // Back to linear, then scrub to the middle of the mission: the maps are what the robots had
-    // then, i.e. the logs of the same mission stopped just after that tick.
+    // then, i.e. the logs of the same mission stopped then.
     h.get_by_label("linear").click();
     settle(&mut h);
     assert_shown(&h, &corrected, Some(&stepped_scores), "end, linear again");
-    let mid = full.ticks / 2;
-    h.get_by_role_and_label(Role::Slider, "Tick")
-        .set_value_accesskit(mid as f64);
+    let (mid, then) = stopped_mid_mission(&full);
+    h.get_by_role_and_label(Role::Slider, "Time")
+        .set_value_accesskit(mid);
     settle(&mut h);
-    assert_eq!(h.state().tick(), mid);
-    let mut short = scenario();
-    short.time_limit = mid + 1;
-    let then = mdl_agents::run(&short).unwrap();
+    assert_eq!(h.state().time(), mid);
     let then_scores = scores(&then, PaintMode::Corrected);
     assert_shown(&h, &then_scores, Some(&corrected), "middle, corrected");
 
@@ -227,8 +257,8 @@ fn preset_scrub_correction_and_tdt_change_the_coverage_as_the_library_says() {
     );
 
     // Scrub back to the end: the final stepped maps.
-    h.get_by_role_and_label(Role::Slider, "Tick")
-        .set_value_accesskit(full.ticks as f64);
+    h.get_by_role_and_label(Role::Slider, "Time")
+        .set_value_accesskit(full.duration);
     settle(&mut h);
     assert_shown(
         &h,

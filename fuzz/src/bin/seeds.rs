@@ -82,7 +82,7 @@ body = { radius = 1.5, sonars = 4, beam_width_deg = 40.0, max_range = 12.0 }
 name = "wander"
 
 [radio]
-latency_ticks = 2
+latency = 0.02
 loss = 0.2
 corruption = 0.1
 corrupt_bytes = 2
@@ -129,7 +129,7 @@ fn overrides(dir: &Path) {
         (
             5,
             "radio",
-            "radio.loss=0.5\nradio.corruption=0.1\nradio.latency_ticks=3",
+            "radio.loss=0.5\nradio.corruption=0.1\nradio.latency=0.03",
         ),
         (6, "faults", "faults=[{kind=\"kill\",robot=1,at=10}]"),
         (
@@ -159,7 +159,7 @@ fn messages(dir: &Path) {
     let mut scenario = mdl_agents::preset("exp1-rectangle")
         .expect("preset exists")
         .expect("preset validates");
-    scenario.time_limit = 30;
+    scenario.time_limit = 30.0;
     let result = mdl_agents::run(&scenario).expect("the preset runs");
     let raw = &result.robots[0].raw;
     for (tile, name) in [(DEFAULT_TILE_SIZE, "mission-tile32"), (7, "mission-tile7")] {
