@@ -352,8 +352,9 @@ impl Motion {
         if t >= self.end {
             return self.target;
         }
+        // f < 1 here, so this never passes the target.
         let f = (t - self.start) as f64 / (self.end - self.start) as f64;
-        (self.target * f).min(self.target)
+        self.target * f
     }
 
     fn reading(&self) -> Reading {
@@ -867,11 +868,11 @@ impl Sim {
                 }
                 let r = &mut self.robots[i];
                 match m.resolved {
-                    Some((stop, _)) => {
+                    Some((stop, bumps)) => {
                         m.moved = m.planned(t).min(stop);
                         if t >= *until {
                             m.moved = stop;
-                            m.bumped = m.resolved.is_some_and(|(_, b)| b);
+                            m.bumped = bumps;
                         }
                     }
                     None => {
