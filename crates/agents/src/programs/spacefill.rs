@@ -439,6 +439,12 @@ impl<'a> Planner<'a> {
         let rc = radius / res;
         let reach = rc.ceil() as i64;
         let r2 = rc * rc;
+        // The disc of cell offsets within the radius, as one span per row: `half[dy + reach]` is
+        // the largest |dx| with dx² + dy² < r², or `None` where no cell of that row qualifies.
+        // Stamping spans instead of testing every offset keeps a fine grid (50-cell radii) cheap.
+        let half: Vec<Option<i64>> = (-reach..=reach)
+            .map(|dy| (0..=reach).take_while(|dx| ((dx * dx + dy * dy) as f64) < r2).last())
+            .collect();
         let mut blocked = vec![false; spec.cells()];
         for iy in 0..h {
             for ix in 0..w {
@@ -457,13 +463,15 @@ impl<'a> Planner<'a> {
                 {
                     continue;
                 }
-                for dy in -reach..=reach {
-                    for dx in -reach..=reach {
-                        let (x, y) = (ix + dx, iy + dy);
-                        if x >= 0 && y >= 0 && x < w && y < h && ((dx * dx + dy * dy) as f64) < r2 {
-                            blocked[spec.index(x as u32, y as u32)] = true;
-                        }
+                for (dy, span) in (-reach..=reach).zip(&half) {
+                    let y = iy + dy;
+                    let Some(hw) = *span else { continue };
+                    if y < 0 || y >= h {
+                        continue;
                     }
+                    let (x0, x1) = ((ix - hw).max(0), (ix + hw).min(w - 1));
+                    let row = spec.index(0, y as u32);
+                    blocked[row + x0 as usize..=row + x1 as usize].fill(true);
                 }
             }
         }
