@@ -192,3 +192,100 @@ fn statements_carry_the_time_they_were_taken() {
     }
     assert!(log.last().unwrap().time.0 <= r.duration);
 }
+
+/// Two space-filling robots released head-on in a corridor too narrow to pass in (16 units for two
+/// bodies of diameter 10), exchanging maps every second, without error.
+fn corridor(seed: u64) -> Scenario {
+    let mut s = Scenario::paper_experiment_two(2, 0.0, 0.0, "linear", seed);
+    s.world.obstacles.clear();
+    s.world.width = 120.0;
+    s.world.height = 18.0;
+    s.robots = vec![
+        RobotEntry {
+            waypoints: 0,
+            ..RobotEntry::paper(20.0, 9.0, 0.0)
+        },
+        RobotEntry {
+            waypoints: 0,
+            ..RobotEntry::paper(100.0, 9.0, 180.0)
+        },
+    ];
+    s.waypoints.origin = None;
+    s.errors = ErrorModel::none();
+    s.team = TeamConfig {
+        exchange_period: 1.0,
+    };
+    s.completion = Completion::Program;
+    s.time_limit = 120.0;
+    s
+}
+
+/// Where robot `r` is along x at `t`, bounded from below: between two samples a robot drove
+/// straight or turned, so its x then lies between the samples' (the nearer of the two for the
+/// robot on the right is a lower bound, the farther for the robot on the left an upper bound).
+fn x_bounds_at(r: &RobotResult, t: f64) -> (f64, f64) {
+    let after = r.path.partition_point(|p| p.time < t);
+    let before = r.path[..after.min(r.path.len())]
+        .last()
+        .or(r.path.first())
+        .expect("a path has its start");
+    let next = r.path.get(after).unwrap_or(before);
+    let (a, b) = (before.true_pose.x, next.true_pose.x);
+    (a.min(b), a.max(b))
+}
+
+#[test]
+fn robots_meeting_head_on_back_off_and_never_pass_through() {
+    const RADIUS: f64 = 5.0;
+    for seed in 0..10 {
+        let result = mdl_agents::run(&corridor(seed)).unwrap();
+        let [left, right] = [&result.robots[0], &result.robots[1]];
+        // Never through each other: at every sample of either robot, the other's x is at least a
+        // diameter away on its own side (a sliver under it for the contact skin).
+        let mut closest = f64::INFINITY;
+        for p in &left.path {
+            let gap = x_bounds_at(right, p.time).0 - p.true_pose.x;
+            assert!(
+                gap >= 2.0 * RADIUS - 1e-3,
+                "seed {seed}: gap {gap} at {} s",
+                p.time
+            );
+            closest = closest.min(gap);
+        }
+        for p in &right.path {
+            let gap = p.true_pose.x - x_bounds_at(left, p.time).1;
+            assert!(
+                gap >= 2.0 * RADIUS - 1e-3,
+                "seed {seed}: gap {gap} at {} s",
+                p.time
+            );
+            closest = closest.min(gap);
+        }
+        // They met: mid-move, as neither planned to touch (each stops `gap` short of the echo it
+        // read before starting; both moved at once and closed it from both sides).
+        assert!(
+            closest < 2.0 * RADIUS + 0.2,
+            "seed {seed}: closest {closest}"
+        );
+        for (i, (r, toward)) in [(left, 1.0), (right, -1.0)].into_iter().enumerate() {
+            assert!(r.counters.bumps >= 1, "seed {seed}: robot {i} never bumped");
+            // And backed off (§3.3.1): the first reverse drive, still facing the other robot,
+            // is a back-off of 0.5–1.5 radii, not a turn away.
+            let back = r
+                .path
+                .windows(2)
+                .find_map(|w| {
+                    let dx = (w[1].true_pose.x - w[0].true_pose.x) * toward;
+                    let facing = w[0].true_pose.heading.cos() * toward > 0.99;
+                    (dx < -1e-9 && facing && w[0].true_pose.heading == w[1].true_pose.heading)
+                        .then_some((-dx, w[1].time))
+                })
+                .unwrap_or_else(|| panic!("seed {seed}: robot {i} never backed off"));
+            assert!(
+                (0.5 * RADIUS..1.5 * RADIUS).contains(&back.0),
+                "seed {seed}: robot {i} backed {} units",
+                back.0
+            );
+        }
+    }
+}

@@ -90,7 +90,16 @@ impl Physics {
             })
             .collect();
         let mut physics = Physics {
-            params: IntegrationParameters::default(),
+            // A length unit of 0 turns off the broad phase's fattened leaves. With them, a leaf
+            // that moves within its fattened box is "unchanged" and its ancestors are not grown,
+            // although they were only ever grown to the unfattened box: a robot or moving
+            // obstacle could then sit up to 0.04 units outside its ancestors' boxes, where shape
+            // casts, sensors and overlap tests skip it (two robots overlapped by 0.006 so). Only
+            // queries use these parameters; the pipeline never steps.
+            params: IntegrationParameters {
+                length_unit: 0.0,
+                ..IntegrationParameters::default()
+            },
             bodies: RigidBodySet::new(),
             colliders,
             broad_phase: BroadPhaseBvh::new(),
