@@ -1,5 +1,5 @@
-//! Simulator speed: one sonar-ring scan, one move, and a full round (every robot given a sensing or
-//! moving command at once and the clock run until all complete) for 1, 8 and 64 robots.
+//! Simulator speed: one sonar-ring scan, one move, and one simulated second of 1, 8, 64 and 512
+//! robots acting concurrently (the cost per robot-second).
 //!
 //! `cargo bench --bench sim`
 
@@ -9,7 +9,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use mdl_core::RobotSpec;
 use mdl_sim::errors::ErrorModel;
 use mdl_sim::world::WorldSpec;
-use mdl_sim::{Command, RobotDef, Sim, SimConfig, StartPose};
+use mdl_sim::{clock, Command, RobotDef, RobotId, Sim, SimConfig, StartPose};
 
 /// A simulation of paper robots (full error set) starting at `starts` in `world`.
 fn sim_in(world: WorldSpec, starts: impl IntoIterator<Item = (f64, f64, f64)>) -> Sim {
@@ -66,27 +66,38 @@ fn bench_sim(c: &mut Criterion) {
         })
     });
 
-    for n in [1usize, 8, 64] {
+    // One simulated second of N robots, each cycling sonar, move 3, turn 1.7°, move back, and
+    // given its next command the instant the last completes: the cost per robot-second of the
+    // simulator alone (clock, physics, sensors, error models; no mapping).
+    for n in [1usize, 8, 64, 512] {
         let mut sim = open_world_with(n);
-        // Four rounds of commands, built once and cycled: the bench measures the simulator only.
-        let rounds: Vec<Vec<Command>> = (0..4u64)
-            .map(|k| {
-                (0..n)
-                    .map(|i| match (k + i as u64) % 4 {
-                        0 => Command::Sonar,
-                        1 => Command::Move { distance: 3.0 },
-                        2 => Command::Rotate { angle: 1.7 },
-                        _ => Command::Move { distance: -3.0 },
-                    })
-                    .collect()
-            })
-            .collect();
-        let mut k = 0usize;
+        let cycle = [
+            Command::Sonar,
+            Command::Move { distance: 3.0 },
+            Command::Rotate { angle: 1.7 },
+            Command::Move { distance: -3.0 },
+        ];
+        let mut next: Vec<usize> = (0..n).map(|i| i % cycle.len()).collect();
+        for (i, k) in next.iter_mut().enumerate() {
+            sim.begin(RobotId(i as u32), &cycle[*k]).unwrap();
+            *k = (*k + 1) % cycle.len();
+        }
         group.throughput(Throughput::Elements(n as u64));
-        group.bench_with_input(BenchmarkId::new("round", n), &n, |b, _| {
+        group.bench_with_input(BenchmarkId::new("robot_second", n), &n, |b, _| {
             b.iter(|| {
-                k = (k + 1) % 4;
-                black_box(sim.run_together(&rounds[k]).unwrap())
+                let until = sim.now() + clock::micros(1.0);
+                loop {
+                    for (robot, reading) in sim.take_completed() {
+                        black_box(reading);
+                        let k = &mut next[robot.0 as usize];
+                        sim.begin(robot, &cycle[*k]).unwrap();
+                        *k = (*k + 1) % cycle.len();
+                    }
+                    if sim.now() >= until {
+                        break;
+                    }
+                    sim.advance(until);
+                }
             })
         });
     }

@@ -80,7 +80,7 @@ enum Command {
         png: Option<PathBuf>,
         /// Write the mission as an MCAP recording (JSON channels: every robot's statements,
         /// perceived poses, fixes, final true pose and map snapshots as foxglove.Grid; the truth;
-        /// the radio counters). One tick is one second of log time.
+        /// the radio counters). Log time is the mission's simulated time.
         #[arg(long, value_name = "FILE.mcap")]
         record: Option<PathBuf>,
     },

@@ -27,7 +27,7 @@
 //! | format version | 1 | [`FORMAT_VERSION`] |
 //! | robot | 4 | `u32` |
 //! | version | 4 | `u32`, the sender's map version counter |
-//! | time | 8 | `u64`, the sender's tick |
+//! | time | 8 | `u64`, the sender's mission clock, microseconds |
 //! | width, height | 4 + 4 | `u32` cells |
 //! | resolution, origin_x, origin_y | 8 + 8 + 8 | `f64` |
 //! | tile_size | 2 | `u16`, ≥ 1 |
@@ -70,7 +70,7 @@ pub struct MapHeader {
     pub robot: u32,
     /// The sender's map version counter, so a receiver can keep only the newest map of each robot.
     pub version: u32,
-    /// The sender's tick when the map was painted.
+    /// The sender's mission clock when the map was painted, microseconds.
     pub time: u64,
     pub spec: GridSpec,
     pub tile_size: u16,

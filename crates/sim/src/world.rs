@@ -10,7 +10,7 @@
 //!
 //! Conventions: world coordinates are continuous `f64` over `[0, width] × [0, height]`, y up (row 0
 //! of a grid is at the bottom); angles are degrees in files and radians in code, counter-clockwise
-//! positive; time is in ticks.
+//! positive; time is in seconds of the mission clock.
 //!
 //! A world in TOML. The shape's fields sit beside the obstacle's own (`shape = "..."` selects the
 //! kind); unknown keys are rejected everywhere:
@@ -263,7 +263,7 @@ pub struct MovingObstacle {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PathPoint {
-    /// Ticks; strictly increasing along a path.
+    /// Seconds of the mission clock; strictly increasing along a path.
     pub t: f64,
     pub x: f64,
     pub y: f64,

@@ -443,7 +443,11 @@ impl<'a> Planner<'a> {
         // the largest |dx| with dx² + dy² < r², or `None` where no cell of that row qualifies.
         // Stamping spans instead of testing every offset keeps a fine grid (50-cell radii) cheap.
         let half: Vec<Option<i64>> = (-reach..=reach)
-            .map(|dy| (0..=reach).take_while(|dx| ((dx * dx + dy * dy) as f64) < r2).last())
+            .map(|dy| {
+                (0..=reach)
+                    .take_while(|dx| ((dx * dx + dy * dy) as f64) < r2)
+                    .last()
+            })
             .collect();
         let mut blocked = vec![false; spec.cells()];
         for iy in 0..h {
