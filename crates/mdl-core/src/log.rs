@@ -142,6 +142,12 @@ impl MdlLog {
         }) {
             return Err(LogError::NonFinite { index, field });
         }
+        if mds.corfac.time.is_some_and(|t| !t.is_finite()) {
+            return Err(LogError::NonFinite {
+                index,
+                field: "corfac.time",
+            });
+        }
         if let Some(p) = &mds.corfac.pose {
             if !(p.dx.is_finite() && p.dy.is_finite() && p.dtheta.is_finite()) {
                 return Err(LogError::NonFinite {

@@ -290,8 +290,10 @@ pub struct BrushCorrection {
 /// The correction factor (Eq. 24): `(CF_T, CF_P, CF_AR, CF_B)`. All start ∅.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct CorFac {
+    /// `CF_T`: seconds to add to the statement's time (a clock offset learnt later). The mission
+    /// clock is shared and exact, so no engine sets it yet; it is kept so a log can carry one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub time: Option<i64>,
+    pub time: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pose: Option<PoseCorrection>,
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -92,6 +92,16 @@ fn nan_pose_is_a_typed_error_naming_the_field() {
         .unwrap_err()
         .to_string()
         .contains("move.reported"));
+    // CF_T is seconds now, and a NaN of them is refused like a NaN pose.
+    let mut m = mv(1.0, 0.0, 1.0);
+    m.corfac.time = Some(f64::NAN);
+    assert_eq!(
+        log.append(m).unwrap_err(),
+        LogError::NonFinite {
+            index: 0,
+            field: "corfac.time"
+        }
+    );
     assert!(log.is_empty());
 }
 
