@@ -10,7 +10,7 @@
 //!
 //! The TOML form is TOML's data model, whose integers are 64-bit signed ([`toml::Value`] holds
 //! an `i64`), while a seed is any `u64`: a seed above `i64::MAX` is written as a string of its
-//! decimal digits ([`seed_toml`]), so `--set seed=18446744073709551615` (not a TOML integer, so
+//! decimal digits (`seed_toml`), so `--set seed=18446744073709551615` (not a TOML integer, so
 //! taken as a string) and a scenario with that seed go through overrides like any other.
 
 use thiserror::Error;

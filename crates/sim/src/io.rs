@@ -5,7 +5,7 @@
 //! encoders report (noisy ranges, the distance the encoders counted, a waypoint's answer); a
 //! [`Message`] is what the radio delivered, possibly corrupted, without a flag saying so. The true
 //! pose of a robot is reachable only through [`Sim::true_pose`](crate::Sim::true_pose), which needs a
-//! [`TruthAccess`](crate::TruthAccess) that only the creator of the simulation holds — so a program
+//! [`TruthAccess`] that only the creator of the simulation holds — so a program
 //! handed a [`RobotIo`] cannot see where it really is. [`RobotIo::true_pose`] needs the same
 //! capability: it is for the runner, which wraps the handle to note the true path as it goes.
 
