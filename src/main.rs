@@ -95,7 +95,7 @@ enum Command {
         /// Whose map (robots are numbered from 0).
         #[arg(long, default_value_t = 0)]
         robot: usize,
-        /// Directory for <map>-<robot>.pgm, .yaml and .png (created if missing).
+        /// Directory for MAP-ROBOT.pgm, .yaml and .png, one set per map (created if missing).
         #[arg(long, default_value = "out/export")]
         out: PathBuf,
         /// Override a scenario key by its dotted TOML path; repeatable (as for `run`).

@@ -11,6 +11,7 @@
 use std::f64::consts::FRAC_PI_2;
 
 use mdl_core::log::{FixedPose, MdlLog};
+use mdl_core::math;
 use mdl_core::tdt::TdtKind;
 use mdl_core::{
     ActionReaction, GridSpec, Mds, Position, RobotSpec, Time, TruthGrid, WaypointAnswer,
@@ -84,10 +85,10 @@ pub fn journey(spec: &RobotSpec, drift: Drift) -> (MdlLog, FixedPose) {
         let ranges = sonars
             .iter()
             .map(|s| {
-                let (sin, cos) = tth.sin_cos();
+                let (sin, cos) = math::sin_cos(tth);
                 let sx = tx + s.offset_x * cos - s.offset_y * sin;
                 let sy = ty + s.offset_x * sin + s.offset_y * cos;
-                let (dsin, dcos) = (tth + s.heading).sin_cos();
+                let (dsin, dcos) = math::sin_cos(tth + s.heading);
                 ray_to_rect(sx, sy, dcos, dsin).filter(|&r| r <= s.max_range)
             })
             .collect();
@@ -107,10 +108,10 @@ pub fn journey(spec: &RobotSpec, drift: Drift) -> (MdlLog, FixedPose) {
                 (px, py, pth),
             );
             let true_step = STEP * (1.0 + drift.slip[leg]);
-            tx += true_step * tth.cos();
-            ty += true_step * tth.sin();
-            px += STEP * pth.cos();
-            py += STEP * pth.sin();
+            tx += true_step * math::cos(tth);
+            ty += true_step * math::sin(tth);
+            px += STEP * math::cos(pth);
+            py += STEP * math::sin(pth);
         }
         if leg < 3 {
             push(
@@ -132,8 +133,8 @@ pub fn journey(spec: &RobotSpec, drift: Drift) -> (MdlLog, FixedPose) {
         waypoint: 0,
         locked_x: START.0,
         locked_y: START.1,
-        range: rx.hypot(ry),
-        bearing: ry.atan2(rx) - tth,
+        range: math::hypot(rx, ry),
+        bearing: math::atan2(ry, rx) - tth,
     };
     push(
         &mut log,

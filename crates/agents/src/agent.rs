@@ -22,6 +22,7 @@ use mdl_sim::radio::Destination;
 use mdl_sim::{Message, Reading};
 
 use crate::tunnel::{is_tunnel_message, Tunnel};
+use mdl_core::math;
 
 /// A planar pose: position and heading (radians, counter-clockwise from +x).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -388,7 +389,7 @@ impl MappingAgent {
             self.counters.bumps += 1;
             // The contact sensor fired when the body stopped: record it there and then, where the
             // robot believes it stopped.
-            let (s, c) = at.heading.sin_cos();
+            let (s, c) = math::sin_cos(at.heading);
             let stop = Pose {
                 x: at.x + reported * c,
                 y: at.y + reported * s,
@@ -402,8 +403,8 @@ impl MappingAgent {
                 after_this_move,
             );
         }
-        self.dead_reckoned.x += reported * at.heading.cos();
-        self.dead_reckoned.y += reported * at.heading.sin();
+        self.dead_reckoned.x += reported * math::cos(at.heading);
+        self.dead_reckoned.y += reported * math::sin(at.heading);
         (reported, bumped)
     }
 
@@ -463,8 +464,8 @@ impl MappingAgent {
     pub fn position_from(&self, answer: &WaypointAnswer) -> FixedPose {
         let a = self.pose().heading + answer.bearing;
         FixedPose {
-            x: answer.locked_x - answer.range * a.cos(),
-            y: answer.locked_y - answer.range * a.sin(),
+            x: answer.locked_x - answer.range * math::cos(a),
+            y: answer.locked_y - answer.range * math::sin(a),
             rotation: None,
         }
     }

@@ -10,7 +10,7 @@
 //! its messages, fuses and broadcasts. Faults come first so that a robot killed or excluded at an
 //! instant is so for everything else at that instant.
 //!
-//! The runner is the only code that holds the simulation's [`TruthAccess`]: it uses ground truth to
+//! The runner is the only code that holds the simulation's [`TruthAccess`](mdl_sim::TruthAccess): it uses ground truth to
 //! kill robots on schedule, to note each robot's true path as it goes and to score the maps and
 //! logs afterwards, and hands programs nothing but their agent and their robot's I/O handle.
 //! Everything is single-threaded and seeded, so a scenario and seed give bit-identical results on

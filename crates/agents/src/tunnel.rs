@@ -14,6 +14,7 @@
 //! | finder radius | 8 | the body that could not pass, world units |
 //! | crc32 | 4 | of everything before it |
 
+use mdl_core::math;
 use serde::{Deserialize, Serialize};
 
 /// First bytes of every tunnel message.
@@ -41,7 +42,7 @@ impl Tunnel {
     /// further along is not queued twice.
     pub fn same_place(&self, other: &Tunnel) -> bool {
         let reach = self.width.max(other.width).max(1.0);
-        (self.x - other.x).hypot(self.y - other.y) <= reach
+        math::hypot(self.x - other.x, self.y - other.y) <= reach
     }
 
     /// Whether a robot of `radius` is worth sending: it is smaller than the finder.

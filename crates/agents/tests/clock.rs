@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use mdl_agents::programs::{ProgramName, ProgramSpec};
 use mdl_agents::runner::{EndReason, RobotResult};
 use mdl_agents::scenario::{Completion, RobotEntry, Scenario, TeamConfig};
+use mdl_core::math;
 use mdl_sim::errors::ErrorModel;
 use mdl_sim::radio::{RadioEvent, RadioEventKind};
 use mdl_sim::world::WorldSpec;
@@ -15,7 +16,12 @@ use mdl_sim::world::WorldSpec;
 fn path_length(r: &RobotResult) -> f64 {
     r.path
         .windows(2)
-        .map(|w| (w[1].true_pose.x - w[0].true_pose.x).hypot(w[1].true_pose.y - w[0].true_pose.y))
+        .map(|w| {
+            math::hypot(
+                w[1].true_pose.x - w[0].true_pose.x,
+                w[1].true_pose.y - w[0].true_pose.y,
+            )
+        })
         .sum()
 }
 
@@ -276,7 +282,7 @@ fn robots_meeting_head_on_back_off_and_never_pass_through() {
                 .windows(2)
                 .find_map(|w| {
                     let dx = (w[1].true_pose.x - w[0].true_pose.x) * toward;
-                    let facing = w[0].true_pose.heading.cos() * toward > 0.99;
+                    let facing = math::cos(w[0].true_pose.heading) * toward > 0.99;
                     (dx < -1e-9 && facing && w[0].true_pose.heading == w[1].true_pose.heading)
                         .then_some((-dx, w[1].time))
                 })

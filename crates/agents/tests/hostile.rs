@@ -4,6 +4,7 @@
 use mdl_agents::limits::{check_scenario_bytes, DEFAULT_SCENARIO_BYTES, MAX_TIME_LIMIT};
 use mdl_agents::overrides::{apply, parse_all};
 use mdl_agents::{preset, run, Scenario, ScenarioError};
+use mdl_core::math;
 use mdl_sim::world::{ObstacleSpec, Shape};
 
 fn exp2() -> Scenario {
@@ -284,7 +285,7 @@ fn circle(n: usize, cx: f64, cy: f64, r: f64, cross: bool) -> ObstacleSpec {
     let mut points: Vec<[f64; 2]> = (0..n)
         .map(|i| {
             let a = std::f64::consts::TAU * i as f64 / n as f64;
-            [r * a.cos(), r * a.sin()]
+            [r * math::cos(a), r * math::sin(a)]
         })
         .collect();
     if cross {

@@ -2,6 +2,7 @@
 //! correction helping where the dissertation says it should (statistics over fixed seed ranges).
 
 use mdl_agents::{run, EndReason, Scenario};
+use mdl_core::math;
 use mdl_core::paint::PaintMode;
 use mdl_core::tdt::TdtKind;
 use mdl_sim::world::PaperShape;
@@ -45,7 +46,7 @@ fn trace_completes_on_every_shape_for_20_seeds_under_the_full_error_set() {
             // And came back near where it started (the origin waypoint is at (50, 15)).
             let p = robot.true_pose;
             assert!(
-                (p.x - 50.0).hypot(p.y - 15.0) < 15.0,
+                math::hypot(p.x - 50.0, p.y - 15.0) < 15.0,
                 "{shape:?} seed {seed}: ended at {p:?}"
             );
         }

@@ -10,6 +10,7 @@
 //! Each crate checks its own keys with these bounds and reports the error in its own type, naming
 //! the key; `docs/scenarios.md` lists them.
 
+use crate::math;
 use std::fmt;
 
 /// The longest length, and the largest coordinate magnitude, anywhere in a scenario: 10⁶ world
@@ -133,11 +134,11 @@ impl fmt::Display for Bound {
 
 /// A bound's end as people write it: `1e6` rather than `1000000`, `0.5` as it is.
 fn end(v: f64) -> String {
-    if v != 0.0 && v.abs() >= 1e4 && v.abs().log10().fract() == 0.0 {
+    if v != 0.0 && v.abs() >= 1e4 && math::log10(v.abs()).fract() == 0.0 {
         format!(
             "{}1e{}",
             if v < 0.0 { "-" } else { "" },
-            v.abs().log10() as i32
+            math::log10(v.abs()) as i32
         )
     } else {
         show(v)

@@ -14,6 +14,7 @@ pub mod bounds;
 pub mod fusion;
 pub mod grid;
 pub mod log;
+pub mod math;
 pub mod message;
 pub mod metrics;
 pub mod paint;

@@ -28,6 +28,7 @@ use thiserror::Error;
 
 use crate::grid::{MapView, TruthGrid, OCCUPIED_THRESHOLD};
 use crate::log::MdlLog;
+use crate::math;
 use crate::paint::PaintMode;
 
 /// The dissertation's scaling factor R in Eq. 36.
@@ -255,7 +256,7 @@ pub fn position_error(
             PaintMode::Raw => (at.x, at.y),
             PaintMode::Corrected => (at.x + correction.dx, at.y + correction.dy),
         };
-        total += (x - t[0]).hypot(y - t[1]);
+        total += math::hypot(x - t[0], y - t[1]);
         located += 1;
     }
     Ok((located > 0).then(|| total / located as f64))

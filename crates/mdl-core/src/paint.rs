@@ -16,6 +16,7 @@ use std::ops::Range;
 
 use crate::grid::{LocalMap, FREE, OCCUPIED};
 use crate::log::MdlLog;
+use crate::math;
 use crate::spec::{RobotSpec, SpecError};
 use crate::statement::{ActionReaction, BrushKind, Mds, PoseCorrection};
 
@@ -479,8 +480,8 @@ impl Painter {
     pub fn new(spec: &RobotSpec) -> Result<Self, SpecError> {
         spec.validate()?;
         let mount = |ox: f64, oy: f64, heading: f64, half: f64, max_range: f64| {
-            let (sin, cos) = heading.sin_cos();
-            let (sin_half, cos_half) = half.sin_cos();
+            let (sin, cos) = math::sin_cos(heading);
+            let (sin_half, cos_half) = math::sin_cos(half);
             Mount {
                 offset_x: ox,
                 offset_y: oy,
@@ -596,7 +597,7 @@ impl Painter {
         };
         let c = correction.unwrap_or(PoseCorrection::ZERO);
         let pos = (loc.x + c.dx, loc.y + c.dy);
-        let (sin, cos) = (rot + c.dtheta).sin_cos();
+        let (sin, cos) = math::sin_cos(rot + c.dtheta);
         let u = (cos, sin);
         let label = m.brush.label.map(|l| l.0);
         // Reaction and brush corrections only apply when painting corrected.
@@ -845,7 +846,7 @@ mod tests {
                 0 => (rng.next_u64() % 8) as f64 * std::f64::consts::FRAC_PI_4,
                 _ => rng.range(-std::f64::consts::PI, std::f64::consts::PI),
             };
-            let u = (theta.cos(), theta.sin());
+            let u = (math::cos(theta), math::sin(theta));
             let len = rng.range(0.0, 4.0 * (w + h));
             let hit = case % 3 == 0;
             let (a, steps, written_a) = painted(ray, p, u, len, hit);

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::bounds::{Bound, MAX_CONFIGS, MAX_SENSORS};
+use crate::math;
 use crate::statement::ConfigId;
 
 /// A sonar transducer: where it sits on the body and how it sees.
@@ -94,8 +95,8 @@ impl RobotSpec {
             .map(|i| {
                 let a = std::f64::consts::TAU * i as f64 / n as f64;
                 SonarMount {
-                    offset_x: radius * a.cos(),
-                    offset_y: radius * a.sin(),
+                    offset_x: radius * math::cos(a),
+                    offset_y: radius * math::sin(a),
                     heading: a,
                     beam_width,
                     max_range,

@@ -14,6 +14,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::math;
 use crate::statement::{LabelId, Location, Mds};
 
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -305,8 +306,8 @@ impl Tdt for TdtKind {
             }
             TdtKind::Weighted(Weighting::LogCurve { sharpness }) => {
                 let k = *sharpness;
-                let norm = (1.0 + k).ln();
-                ramp(block.len(), out, |t| (1.0 + k * t).ln() / norm);
+                let norm = math::ln(1.0 + k);
+                ramp(block.len(), out, |t| math::ln(1.0 + k * t) / norm);
                 return Ok(());
             }
             TdtKind::Weighted(Weighting::Curve { points }) => {

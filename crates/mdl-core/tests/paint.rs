@@ -1,6 +1,7 @@
 //! The painter against brute-force geometry, and its correction semantics.
 
 use mdl_core::log::{FixedPose, MdlLog};
+use mdl_core::math;
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::TdtKind;
 use mdl_core::{
@@ -103,7 +104,7 @@ fn move_paints_the_swept_disc_free() {
             },
         );
         let map = paint_one(&spec, m);
-        let end = (x + d * th.cos(), y + d * th.sin());
+        let end = (x + d * math::cos(th), y + d * math::sin(th));
         check_shape(&map, 0, |px, py| seg_dist(px, py, (x, y), end) - 2.0);
     }
 }
@@ -112,7 +113,7 @@ fn move_paints_the_swept_disc_free() {
 fn cone_dist(px: f64, py: f64, apex: (f64, f64), dir: f64, half: f64, r: f64) -> f64 {
     let (dx, dy) = (px - apex.0, py - apex.1);
     let dist = (dx * dx + dy * dy).sqrt();
-    let ang = (dy.atan2(dx) - dir + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+    let ang = (math::atan2(dy, dx) - dir + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
         - std::f64::consts::PI;
     // Angular excess converted to a distance at this radius.
     (dist - r).max((ang.abs() - half) * dist)
@@ -136,7 +137,7 @@ fn sonar_without_echo_paints_the_free_cone_to_max_range() {
             ActionReaction::SonarRing { ranges: vec![None] },
         );
         let map = paint_one(&spec, m);
-        let apex = (x + 2.0 * th.cos(), y + 2.0 * th.sin());
+        let apex = (x + 2.0 * math::cos(th), y + 2.0 * math::sin(th));
         check_shape(&map, 0, |px, py| {
             cone_dist(px, py, apex, th, width.to_radians() / 2.0, 30.0)
         });
@@ -157,7 +158,7 @@ fn sonar_echo_paints_an_occupied_arc_at_the_range() {
         },
     );
     let map = paint_one(&spec, m);
-    let apex = (x + 2.0 * th.cos(), y + 2.0 * th.sin());
+    let apex = (x + 2.0 * math::cos(th), y + 2.0 * math::sin(th));
     let half = 15f64.to_radians();
     let g = *map.spec();
     let mut arc = 0;
@@ -203,8 +204,11 @@ fn laser_paints_a_free_ray_and_an_occupied_dot() {
     );
     let map = paint_one(&spec, m);
     let g = *map.spec();
-    let start = (x + 5.0 * th.cos(), y + 5.0 * th.sin());
-    let end = (start.0 + 25.0 * th.cos(), start.1 + 25.0 * th.sin());
+    let start = (x + 5.0 * math::cos(th), y + 5.0 * math::sin(th));
+    let end = (
+        start.0 + 25.0 * math::cos(th),
+        start.1 + 25.0 * math::sin(th),
+    );
     let (ex, ey) = g.cell_of(end.0, end.1).unwrap();
     assert_eq!(map.occupancy()[g.index(ex, ey)], OCCUPIED);
     let known: usize = map.known_cells();
@@ -236,7 +240,7 @@ fn contact_paints_a_patch_ahead_only_on_a_hit() {
         &spec,
         statement(0, x, y, th, ActionReaction::Contact { hit: true }),
     );
-    let u = (th.cos(), th.sin());
+    let u = (math::cos(th), math::sin(th));
     check_shape(&hit, OCCUPIED, |px, py| {
         let (dx, dy) = (px - x, py - y);
         let along = dx * u.0 + dy * u.1;

@@ -32,6 +32,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::rng::StreamRng;
+use mdl_core::math;
 
 /// The distribution `RANDOM(δ)` every error is scaled from. Every variant yields values in `[0, 1]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -92,8 +93,8 @@ impl BaseDistribution {
                 // keep only 1 − e^{−rate} of them: 1 % at rate 0.01). With c = 1 − e^{−rate},
                 // x = −ln(1 − U·c)/rate; `expm1`/`ln_1p` keep it accurate for tiny rates. The loop
                 // only guards against rounding carrying x a hair above 1.
-                let c = -(-rate).exp_m1();
-                let x = -(-rng.next_f64() * c).ln_1p() / rate;
+                let c = -math::exp_m1(-rate);
+                let x = -math::ln_1p(-rng.next_f64() * c) / rate;
                 if (0.0..=1.0).contains(&x) {
                     break x;
                 }
@@ -336,13 +337,13 @@ mod tests {
             * (0.254_829_592
                 + t * (-0.284_496_736
                     + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
-        1.0 - poly * (-x * x).exp()
+        1.0 - poly * math::exp(-x * x)
     }
 
     /// The unnormalised density of `err` for the paper's base: the half-normal of σ = 0.4 on [0, 1].
     fn half_normal(x: f64) -> f64 {
         const SIGMA: f64 = 0.4;
-        (-x * x / (2.0 * SIGMA * SIGMA)).exp()
+        math::exp(-x * x / (2.0 * SIGMA * SIGMA))
     }
 
     /// The mean of `err` for the paper's base, by numerical integration of the density (independent
@@ -365,7 +366,7 @@ mod tests {
         let sigma: f64 = 0.4;
         let closed = sigma
             * (2.0 / std::f64::consts::PI).sqrt()
-            * (1.0 - (-1.0 / (2.0 * sigma * sigma)).exp())
+            * (1.0 - math::exp(-1.0 / (2.0 * sigma * sigma)))
             / erf(1.0 / (sigma * std::f64::consts::SQRT_2));
         let numeric = folded_mean_numeric();
         assert!((closed - numeric).abs() < 1e-6, "{closed} vs {numeric}");
@@ -420,7 +421,7 @@ mod tests {
         let mut r = rng(Stream::Sonar);
         let xs: Vec<f64> = (0..N).map(|_| model.base_sample(&mut r)).collect();
         assert!(xs.iter().all(|x| (0.0..=1.0).contains(x)));
-        let density = |x: f64| (-(x - 0.5) * (x - 0.5) / (2.0 * 0.04)).exp();
+        let density = |x: f64| math::exp(-(x - 0.5) * (x - 0.5) / (2.0 * 0.04));
         let z = integrate(density, 0.0, 1.0, 100_000);
         let mean_a = integrate(|x| x * density(x), 0.0, 1.0, 100_000) / z;
         let var_a = integrate(|x| (x - mean_a).powi(2) * density(x), 0.0, 1.0, 100_000) / z;
@@ -452,7 +453,7 @@ mod tests {
             let analytic = if rate < 1e-6 {
                 0.5 // the limit λ → 0 is the uniform
             } else {
-                1.0 / rate - (-rate).exp() / (1.0 - (-rate).exp())
+                1.0 / rate - math::exp(-rate) / (1.0 - math::exp(-rate))
             };
             let xs: Vec<f64> = (0..N).map(|_| exp.sample(&mut r)).collect();
             assert!(xs.iter().all(|x| (0.0..=1.0).contains(x)));
@@ -462,7 +463,9 @@ mod tests {
                 "rate {rate}: {mean} vs {analytic}"
             );
         }
-        assert!((1.0 / 3.0 - (-3.0f64).exp() / (1.0 - (-3.0f64).exp()) - 0.280_94).abs() < 1e-5);
+        assert!(
+            (1.0 / 3.0 - math::exp(-3.0f64) / (1.0 - math::exp(-3.0f64)) - 0.280_94).abs() < 1e-5
+        );
 
         // The exponential is used unfolded.
         let exp = BaseDistribution::Exponential { rate: 3.0 };

@@ -3,6 +3,7 @@
 //! description uses it to validate and rasterise outlines; it holds no physics and no Rapier types.
 
 use crate::rng::mix64;
+use mdl_core::math;
 use std::cmp::Ordering;
 
 /// A point or vector in world (or shape-local) coordinates.
@@ -53,7 +54,7 @@ pub fn transform(p: Point, angle: f64, dx: f64, dy: f64) -> Point {
         // the ground-truth rasteriser and its hand-counted tests rely on.
         return [p[0] + dx, p[1] + dy];
     }
-    let (s, c) = angle.sin_cos();
+    let (s, c) = math::sin_cos(angle);
     [c * p[0] - s * p[1] + dx, s * p[0] + c * p[1] + dy]
 }
 
@@ -962,7 +963,7 @@ mod tests {
             [0i64..9, 0i64..9],
         )
             .prop_map(|(mut p, c)| {
-                let angle = |q: &[i64; 2]| ((q[1] - c[1]) as f64).atan2((q[0] - c[0]) as f64);
+                let angle = |q: &[i64; 2]| math::atan2((q[1] - c[1]) as f64, (q[0] - c[0]) as f64);
                 p.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
                 p
             })
@@ -1007,7 +1008,7 @@ mod tests {
                     .iter()
                     .map(|&(t, r)| {
                         let t = t * std::f64::consts::TAU;
-                        [r * t.cos(), r * t.sin()]
+                        [r * math::cos(t), r * math::sin(t)]
                     })
                     .collect();
                 if let Some((k, q)) = moved {
@@ -1264,7 +1265,7 @@ mod tests {
             .map(|k| {
                 let t = k as f64 * 0.5;
                 let s = if k % 2 == 0 { 1.0 } else { -1.0 };
-                [s * t.cos(), s * t.sin()]
+                [s * math::cos(t), s * math::sin(t)]
             })
             .collect();
         let (i, j) = sweep(&spokes).expect("spokes");
@@ -1282,7 +1283,7 @@ mod tests {
         (0..n)
             .map(|k| {
                 let t = std::f64::consts::TAU * k as f64 / n as f64;
-                [1000.0 * t.cos(), 1000.0 * t.sin()]
+                [1000.0 * math::cos(t), 1000.0 * math::sin(t)]
             })
             .collect()
     }

@@ -8,6 +8,7 @@
 //! boxes filling the wall band. Everything runs in f64 (`rapier2d-f64`) with Rapier's
 //! `enhanced-determinism`, so the same calls give the same answers on every machine.
 
+use mdl_core::math;
 use rapier2d_f64::parry::query::{DefaultQueryDispatcher, ShapeCastOptions};
 use rapier2d_f64::prelude::*;
 
@@ -275,7 +276,7 @@ impl Physics {
     /// Whether the segment from `a` to `b` is clear of walls and obstacles.
     pub(crate) fn line_of_sight(&self, a: (f64, f64), b: (f64, f64)) -> bool {
         let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let len = dx.hypot(dy);
+        let len = math::hypot(dx, dy);
         if len == 0.0 {
             return true;
         }

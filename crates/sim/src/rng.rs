@@ -20,6 +20,7 @@
 //! gaussian values are bit-identical on one platform and toolchain, and agree to the last bit or so
 //! across platforms. The integer and uniform outputs are bit-identical everywhere.
 
+use mdl_core::math;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 
@@ -163,8 +164,8 @@ impl StreamRng {
         // 1 − U lies in (0, 1], so the logarithm is finite.
         let u1 = 1.0 - self.next_f64();
         let u2 = self.next_f64();
-        let r = (-2.0 * u1.ln()).sqrt();
-        mean + sd * r * (std::f64::consts::TAU * u2).cos()
+        let r = (-2.0 * math::ln(u1)).sqrt();
+        mean + sd * r * math::cos(std::f64::consts::TAU * u2)
     }
 }
 

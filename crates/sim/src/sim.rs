@@ -36,6 +36,7 @@ use crate::radio::{
 };
 use crate::rng::{Stream, StreamRng};
 use crate::world::{WorldError, WorldSpec};
+use mdl_core::math;
 
 /// Rays per sonar cone: the reading is the nearest of them (the cone's first echo).
 const SONAR_RAYS: usize = 5;
@@ -432,7 +433,7 @@ fn wall_boxes(w: f64, h: f64, t: f64) -> [[f64; 4]; 4] {
 fn distance_to_segment(p: (f64, f64), a: (f64, f64), dir: (f64, f64), len: f64) -> f64 {
     let (px, py) = (p.0 - a.0, p.1 - a.1);
     let along = (px * dir.0 + py * dir.1).clamp(0.0, len);
-    (px - along * dir.0).hypot(py - along * dir.1)
+    math::hypot(px - along * dir.0, py - along * dir.1)
 }
 
 impl Sim {
@@ -524,7 +525,7 @@ impl Sim {
             .collect();
         for (a, da) in discs.iter().enumerate() {
             for (b, db) in discs.iter().enumerate().skip(a + 1) {
-                if (da.0 - db.0).hypot(da.1 - db.1) < da.2 + db.2 {
+                if math::hypot(da.0 - db.0, da.1 - db.1) < da.2 + db.2 {
                     return Err(SimError::RobotsOverlap { a, b });
                 }
             }
@@ -776,7 +777,7 @@ impl Sim {
             .movement_loss(&mut r.streams.movement, distance.abs(), traction);
         let target = moved_distance(distance, loss).abs();
         let sign = if distance < 0.0 { -1.0 } else { 1.0 };
-        let (sin, cos) = r.heading.sin_cos();
+        let (sin, cos) = math::sin_cos(r.heading);
         let dir = (sign * cos, sign * sin);
         let from = (r.x, r.y);
         let mut motion = Motion {
@@ -1081,7 +1082,7 @@ impl Sim {
                     .waypoints
                     .iter()
                     .filter_map(|o| o.locked.map(|l| (o, l)))
-                    .map(|(o, l)| ((o.x - x).hypot(o.y - y), o, l))
+                    .map(|(o, l)| (math::hypot(o.x - x, o.y - y), o, l))
                     .filter(|(d, o, _)| {
                         *d <= range && self.physics.line_of_sight((x, y), (o.x, o.y))
                     })
@@ -1111,10 +1112,10 @@ impl Sim {
             .waypoints
             .iter()
             .filter_map(|w| w.locked.map(|l| (w, l)))
-            .map(|(w, l)| ((w.x - x).hypot(w.y - y), w, l))
+            .map(|(w, l)| (math::hypot(w.x - x, w.y - y), w, l))
             .filter(|(d, w, _)| *d <= range && self.physics.line_of_sight((x, y), (w.x, w.y)))
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.id.cmp(&b.1.id)))
-            .map(|(d, w, l)| (d, w.id, l, (w.y - y).atan2(w.x - x)));
+            .map(|(d, w, l)| (d, w.id, l, math::atan2(w.y - y, w.x - x)));
         // One draw per query, answered or not, so the stream does not depend on what was in view.
         let noise = e * (self.robots[i].streams.waypoint.next_f64() - 0.5);
         best.map(|(d, id, l, angle)| WaypointAnswer {
@@ -1154,7 +1155,7 @@ fn sense(
         };
         return;
     };
-    let (sin, cos) = r.heading.sin_cos();
+    let (sin, cos) = math::sin_cos(r.heading);
     let mount_pose = |ox: f64, oy: f64, heading: f64| {
         let p = (r.x + ox * cos - oy * sin, r.y + ox * sin + oy * cos);
         (p, r.heading + heading)
@@ -1174,7 +1175,7 @@ fn sense(
                 let nearest = (0..SONAR_RAYS)
                     .filter_map(|k| {
                         let a = axis - half + m.beam_width * k as f64 / (SONAR_RAYS - 1) as f64;
-                        let (s, c) = a.sin_cos();
+                        let (s, c) = math::sin_cos(a);
                         physics.cast_ray(p, (c, s), m.max_range, Hits::Everything, Some(i))
                     })
                     .min_by(f64::total_cmp);
@@ -1196,7 +1197,7 @@ fn sense(
                 return;
             };
             let (p, axis) = mount_pose(m.offset_x, m.offset_y, m.heading);
-            let (s, c) = axis.sin_cos();
+            let (s, c) = math::sin_cos(axis);
             let hit = physics.cast_ray(p, (c, s), m.max_range, Hits::Everything, Some(i));
             let err = r.errors.laser_error(&mut r.streams.laser);
             Reading::Laser {

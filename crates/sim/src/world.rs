@@ -69,6 +69,7 @@ use crate::geometry::{
 };
 use crate::raster::Scanline;
 use mdl_core::bounds::{Bound, MAX_PATH_TIME};
+use mdl_core::math;
 use mdl_core::{GridError, GridSpec, TruthGrid, FREE, OCCUPIED};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
@@ -189,13 +190,13 @@ impl Shape {
             }
             Shape::Ellipse { rx, ry } => (0..CURVE_VERTICES)
                 .map(|k| {
-                    let (s, c) = (TAU * k as f64 / CURVE_VERTICES as f64).sin_cos();
+                    let (s, c) = math::sin_cos(TAU * k as f64 / CURVE_VERTICES as f64);
                     [rx * c, ry * s]
                 })
                 .collect(),
             Shape::Potato { radius, dent } => (0..CURVE_VERTICES)
                 .map(|k| {
-                    let (s, c) = (TAU * k as f64 / CURVE_VERTICES as f64).sin_cos();
+                    let (s, c) = math::sin_cos(TAU * k as f64 / CURVE_VERTICES as f64);
                     [radius * c, radius * potato_y(s, c, dent)]
                 })
                 .collect(),
@@ -729,7 +730,7 @@ fn validate_shape(at: &str, shape: &Shape) -> Result<(), WorldError> {
             // Relative to the longest side, so the test means the same at any scale.
             let longest = [(a, b), (b, c), (c, a)]
                 .iter()
-                .map(|(p, q)| (q[0] - p[0]).hypot(q[1] - p[1]))
+                .map(|(p, q)| math::hypot(q[0] - p[0], q[1] - p[1]))
                 .fold(0.0, f64::max);
             if cross(a, b, c).abs() <= 1e-12 * longest * longest {
                 return Err(WorldError::new(
@@ -1327,7 +1328,7 @@ mod tests {
         let radius = 45.0;
         let points: Vec<[f64; 2]> = (0..n)
             .map(|k| {
-                let (s, c) = (TAU * k as f64 / n as f64).sin_cos();
+                let (s, c) = math::sin_cos(TAU * k as f64 / n as f64);
                 [radius * c, radius * s]
             })
             .collect();
@@ -1382,7 +1383,7 @@ mod tests {
         let circle = |n: usize| {
             let points = (0..n)
                 .map(|k| {
-                    let (s, c) = (TAU * k as f64 / n as f64).sin_cos();
+                    let (s, c) = math::sin_cos(TAU * k as f64 / n as f64);
                     [45.0 * c, 45.0 * s]
                 })
                 .collect();
@@ -1438,7 +1439,7 @@ mod tests {
                     .iter()
                     .map(|&(gap, r)| {
                         angle += TAU * gap / total;
-                        [r * angle.cos(), r * angle.sin()]
+                        [r * math::cos(angle), r * math::sin(angle)]
                     })
                     .collect();
                 Shape::Polygon { points }
@@ -2008,7 +2009,7 @@ mod tests {
         let mut angle = phase;
         gaps.iter()
             .map(|g| {
-                let p = [rx * angle.cos(), ry * angle.sin()];
+                let p = [rx * math::cos(angle), ry * math::sin(angle)];
                 angle += TAU * g / total;
                 p
             })

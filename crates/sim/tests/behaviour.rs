@@ -2,6 +2,7 @@
 //! the error model, dead reckoning is exact without error and drifts as the model says with it,
 //! waypoints answer only in range and sight, and bad input is refused with the field named.
 
+use mdl_core::math;
 use mdl_core::{ConfigSpec, RobotSpec, SonarMount};
 use mdl_sim::clock::micros;
 use mdl_sim::errors::ErrorModel;
@@ -183,8 +184,8 @@ fn with_all_errors_zero_dead_reckoning_equals_truth_over_1000_moves() {
                 reported, bumped, ..
             } => {
                 assert!(!bumped);
-                x += reported * th.cos();
-                y += reported * th.sin();
+                x += reported * math::cos(th);
+                y += reported * math::sin(th);
             }
             other => panic!("{other:?}"),
         }

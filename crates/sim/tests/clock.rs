@@ -4,6 +4,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
+use mdl_core::math;
 use mdl_core::RobotSpec;
 use mdl_sim::clock::micros;
 use mdl_sim::errors::ErrorModel;
@@ -53,7 +54,7 @@ fn xy(sim: &Sim, truth: &TruthAccess, robot: u32) -> (f64, f64) {
 
 fn gap(sim: &Sim, truth: &TruthAccess) -> f64 {
     let (a, b) = (xy(sim, truth, 0), xy(sim, truth, 1));
-    (a.0 - b.0).hypot(a.1 - b.1)
+    math::hypot(a.0 - b.0, a.1 - b.1)
 }
 
 fn moved(reading: &Reading) -> (f64, f64, bool) {

@@ -17,6 +17,7 @@ use crate::inspect::{self, PaintedBy};
 use crate::mission::Mission;
 use crate::pictures;
 use crate::timeline::TimedMap;
+use mdl_core::math;
 
 /// Cell writes the painter may spend per frame, over all robots: a few milliseconds of painting
 /// on one core, so playing and scrubbing stay smooth on a 1000 × 1000 map.
@@ -1044,7 +1045,7 @@ impl ViewerApp {
                         let r = (radius as f32 * px_per_unit).max(3.0);
                         let c = to_screen(p.true_pose.x, p.true_pose.y);
                         painter.circle(c, r, colour.gamma_multiply(0.5), Stroke::new(1.5, colour));
-                        let (s, co) = p.true_pose.heading.sin_cos();
+                        let (s, co) = math::sin_cos(p.true_pose.heading);
                         painter.line_segment(
                             [c, c + Vec2::new(co as f32, -s as f32) * r],
                             Stroke::new(2.0, Color32::BLACK),

@@ -75,6 +75,7 @@ use super::{Program, ProgramStatus, StepFuture};
 use crate::agent::MappingAgent;
 use crate::robot::Robot;
 use crate::tunnel::Tunnel;
+use mdl_core::math;
 
 /// Parameters of the space-fill, world units unless a name says radii.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -599,7 +600,7 @@ impl<'a> Planner<'a> {
     /// through, or the goal cell `goal`.
     fn line_clear(&self, a: (f64, f64), b: (f64, f64), goal: (u32, u32)) -> bool {
         let spec = self.view.spec;
-        let len = (b.0 - a.0).hypot(b.1 - a.1);
+        let len = math::hypot(b.0 - a.0, b.1 - a.1);
         let n = (len / (0.25 * spec.resolution)).ceil().max(1.0) as usize;
         (1..=n).all(|k| {
             let t = k as f64 / n as f64;
@@ -620,7 +621,7 @@ impl<'a> Planner<'a> {
         while i + 1 < centres.len() {
             let mut best = i + 1;
             for (j, &c) in centres.iter().enumerate().skip(i + 1) {
-                if (c.0 - here.0).hypot(c.1 - here.1) > max_len {
+                if math::hypot(c.0 - here.0, c.1 - here.1) > max_len {
                     break;
                 }
                 if self.line_clear(here, c, goal) {
@@ -746,7 +747,11 @@ impl SpaceFill {
             // Just beyond the front half of the body, where it could have touched something.
             let clear = (-4..=4).all(|k| {
                 let a = pose.heading + (k as f64 * 15.0).to_radians();
-                known_free_at(&view, pose.x + ahead * a.cos(), pose.y + ahead * a.sin())
+                known_free_at(
+                    &view,
+                    pose.x + ahead * math::cos(a),
+                    pose.y + ahead * math::sin(a),
+                )
             });
             (radius, clear)
         };
@@ -915,7 +920,7 @@ impl SpaceFill {
         let clear_of = |x: f64, y: f64| {
             tunnels
                 .iter()
-                .all(|t| (t.x - x).hypot(t.y - y) >= 3.0 * radius + t.width)
+                .all(|t| math::hypot(t.x - x, t.y - y) >= 3.0 * radius + t.width)
         };
         if clear_of(pose.x, pose.y) {
             return None;
@@ -981,7 +986,7 @@ impl SpaceFill {
                 && !self
                     .visited_tunnels
                     .iter()
-                    .any(|&(x, y)| (t.x - x).hypot(t.y - y) < 1e-9)
+                    .any(|&(x, y)| math::hypot(t.x - x, t.y - y) < 1e-9)
         });
         if let Some(t) = unvisited.copied() {
             self.visited_tunnels.push((t.x, t.y));
@@ -1103,10 +1108,10 @@ impl SpaceFill {
         };
         let pose = robot.pose();
         let (dx, dy) = (target.0 - pose.x, target.1 - pose.y);
-        let dist = dx.hypot(dy);
+        let dist = math::hypot(dx, dy);
         let mut bumped = false;
         if dist > 1e-6 {
-            let turn = wrap(dy.atan2(dx) - pose.heading);
+            let turn = wrap(math::atan2(dy, dx) - pose.heading);
             if turn.abs() > 1e-6 {
                 robot.rotate_by(turn).await;
             }

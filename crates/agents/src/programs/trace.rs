@@ -15,6 +15,7 @@ use mdl_core::log::FixedPose;
 use super::{Program, ProgramStatus, StepFuture};
 use crate::agent::Pose;
 use crate::robot::Robot;
+use mdl_core::math;
 
 /// Parameters of the trace, world units and degrees.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -159,7 +160,7 @@ impl Trace {
         robot.sonar().await;
         let mut agent = robot.agent_mut();
         let here = agent.pose();
-        let u = (heading.cos(), heading.sin());
+        let u = (math::cos(heading), math::sin(heading));
         let along = (start.x - here.x) * u.0 + (start.y - here.y) * u.1;
         let at = agent.log().len() - 1;
         let _ = agent.apply_fix(
@@ -281,7 +282,7 @@ impl Trace {
                         let b = ((radius + fl) * s, (radius + fl) * s);
                         let (dx, dy) = (b.0 - a.0, b.1 - a.1);
                         if dx > 0.0 {
-                            turn += dy.atan2(dx);
+                            turn += math::atan2(dy, dx);
                         }
                     }
                     let gap = l.or(fl.map(|fl| fl * std::f64::consts::FRAC_1_SQRT_2));
@@ -297,7 +298,7 @@ impl Trace {
                 let start = self.loop_start.expect("set when following begins");
                 let here = robot.pose();
                 if self.travelled > self.p.min_loop
-                    && (here.x - start.x).hypot(here.y - start.y) < self.p.close_radius
+                    && math::hypot(here.x - start.x, here.y - start.y) < self.p.close_radius
                 {
                     self.phase = Phase::Return;
                 }
@@ -307,9 +308,9 @@ impl Trace {
                 let start = self.start.expect("start is remembered first");
                 let here = robot.pose();
                 let (dx, dy) = (start.x - here.x, start.y - here.y);
-                let dist = dx.hypot(dy);
+                let dist = math::hypot(dx, dy);
                 if dist > 0.5 {
-                    let turn = dy.atan2(dx) - here.heading;
+                    let turn = math::atan2(dy, dx) - here.heading;
                     let turn = (turn + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
                         - std::f64::consts::PI;
                     robot.rotate_by(turn).await;

@@ -10,6 +10,7 @@ use mdl_sim::rng::{Stream, StreamRng};
 use super::{Program, ProgramStatus, StepFuture};
 use crate::agent::MappingAgent;
 use crate::robot::Robot;
+use mdl_core::math;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -50,7 +51,7 @@ impl Wander {
         let map = agent.raw_map();
         let spec = *map.spec();
         let here = agent.pose();
-        let (s, c) = a.sin_cos();
+        let (s, c) = math::sin_cos(a);
         let steps = (reach / spec.resolution).ceil() as usize;
         (1..=steps)
             .filter_map(|k| {
