@@ -14,10 +14,17 @@ lint:
 	cargo clippy --workspace --all-targets -- -D warnings
 	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 
-# mdl-core must build for the browser viewer; adding the target is a no-op once installed.
+# mdl-core must build for the browser viewer; adding the targets is a no-op once installed. The
+# golden hashes (the scripted simulator run, one mission per experiment) must come out on wasm32
+# as they do natively: wasm32-wasip1 test binaries run under Node's WASI (scripts/wasi-run.mjs),
+# the machine's Node.js, so no runtime compiles from source.
+WASI_RUNNER = node --no-warnings $(CURDIR)/scripts/wasi-run.mjs
 wasm:
-	rustup target add wasm32-unknown-unknown
+	rustup target add wasm32-unknown-unknown wasm32-wasip1
 	cargo build -p mdl-core --target wasm32-unknown-unknown
+	@command -v node >/dev/null || { echo "make wasm: Node.js (node) is needed to run the wasm32 golden tests"; exit 1; }
+	CARGO_TARGET_WASM32_WASIP1_RUNNER="$(WASI_RUNNER)" cargo test --target wasm32-wasip1 -p mdl-sim --test determinism
+	CARGO_TARGET_WASM32_WASIP1_RUNNER="$(WASI_RUNNER)" cargo test --target wasm32-wasip1 -p mdl-agents --test golden
 
 unit:
 	cargo test --workspace

@@ -99,6 +99,15 @@ fn run(rounds: usize) -> u64 {
     h.0
 }
 
+/// The scripted run's hash on every platform (natively and on wasm32-wasip1 in `make test`):
+/// the simulator's maths goes through `mdl_core::math` (libm) and rapier's enhanced determinism,
+/// so it gives these bits everywhere. A deliberate change of behaviour updates the constant.
+#[test]
+fn the_scripted_run_hashes_to_its_golden_value() {
+    let got = run(1000);
+    assert_eq!(got, 0x0272_18d1_c111_e19d, "got {got:#018x}");
+}
+
 #[test]
 fn identical_across_fresh_simulations() {
     let a = run(5000);
