@@ -1,5 +1,5 @@
-//! Prints the README's fault matrix: experiment two with three robots (`exp2-3robots-full`) under
-//! each fault, seeds 400–429, with every mission checked as the test checks it (it ends, reports
+//! Prints the fault matrix of docs/testing.md: experiment two with three robots
+//! (`exp2-3robots-full`) under each fault, seeds 400–429, with every mission checked as the test checks it (it ends, reports
 //! its faults, loses no map a dead robot sent, keeps the radio's counters whole).
 //!
 //! `cargo run --release -p mdl-agents --example fault_matrix [-- --threads N] [--missions]`

@@ -1,5 +1,5 @@
-//! Prints the mean coverage gains and position errors the README quotes, for the seed ranges the
-//! tests use.
+//! Prints the mean coverage gains and position errors that docs/results.md and
+//! docs/architecture.md quote, for the seed ranges the tests use.
 use mdl_agents::{run, MissionResult, Scenario};
 use mdl_core::paint::PaintMode;
 use mdl_core::tdt::TdtKind;

@@ -42,7 +42,7 @@ fn correction_helps_more_with_more_error_and_scaled_stepped_keeps_up() {
         );
         let (ms, _) = mean_se(&scaled);
         // As in experiment one, on Cov the two agree to within 3 % (Table 13 has scaled-stepped
-        // clearly ahead); the ordering shows on the position error (the next test, the README).
+        // clearly ahead); the ordering shows on the position error (the next test, docs/results.md).
         assert!(
             ms >= 0.97 * m,
             "pos/rot {pos_rot}: scaled {ms:.1} vs linear {m:.1}"

@@ -3,7 +3,7 @@
 //! radio range 40 in the 100 × 100 world). Every mission must end (by its coverage cut-off, its
 //! program or its time limit, never a hang), never panic, report its faults, keep its radio's
 //! counters whole and lose no map a dead robot sent; see `support/fault_matrix.rs` for exactly what
-//! is checked. These are the missions of the README's table (seeds 400–429), which
+//! is checked. These are the missions of the table in docs/testing.md (seeds 400–429), which
 //! `cargo run --release -p mdl-agents --example fault_matrix` prints: 210 missions of a few hundred
 //! simulated seconds, and for each robot killed after its first broadcast the same mission re-run
 //! up to that broadcast; 8–20 s in release on one core, depending on the machine's load.

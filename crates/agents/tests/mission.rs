@@ -109,7 +109,7 @@ fn correction_improves_maps_under_the_full_error_set_and_scaled_stepped_keeps_up
         );
         // The dissertation finds scaled-stepped ahead of linear (Table 13). On Cov the two agree
         // to within 3 % of the gain on every shape (on the rectangle linear is slightly ahead);
-        // the ordering shows on the position error instead (the next test; see the README).
+        // the ordering shows on the position error instead (the next test; see docs/results.md).
         assert!(ms >= 0.97 * m, "{shape:?}: scaled {ms:.1} vs linear {m:.1}");
     }
 }

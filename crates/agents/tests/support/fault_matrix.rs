@@ -1,6 +1,6 @@
 //! The fault matrix: experiment two with three robots (`exp2-3robots-full`) under each fault the
 //! team must survive, and what is checked of every mission. Shared by the test
-//! (`tests/fault_matrix.rs`, a few seeds) and the example that prints the README's table
+//! (`tests/fault_matrix.rs`, a few seeds) and the example that prints the table in docs/testing.md
 //! (`examples/fault_matrix.rs`, 30 seeds).
 //!
 //! Random fault times and robots come from a generator seeded by the mission seed and the cell
@@ -57,7 +57,7 @@ impl Cell {
     }
 }
 
-/// The fixed seeds of the README's table.
+/// The fixed seeds of the table in docs/testing.md.
 pub const SEEDS: std::ops::Range<u64> = 400..430;
 
 /// The base mission: `Scenario::paper_experiment_two(3, 2.0, 0.25, "linear", seed)`, which is the
