@@ -1,82 +1,12 @@
-//! The painter Ψ (Eq. 18): turns statements into a local map with the brushes of Fig. 19.
-//!
-//! This is the hot loop of the whole system: every correction repaints a robot's whole log. Every
-//! brush is a union of convex pieces (cone, disc, band, annulus sector), so it is rasterised row by
-//! row: for each grid row one square root and a few divisions give the span of cells whose centres
-//! lie inside, and the span is filled with `slice::fill` (a memset). Trigonometry is per statement
-//! (one `sin_cos` of the heading; mount angles are pre-rotated once per painter), never per cell.
-//! Painting allocates nothing.
-//!
-//! Painting is in time order and later statements overwrite earlier ones. Within one sonar ring
-//! all free cones are painted before any echo arc, so one beam's cone never erases a neighbour's echo.
-//! A brush's label (if any) is written to band b3 on every cell the statement paints; statements
-//! without a label leave b3 alone, so a terrain tag survives later sensor sweeps.
+//! The canvas: a map's three bands and its grid geometry for one painting call, filling the row
+//! spans of a shape and walking rays cell by cell (Amanatides–Woo, bounded by the grid). Separate
+//! from the painter, which decides what to paint, because this is where cells are written; the ray
+//! walk's tests are here too, since they need the canvas's internals.
 
 use std::ops::Range;
 
+use super::shapes::{cone_edges, disc_row, rotate, sector_row, sector_y_extent, NONE, V};
 use crate::grid::{LocalMap, FREE, OCCUPIED};
-use crate::log::MdlLog;
-use crate::math;
-use crate::spec::{RobotSpec, SpecError};
-use crate::statement::{ActionReaction, BrushKind, Mds, PoseCorrection};
-
-/// Whether painting applies the correction factors.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum PaintMode {
-    /// Exactly what the robot recorded.
-    Raw,
-    /// Recorded values with every correction factor applied.
-    Corrected,
-}
-
-/// What one painting call did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct PaintStats {
-    /// Statements whose brush painted (a null brush counts as painted: it had nothing to paint).
-    pub painted: usize,
-    /// Statements that could not be painted: no location or heading, or a configuration the robot
-    /// spec does not have.
-    pub skipped: usize,
-    /// Cell writes, counting a cell once per write (the benchmarks' work measure).
-    pub cells_written: u64,
-}
-
-impl std::ops::AddAssign for PaintStats {
-    fn add_assign(&mut self, o: Self) {
-        self.painted += o.painted;
-        self.skipped += o.skipped;
-        self.cells_written += o.cells_written;
-    }
-}
-
-#[derive(Debug, Clone, Copy)]
-struct Mount {
-    offset_x: f64,
-    offset_y: f64,
-    cos: f64,
-    sin: f64,
-    cos_half: f64,
-    sin_half: f64,
-    max_range: f64,
-}
-
-#[derive(Debug, Clone)]
-struct PreparedConfig {
-    radius: f64,
-    sonars: Vec<Mount>,
-    lasers: Vec<Mount>,
-    contact: Option<(f64, f64)>,
-    echo_half_thickness: f64,
-}
-
-/// A painter for one robot: its spec with every mount angle turned into a rotation once.
-#[derive(Debug, Clone)]
-pub struct Painter {
-    configs: Vec<PreparedConfig>,
-}
-
-/// A 2-vector.
-type V = (f64, f64);
 
 /// `a > b`, false when either is NaN: a span with a NaN end is empty.
 #[inline]
@@ -84,135 +14,25 @@ fn greater(a: f64, b: f64) -> bool {
     matches!(a.partial_cmp(&b), Some(std::cmp::Ordering::Greater))
 }
 
-#[inline]
-fn rotate(v: V, c: f64, s: f64) -> V {
-    (v.0 * c - v.1 * s, v.0 * s + v.1 * c)
-}
-
-/// Empty interval marker.
-const NONE: V = (1.0, -1.0);
-
-/// The half plane `a·dx + k·dy + c ≥ 0` as a bound on dx that is linear in the row offset dy, so a
-/// row costs one multiply-add per edge instead of a division.
-#[derive(Debug, Clone, Copy)]
-enum Bound {
-    /// `dx ≥ m·dy + q`
-    Lower(f64, f64),
-    /// `dx ≤ m·dy + q`
-    Upper(f64, f64),
-    /// The edge is horizontal: the whole row is in when `k·dy + c ≥ 0`, else none of it.
-    Row(f64, f64),
-}
-
-impl Bound {
-    #[inline]
-    fn new(a: f64, k: f64, c: f64) -> Bound {
-        if a > 0.0 {
-            Bound::Lower(-k / a, -c / a)
-        } else if a < 0.0 {
-            Bound::Upper(-k / a, -c / a)
-        } else {
-            Bound::Row(k, c)
-        }
-    }
-
-    #[inline]
-    fn clip(self, iv: V, dy: f64) -> V {
-        match self {
-            Bound::Lower(m, q) => (iv.0.max(m * dy + q), iv.1),
-            Bound::Upper(m, q) => (iv.0, iv.1.min(m * dy + q)),
-            Bound::Row(k, c) => {
-                if k * dy + c >= 0.0 {
-                    iv
-                } else {
-                    NONE
-                }
-            }
-        }
-    }
-}
-
-/// Row `dy` of the disc of squared radius `r2` round the origin.
-#[inline]
-fn disc_row(dy: f64, r2: f64) -> V {
-    let s2 = r2 - dy * dy;
-    if s2 < 0.0 {
-        NONE
-    } else {
-        let s = s2.sqrt();
-        (-s, s)
-    }
-}
-
-/// The two edges of a cone with apex at the origin between the edge directions `right` (clockwise
-/// edge) and `left`; the cone is narrower than a half plane.
-#[inline]
-fn cone_edges(left: V, right: V) -> [Bound; 2] {
-    // cross(right, d) ≥ 0 and cross(d, left) ≥ 0.
-    [
-        Bound::new(-right.1, right.0, 0.0),
-        Bound::new(left.1, -left.0, 0.0),
-    ]
-}
-
-/// Row `dy` of the cone with edges `edges` cut at squared radius `r2`.
-#[inline]
-fn sector_row(dy: f64, r2: f64, edges: &[Bound; 2]) -> V {
-    let iv = disc_row(dy, r2);
-    if iv.0 > iv.1 {
-        return iv;
-    }
-    edges[1].clip(edges[0].clip(iv, dy), dy)
-}
-
-/// The band `t_lo ≤ d·u ≤ t_hi`, `|u × d| ≤ half_w` (u a unit vector) as four edges.
-#[inline]
-fn band_edges(u: V, t_lo: f64, t_hi: f64, half_w: f64) -> [Bound; 4] {
-    [
-        Bound::new(u.0, u.1, -t_lo),
-        Bound::new(-u.0, -u.1, t_hi),
-        Bound::new(u.1, -u.0, half_w),
-        Bound::new(-u.1, u.0, half_w),
-    ]
-}
-
-#[inline]
-fn band_row(dy: f64, edges: &[Bound; 4]) -> V {
-    edges
-        .iter()
-        .fold((f64::NEG_INFINITY, f64::INFINITY), |iv, e| e.clip(iv, dy))
-}
-
-#[inline]
-fn union(a: V, b: V) -> V {
-    if a.0 > a.1 {
-        b
-    } else if b.0 > b.1 {
-        a
-    } else {
-        (a.0.min(b.0), a.1.max(b.1))
-    }
-}
-
 /// The three bands as mutable slices plus the grid geometry, for one painting call.
-struct Canvas<'a> {
+pub(super) struct Canvas<'a> {
     width: usize,
     height: usize,
-    res: f64,
+    pub(super) res: f64,
     inv_res: f64,
     ox: f64,
     oy: f64,
     occupancy: &'a mut [u8],
     known: &'a mut [u8],
     labels: &'a mut [u8],
-    written: u64,
+    pub(super) written: u64,
     /// Cells the ray walk visited, on the grid or not (the tests' bound on its work).
     #[cfg(test)]
     steps: u64,
 }
 
 impl<'a> Canvas<'a> {
-    fn new(map: &'a mut LocalMap) -> Self {
+    pub(super) fn new(map: &'a mut LocalMap) -> Self {
         let (spec, occupancy, known, labels) = map.bands_mut();
         Canvas {
             width: spec.width as usize,
@@ -266,7 +86,7 @@ impl<'a> Canvas<'a> {
     /// Paints the cells of a shape given, per row centre `y`, up to two x intervals relative to
     /// `cx` (empty intervals have lo > hi).
     #[inline]
-    fn shape(
+    pub(super) fn shape(
         &mut self,
         cx: f64,
         cy: f64,
@@ -284,7 +104,7 @@ impl<'a> Canvas<'a> {
     }
 
     /// Free cone of radius `r` from `p` along `u` with half angle given by (cos, sin).
-    fn cone(&mut self, p: V, u: V, half: V, r: f64, label: Option<u8>) {
+    pub(super) fn cone(&mut self, p: V, u: V, half: V, r: f64, label: Option<u8>) {
         let left = rotate(u, half.0, half.1);
         let right = rotate(u, half.0, -half.1);
         let y_range = sector_y_extent(p, u, half.0, left, right, r);
@@ -295,7 +115,7 @@ impl<'a> Canvas<'a> {
     }
 
     /// Occupied arc of the cone at range `r`, `w` thick on each side.
-    fn arc(&mut self, p: V, u: V, half: V, r: f64, w: f64, label: Option<u8>) {
+    pub(super) fn arc(&mut self, p: V, u: V, half: V, r: f64, w: f64, label: Option<u8>) {
         let left = rotate(u, half.0, half.1);
         let right = rotate(u, half.0, -half.1);
         let r_out = r + w;
@@ -323,7 +143,7 @@ impl<'a> Canvas<'a> {
     /// the grid (the start cell, or where the segment enters the grid) and stops when it leaves the
     /// grid, so a ray costs at most `width + height` steps however long it is. A ray from a point
     /// that is not finite paints nothing.
-    fn ray(&mut self, p: V, u: V, len: f64, hit: bool, label: Option<u8>) {
+    pub(super) fn ray(&mut self, p: V, u: V, len: f64, hit: bool, label: Option<u8>) {
         let gx = (p.0 - self.ox) * self.inv_res;
         let gy = (p.1 - self.oy) * self.inv_res;
         let glen = len * self.inv_res;
@@ -465,245 +285,11 @@ impl<'a> Canvas<'a> {
     }
 }
 
-/// y extent of the cone sector from `p` along `u` (half angle cosine `cos_half`) cut at `r`.
-#[inline]
-fn sector_y_extent(p: V, u: V, cos_half: f64, left: V, right: V, r: f64) -> V {
-    let lo = p.1.min(p.1 + r * left.1).min(p.1 + r * right.1);
-    let hi = p.1.max(p.1 + r * left.1).max(p.1 + r * right.1);
-    // The arc reaches straight up (down) when that direction lies inside the cone.
-    let hi = if u.1 >= cos_half { p.1 + r } else { hi };
-    let lo = if -u.1 >= cos_half { p.1 - r } else { lo };
-    (lo, hi)
-}
-
-impl Painter {
-    pub fn new(spec: &RobotSpec) -> Result<Self, SpecError> {
-        spec.validate()?;
-        let mount = |ox: f64, oy: f64, heading: f64, half: f64, max_range: f64| {
-            let (sin, cos) = math::sin_cos(heading);
-            let (sin_half, cos_half) = math::sin_cos(half);
-            Mount {
-                offset_x: ox,
-                offset_y: oy,
-                cos,
-                sin,
-                cos_half,
-                sin_half,
-                max_range,
-            }
-        };
-        let configs = spec
-            .configs
-            .iter()
-            .map(|c| PreparedConfig {
-                radius: c.radius,
-                sonars: c
-                    .sonars
-                    .iter()
-                    .map(|s| {
-                        mount(
-                            s.offset_x,
-                            s.offset_y,
-                            s.heading,
-                            s.beam_width / 2.0,
-                            s.max_range,
-                        )
-                    })
-                    .collect(),
-                lasers: c
-                    .lasers
-                    .iter()
-                    .map(|l| mount(l.offset_x, l.offset_y, l.heading, 0.0, l.max_range))
-                    .collect(),
-                contact: c.contact.map(|k| (k.width, k.depth)),
-                echo_half_thickness: c.echo_half_thickness,
-            })
-            .collect();
-        Ok(Painter { configs })
-    }
-
-    /// Clears `map` and paints the whole log.
-    pub fn paint_log(&self, log: &MdlLog, mode: PaintMode, map: &mut LocalMap) -> PaintStats {
-        map.clear();
-        self.paint_range(log, 0..log.len(), mode, map)
-    }
-
-    /// Paints statements `range` of the log over what `map` already holds (incremental painting).
-    pub fn paint_range(
-        &self,
-        log: &MdlLog,
-        range: Range<usize>,
-        mode: PaintMode,
-        map: &mut LocalMap,
-    ) -> PaintStats {
-        let mut canvas = Canvas::new(map);
-        let mut stats = PaintStats::default();
-        match mode {
-            PaintMode::Raw => {
-                let end = range.end.min(log.len());
-                let start = range.start.min(end);
-                for m in &log.statements()[start..end] {
-                    self.paint_one(m, None, &mut canvas, &mut stats);
-                }
-            }
-            PaintMode::Corrected => {
-                for (m, c) in log.corrected(range) {
-                    self.paint_one(m, Some(c), &mut canvas, &mut stats);
-                }
-            }
-        }
-        stats.cells_written = canvas.written;
-        stats
-    }
-
-    /// Paints a single statement, raw (`correction = None`) or with its reaction and brush
-    /// corrections and the given pose correction.
-    pub fn paint_statement(
-        &self,
-        mds: &Mds,
-        correction: Option<PoseCorrection>,
-        map: &mut LocalMap,
-    ) -> PaintStats {
-        let mut canvas = Canvas::new(map);
-        let mut stats = PaintStats::default();
-        self.paint_one(mds, correction, &mut canvas, &mut stats);
-        stats.cells_written = canvas.written;
-        stats
-    }
-
-    fn paint_one(
-        &self,
-        m: &Mds,
-        correction: Option<PoseCorrection>,
-        canvas: &mut Canvas<'_>,
-        stats: &mut PaintStats,
-    ) {
-        let Some(ar) = &m.action_reaction else {
-            stats.painted += 1;
-            return;
-        };
-        if m.brush.kind == BrushKind::Null {
-            stats.painted += 1;
-            return;
-        }
-        let (Some(loc), Some(rot), Some(cfg)) = (
-            m.position.location,
-            m.position.rotation,
-            self.configs
-                .get(m.position.config.map_or(0, |c| c.0 as usize)),
-        ) else {
-            stats.skipped += 1;
-            return;
-        };
-        let c = correction.unwrap_or(PoseCorrection::ZERO);
-        let pos = (loc.x + c.dx, loc.y + c.dy);
-        let (sin, cos) = math::sin_cos(rot + c.dtheta);
-        let u = (cos, sin);
-        let label = m.brush.label.map(|l| l.0);
-        // Reaction and brush corrections only apply when painting corrected.
-        let reaction = correction.and(m.corfac.reaction);
-        let cutoff = correction
-            .and(m.corfac.brush)
-            .and_then(|b| b.max_range)
-            .unwrap_or(f64::INFINITY);
-        let fix_range = |r: f64| reaction.map_or(r, |k| r * k.scale + k.offset);
-        let min_w = 0.71 * canvas.res; // every cell an arc point falls in has its centre this close
-
-        match (m.brush.kind, ar) {
-            (BrushKind::SonarArc, ActionReaction::SonarRing { ranges }) => {
-                let beams = cfg.sonars.iter().zip(ranges.iter());
-                for (mnt, range) in beams.clone() {
-                    let (p, dir) = mount_pose(pos, u, mnt);
-                    let max = mnt.max_range.min(cutoff);
-                    let r = range.map(fix_range).filter(|&r| r > 0.0 && r <= max);
-                    canvas.cone(
-                        p,
-                        dir,
-                        (mnt.cos_half, mnt.sin_half),
-                        r.unwrap_or(max),
-                        label,
-                    );
-                }
-                let w = cfg.echo_half_thickness.max(min_w);
-                for (mnt, range) in beams {
-                    let max = mnt.max_range.min(cutoff);
-                    if let Some(r) = range.map(fix_range).filter(|&r| r > 0.0 && r <= max) {
-                        let (p, dir) = mount_pose(pos, u, mnt);
-                        canvas.arc(p, dir, (mnt.cos_half, mnt.sin_half), r, w, label);
-                    }
-                }
-            }
-            (BrushKind::Laser, ActionReaction::Laser { mount, range }) => {
-                let Some(mnt) = cfg.lasers.get(*mount as usize) else {
-                    stats.skipped += 1;
-                    return;
-                };
-                let (p, dir) = mount_pose(pos, u, mnt);
-                let max = mnt.max_range.min(cutoff);
-                match range.map(fix_range).filter(|&r| r > 0.0 && r <= max) {
-                    Some(r) => canvas.ray(p, dir, r, true, label),
-                    None => canvas.ray(p, dir, max, false, label),
-                }
-            }
-            (BrushKind::Contact, ActionReaction::Contact { hit }) => {
-                if let (true, Some((width, depth))) = (*hit, cfg.contact) {
-                    let (t_lo, t_hi, half_w) = (cfg.radius, cfg.radius + depth, width / 2.0);
-                    let ys = [t_lo, t_hi].map(|t| {
-                        let a = pos.1 + u.1 * t + u.0 * half_w;
-                        let b = pos.1 + u.1 * t - u.0 * half_w;
-                        (a.min(b), a.max(b))
-                    });
-                    let y_range = (ys[0].0.min(ys[1].0), ys[0].1.max(ys[1].1));
-                    let edges = band_edges(u, t_lo, t_hi, half_w);
-                    canvas.shape(pos.0, pos.1, y_range, OCCUPIED, label, |dy| {
-                        [band_row(dy, &edges), NONE]
-                    });
-                }
-            }
-            (
-                BrushKind::Footprint,
-                ActionReaction::Move {
-                    commanded,
-                    reported,
-                },
-            ) => {
-                // Signed: a negative move backs up.
-                let d = reported.unwrap_or(*commanded);
-                let rho = cfg.radius;
-                let end = (u.0 * d, u.1 * d); // relative to pos
-                let (t_lo, t_hi) = (d.min(0.0), d.max(0.0));
-                let y_range = (pos.1 + end.1.min(0.0) - rho, pos.1 + end.1.max(0.0) + rho);
-                let (r2, edges) = (rho * rho, band_edges(u, t_lo, t_hi, rho));
-                canvas.shape(pos.0, pos.1, y_range, FREE, label, |dy| {
-                    let a = disc_row(dy, r2);
-                    let b = disc_row(dy - end.1, r2);
-                    let b = (b.0 + end.0, b.1 + end.0);
-                    let band = band_row(dy, &edges);
-                    [union(union(a, b), band), NONE]
-                });
-            }
-            // A brush that does not fit its reaction cannot be interpreted.
-            _ => {
-                stats.skipped += 1;
-                return;
-            }
-        }
-        stats.painted += 1;
-    }
-}
-
-/// World position and beam direction of a mount on a body at `pos` heading `u`.
-#[inline]
-fn mount_pose(pos: V, u: V, m: &Mount) -> (V, V) {
-    let off = rotate((m.offset_x, m.offset_y), u.0, u.1);
-    let dir = rotate((m.cos, m.sin), u.0, u.1);
-    ((pos.0 + off.0, pos.1 + off.1), dir)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::grid::GridSpec;
+    use crate::math;
 
     use crate::splitmix::SplitMix64 as SplitMix;
 
