@@ -1,0 +1,183 @@
+//! The viewer's controls: the source bar (preset, file, status), the time bar (play, speed, the
+//! scrubber, corrections and TDT) and the side panel (which panels show, the coverage numbers
+//! at this time and the legend).
+//!
+//! They are separate from the map panels and the inspector because they only set the viewer's
+//! state and print numbers already computed; they draw no map.
+
+use egui::{Color32, Sense, Stroke, Vec2};
+use mdl_core::tdt::TdtKind;
+
+use super::style::robot_colour;
+use super::ViewerApp;
+use crate::pictures;
+use crate::timeline::TimedMap;
+
+impl ViewerApp {
+    pub(super) fn sources_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.strong("mdlview");
+            egui::ComboBox::from_label("Preset")
+                .selected_text(self.preset.clone())
+                .show_ui(ui, |ui| {
+                    for name in mdl_agents::preset_names() {
+                        ui.selectable_value(&mut self.preset, name.to_string(), name);
+                    }
+                });
+            let busy = self.is_loading();
+            if ui
+                .add_enabled(!busy, egui::Button::new("Run preset"))
+                .clicked()
+            {
+                self.request_preset();
+            }
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                ui.separator();
+                let label = ui.label("File");
+                ui.add(
+                    egui::TextEdit::singleline(&mut self.path)
+                        .hint_text("scenario.toml or recording.mcap")
+                        .desired_width(260.0),
+                )
+                .labelled_by(label.id);
+                if ui.add_enabled(!busy, egui::Button::new("Open")).clicked() {
+                    self.request_path();
+                }
+            }
+            ui.separator();
+            ui.weak("or drop a .toml scenario or .mcap recording here");
+        });
+        match &self.status {
+            Ok(s) => ui.label(s),
+            Err(e) => ui.colored_label(Color32::from_rgb(200, 30, 30), format!("Error: {e}")),
+        };
+    }
+
+    pub(super) fn time_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(end) = self.loaded.as_ref().map(|l| l.mission.duration) else {
+            ui.label("No mission loaded.");
+            return;
+        };
+        ui.horizontal_wrapped(|ui| {
+            let play = if self.playing { "Pause" } else { "Play" };
+            if ui.button(play).clicked() {
+                if !self.playing && self.time >= end {
+                    self.time = 0.0;
+                }
+                self.playing = !self.playing;
+            }
+            ui.label("Speed");
+            for s in [10.0, 50.0, 200.0, 1000.0] {
+                ui.selectable_value(&mut self.speed, s, format!("{s}×"));
+            }
+            ui.separator();
+            ui.spacing_mut().slider_width = (ui.available_width() - 420.0).max(150.0);
+            ui.add(
+                egui::Slider::new(&mut self.time, 0.0..=end)
+                    .text("Time")
+                    .suffix(" s"),
+            );
+            ui.separator();
+            ui.checkbox(&mut self.corrections, "Corrections");
+            ui.label("TDT");
+            for name in TdtKind::NAMES {
+                ui.selectable_value(&mut self.tdt_name, name.to_string(), name);
+            }
+        });
+        if let Some(l) = &self.loaded {
+            let (done, want) = l
+                .maps
+                .iter()
+                .map(TimedMap::progress)
+                .fold((0, 0), |a, p| (a.0 + p.0, a.1 + p.1));
+            if done < want {
+                ui.weak(format!("repainting {done} / {want} statements…"));
+            }
+        }
+    }
+
+    pub(super) fn side_ui(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Panels");
+        ui.checkbox(&mut self.panels.environment, "Environment");
+        ui.checkbox(&mut self.panels.local, "Local map");
+        ui.checkbox(&mut self.panels.global, "Global map");
+        ui.checkbox(&mut self.panels.coverage, "Coverage map");
+        ui.checkbox(&mut self.panels.statements, "Statements");
+        ui.separator();
+        ui.heading("Coverage at this time");
+        let mode = if self.corrections {
+            format!("corrected, {}", self.tdt_name)
+        } else {
+            "raw".to_string()
+        };
+        ui.label(format!(
+            "Local maps, {mode}. Cov (Eq. 36) is lower-better, and so is the position error \
+             (mean distance, world units, from each statement to where the robot truly was)."
+        ));
+        if let Some(l) = &self.loaded {
+            for (i, row) in l.coverage.iter().enumerate() {
+                // Greyed while the map repaints or its numbers are from an earlier frame.
+                let settled =
+                    l.maps[i].is_settled() && row.is_some_and(|c| c.version == l.maps[i].version());
+                let text = match row {
+                    Some(c) => {
+                        let mut text = format!(
+                            "robot {i}: Cov {:.1}, known {} cells, {} agree",
+                            c.paper_coverage, c.known_cells, c.agreeing_cells
+                        );
+                        if let Some(e) = c.position_error {
+                            text.push_str(&format!(", position error {e:.3}"));
+                        }
+                        text
+                    }
+                    None => format!("robot {i}: painting…"),
+                };
+                let text = egui::RichText::new(text).color(robot_colour(i));
+                if settled {
+                    ui.label(text);
+                } else {
+                    ui.label(text.weak());
+                }
+            }
+        }
+        ui.separator();
+        ui.heading("Legend");
+        legend(ui);
+    }
+}
+
+fn swatch(ui: &mut egui::Ui, colour: Color32, text: &str) {
+    ui.horizontal(|ui| {
+        let (rect, _) = ui.allocate_exact_size(Vec2::splat(12.0), Sense::hover());
+        ui.painter().rect_filled(rect, 2.0, colour);
+        ui.painter().rect_stroke(
+            rect,
+            2.0,
+            Stroke::new(1.0, Color32::GRAY),
+            egui::StrokeKind::Inside,
+        );
+        ui.label(text);
+    });
+}
+
+fn legend(ui: &mut egui::Ui) {
+    ui.label("Local, global maps");
+    swatch(ui, pictures::FREE, "free");
+    swatch(
+        ui,
+        pictures::OCCUPIED_COLOUR,
+        "occupied (fused: grey levels)",
+    );
+    swatch(ui, pictures::UNKNOWN, "unknown");
+    swatch(ui, pictures::HIGHLIGHT, "painted by the selected statement");
+    ui.label("Coverage (Fig. 46)");
+    swatch(ui, pictures::AGREE, "agrees with the truth");
+    swatch(ui, pictures::DISAGREE, "disagrees with the truth");
+    swatch(ui, pictures::COVERAGE_UNKNOWN, "unknown");
+    ui.label("Environment");
+    swatch(ui, pictures::OCCUPIED_COLOUR, "obstacle (truth)");
+    swatch(ui, pictures::TERRAIN, "terrain patch");
+    swatch(ui, Color32::from_rgb(255, 170, 0), "waypoint");
+    ui.label("Paths: solid true, dashed believed; filled disc true pose, ring believed pose.");
+}

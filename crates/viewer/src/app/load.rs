@@ -1,0 +1,62 @@
+//! What the viewer is asked to load: a scenario, given or as TOML text, or a recording's bytes,
+//! and how a file is told apart by its name.
+//!
+//! It is separate from the viewer's state because it is plain data that runs or reads a mission
+//! anywhere: on a worker thread (native), in a browser task, or in a test without a window.
+
+use mdl_agents::Scenario;
+
+use crate::mission::Mission;
+
+/// What to load.
+pub enum LoadRequest {
+    Scenario {
+        source: String,
+        scenario: Box<Scenario>,
+    },
+    ScenarioText {
+        source: String,
+        text: String,
+    },
+    Recording {
+        source: String,
+        bytes: Vec<u8>,
+    },
+}
+
+impl LoadRequest {
+    /// Runs or reads the mission. Errors are for the user: a bad file, a bad scenario.
+    pub fn load(self) -> Result<Mission, String> {
+        match self {
+            LoadRequest::Scenario { source, scenario } => Mission::run(&source, *scenario),
+            LoadRequest::ScenarioText { source, text } => {
+                let scenario =
+                    Scenario::from_toml_str(&text).map_err(|e| format!("{source}: {e}"))?;
+                Mission::run(&source, scenario)
+            }
+            LoadRequest::Recording { source, bytes } => crate::recording::read(&source, &bytes),
+        }
+    }
+
+    /// A request for the file `name` with contents `bytes`, chosen by its extension.
+    pub fn for_file(name: &str, bytes: Vec<u8>) -> Result<LoadRequest, String> {
+        let lower = name.to_ascii_lowercase();
+        if lower.ends_with(".mcap") {
+            Ok(LoadRequest::Recording {
+                source: name.to_string(),
+                bytes,
+            })
+        } else if lower.ends_with(".toml") {
+            let text = String::from_utf8(bytes)
+                .map_err(|_| format!("{name} is not UTF-8 text, so not a scenario file"))?;
+            Ok(LoadRequest::ScenarioText {
+                source: name.to_string(),
+                text,
+            })
+        } else {
+            Err(format!(
+                "{name}: open a scenario (.toml) or a recording (.mcap)"
+            ))
+        }
+    }
+}

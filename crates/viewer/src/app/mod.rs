@@ -1,0 +1,463 @@
+//! The viewer's window: sources, controls, the map panels side by side, the statement inspector
+//! and the cell read-outs. [`ViewerApp::ui`] draws everything into one `Ui`, so eframe (native and
+//! web) and the UI tests drive the same code.
+//!
+//! This module owns the viewer's state ([`ViewerApp`]), its public handle for the binary, the web
+//! page, the tests and the benchmarks, and what happens each frame before anything is drawn: a
+//! finished load is installed and the maps and coverage numbers move to the scrubbed time. The
+//! drawing is split along the window's own parts: `controls` (the source and time bars and the
+//! side panel), `panels` (the map panels) and `inspector` (the statement list and the cell
+//! read-outs), each a child that sees the state's fields; `load`, `loaded` and `style` are what
+//! they share, and import nothing of the rest.
+
+mod controls;
+mod inspector;
+mod load;
+mod loaded;
+mod panels;
+mod style;
+
+pub use load::LoadRequest;
+pub use loaded::CoverageRow;
+
+use std::collections::HashMap;
+use std::sync::mpsc;
+
+use egui::Vec2;
+use mdl_core::paint::PaintMode;
+use mdl_core::tdt::{Tdt as _, TdtKind};
+use mdl_core::LocalMap;
+
+use crate::inspect::PaintedBy;
+use crate::mission::Mission;
+use crate::timeline::TimedMap;
+use loaded::{Loaded, PanelKind};
+use style::seconds_text;
+
+/// Cell writes the painter may spend per frame, over all robots: a few milliseconds of painting
+/// on one core, so playing and scrubbing stay smooth on a 1000 × 1000 map.
+pub const DEFAULT_PAINT_BUDGET: u64 = 6_000_000;
+
+/// Cells of coverage arithmetic per frame, as a fraction of the paint budget: scoring a map reads
+/// each cell three times (map, known, truth), so a third of the paint budget (two 1000 × 1000 maps
+/// a frame) costs about as much as the painting. Rows not refreshed in a frame wait for the next.
+const COVERAGE_SHARE_OF_BUDGET: u64 = 3;
+
+/// Which panels are shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Panels {
+    pub environment: bool,
+    pub local: bool,
+    pub global: bool,
+    pub coverage: bool,
+    pub statements: bool,
+}
+
+/// Pan and zoom of one map panel.
+#[derive(Debug, Clone, Copy)]
+struct PanZoom {
+    zoom: f32,
+    pan: Vec2,
+}
+
+impl Default for PanZoom {
+    fn default() -> Self {
+        PanZoom {
+            zoom: 1.0,
+            pan: Vec2::ZERO,
+        }
+    }
+}
+
+/// The viewer's state.
+pub struct ViewerApp {
+    preset: String,
+    path: String,
+    status: Result<String, String>,
+    pending: Option<mpsc::Receiver<Result<Mission, String>>>,
+    /// On the web the mission runs on this thread: the request waits one frame so "running…" shows.
+    deferred: Option<LoadRequest>,
+    loaded: Option<Loaded>,
+    /// The scrubbed instant, seconds of mission clock.
+    time: f64,
+    playing: bool,
+    /// Seconds of mission clock per second of playback.
+    speed: f64,
+    corrections: bool,
+    tdt_name: String,
+    pub panels: Panels,
+    local_robot: usize,
+    global_robot: usize,
+    coverage_robot: usize,
+    inspector_robot: usize,
+    filter: String,
+    selected: Option<usize>,
+    provenance: Option<(usize, (u32, u32), Vec<PaintedBy>)>,
+    hover: Option<(PanelKind, (u32, u32))>,
+    view: HashMap<PanelKind, PanZoom>,
+    paint_budget: u64,
+    /// Whether loads run on a worker thread (native) or on the UI thread (web, tests).
+    background_loads: bool,
+}
+
+impl Default for ViewerApp {
+    fn default() -> Self {
+        ViewerApp {
+            preset: "exp2-2robots-full".into(),
+            path: String::new(),
+            status: Ok("Pick a preset and press Run, or open a scenario or recording.".into()),
+            pending: None,
+            deferred: None,
+            loaded: None,
+            time: 0.0,
+            playing: false,
+            speed: 50.0,
+            corrections: true,
+            tdt_name: "linear".into(),
+            panels: Panels {
+                environment: true,
+                local: true,
+                global: false,
+                coverage: true,
+                statements: true,
+            },
+            local_robot: 0,
+            global_robot: 0,
+            coverage_robot: 0,
+            inspector_robot: 0,
+            filter: String::new(),
+            selected: None,
+            provenance: None,
+            hover: None,
+            view: HashMap::new(),
+            paint_budget: DEFAULT_PAINT_BUDGET,
+            background_loads: !cfg!(target_arch = "wasm32"),
+        }
+    }
+}
+
+impl ViewerApp {
+    /// The app as the native binary starts it: `arg` is a preset name, a scenario file or a
+    /// recording, or nothing.
+    pub fn from_arg(arg: Option<&str>) -> Self {
+        let mut app = ViewerApp::default();
+        match arg {
+            None => {}
+            Some(name) if mdl_agents::preset(name).is_some() => {
+                app.preset = name.to_string();
+                app.request_preset();
+            }
+            Some(path) => {
+                app.path = path.to_string();
+                app.request_path();
+            }
+        }
+        app
+    }
+
+    /// Loads on the UI thread (for tests: no worker thread to wait for).
+    pub fn with_foreground_loads(mut self) -> Self {
+        self.background_loads = false;
+        self
+    }
+
+    pub fn with_paint_budget(mut self, budget: u64) -> Self {
+        self.paint_budget = budget.max(1);
+        self
+    }
+
+    pub fn mission(&self) -> Option<&Mission> {
+        self.loaded.as_ref().map(|l| &l.mission)
+    }
+
+    pub fn is_loading(&self) -> bool {
+        self.pending.is_some() || self.deferred.is_some()
+    }
+
+    /// The scrubbed instant, seconds of mission clock.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The error shown to the user, if any.
+    pub fn error(&self) -> Option<&str> {
+        self.status.as_ref().err().map(String::as_str)
+    }
+
+    /// Coverage numbers shown for robot `i`.
+    pub fn coverage(&self, i: usize) -> Option<CoverageRow> {
+        self.loaded.as_ref()?.coverage.get(i).copied().flatten()
+    }
+
+    /// Whether every robot's map shows the scrubbed time.
+    pub fn is_settled(&self) -> bool {
+        self.loaded.as_ref().is_none_or(|l| {
+            l.maps
+                .iter()
+                .zip(&l.coverage)
+                .all(|(m, c)| m.is_settled() && c.is_some_and(|c| c.version == m.version()))
+        })
+    }
+
+    fn mode(&self) -> PaintMode {
+        if self.corrections {
+            PaintMode::Corrected
+        } else {
+            PaintMode::Raw
+        }
+    }
+
+    fn tdt(&self) -> TdtKind {
+        TdtKind::from_name(&self.tdt_name).unwrap_or(TdtKind::LINEAR)
+    }
+
+    pub fn request(&mut self, request: LoadRequest) {
+        self.status = Ok("Running the mission…".into());
+        if self.background_loads {
+            let (tx, rx) = mpsc::channel();
+            self.pending = Some(rx);
+            #[cfg(not(target_arch = "wasm32"))]
+            std::thread::spawn(move || {
+                let _ = tx.send(request.load());
+            });
+            #[cfg(target_arch = "wasm32")]
+            {
+                let _ = tx.send(request.load());
+            }
+        } else {
+            self.deferred = Some(request);
+        }
+    }
+
+    fn request_preset(&mut self) {
+        match mdl_agents::preset(&self.preset) {
+            Some(Ok(scenario)) => self.request(LoadRequest::Scenario {
+                source: self.preset.clone(),
+                scenario: Box::new(scenario),
+            }),
+            Some(Err(e)) => self.status = Err(format!("preset {}: {e}", self.preset)),
+            None => self.status = Err(format!("no preset named `{}`", self.preset)),
+        }
+    }
+
+    fn request_path(&mut self) {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let path = self.path.trim().to_string();
+            match std::fs::read(&path) {
+                Ok(bytes) => match LoadRequest::for_file(&path, bytes) {
+                    Ok(r) => self.request(r),
+                    Err(e) => self.status = Err(e),
+                },
+                Err(e) => self.status = Err(format!("cannot read {path}: {e}")),
+            }
+        }
+    }
+
+    /// Shows `mission` (already run or read).
+    pub fn open(&mut self, mission: Mission) {
+        self.install(mission);
+    }
+
+    /// Moves the scrubber to `time`, seconds of mission clock (clamped to the mission).
+    pub fn set_time(&mut self, time: f64) {
+        self.time = time;
+    }
+
+    /// Switches corrections on or off, as the Corrections checkbox does.
+    pub fn set_corrections(&mut self, on: bool) {
+        self.corrections = on;
+    }
+
+    /// Picks the TDT the maps are corrected with, as the TDT buttons do.
+    pub fn set_tdt(&mut self, name: &str) -> Result<(), String> {
+        TdtKind::from_name(name).map_err(|e| e.to_string())?;
+        self.tdt_name = name.to_string();
+        Ok(())
+    }
+
+    fn install(&mut self, mission: Mission) {
+        let mode = self.mode();
+        let tdt = self.tdt();
+        let blank = match LocalMap::new(mission.grid) {
+            Ok(b) => b,
+            Err(e) => {
+                self.status = Err(format!("{}: {e}", mission.source));
+                return;
+            }
+        };
+        let maps = mission
+            .robots
+            .iter()
+            .map(|_| TimedMap::new(blank.clone(), tdt.clone(), mode))
+            .collect();
+        self.status = Ok(format!(
+            "{}: {} robot(s), {} of mission clock, {} × {} cells",
+            mission.source,
+            mission.robots.len(),
+            seconds_text(mission.duration),
+            mission.grid.width,
+            mission.grid.height
+        ));
+        self.tdt_name = mission.tdt.name().to_string();
+        if TdtKind::from_name(&self.tdt_name).is_err() {
+            self.tdt_name = "linear".into();
+        }
+        self.time = mission.duration;
+        self.playing = false;
+        self.selected = None;
+        self.provenance = None;
+        let n = mission.robots.len();
+        for r in [
+            &mut self.local_robot,
+            &mut self.global_robot,
+            &mut self.coverage_robot,
+            &mut self.inspector_robot,
+        ] {
+            *r = (*r).min(n.saturating_sub(1));
+        }
+        self.loaded = Some(Loaded {
+            coverage: vec![None; n],
+            maps,
+            mission,
+            textures: HashMap::new(),
+            footprint: None,
+            global: None,
+            next_score: 0,
+        });
+    }
+
+    /// Takes what a load produced and moves time on.
+    fn advance(&mut self, ctx: &egui::Context) {
+        if let Some(request) = self.deferred.take() {
+            if self.status.as_ref().is_ok_and(|s| s.ends_with('…')) && !self.background_loads {
+                match request.load() {
+                    Ok(m) => self.install(m),
+                    Err(e) => self.status = Err(e),
+                }
+            }
+        }
+        if let Some(rx) = &self.pending {
+            match rx.try_recv() {
+                Ok(Ok(m)) => {
+                    self.pending = None;
+                    self.install(m);
+                }
+                Ok(Err(e)) => {
+                    self.pending = None;
+                    self.status = Err(e);
+                }
+                Err(mpsc::TryRecvError::Empty) => ctx.request_repaint(),
+                Err(mpsc::TryRecvError::Disconnected) => {
+                    self.pending = None;
+                    self.status = Err("the mission stopped without a result".into());
+                }
+            }
+        }
+        let Some(end) = self.loaded.as_ref().map(|l| l.mission.duration) else {
+            return;
+        };
+        if self.playing {
+            let dt = ctx.input(|i| i.stable_dt).min(0.1) as f64;
+            self.time = (self.time + dt * self.speed).min(end);
+            if self.time >= end {
+                self.playing = false;
+            }
+            ctx.request_repaint();
+        }
+        // Clamped to the mission (NaN, which no slider or caller should give, to its start).
+        self.time = if self.time.is_nan() {
+            0.0
+        } else {
+            self.time.clamp(0.0, end)
+        };
+        let (mode, tdt, time, budget) = (self.mode(), self.tdt(), self.time, self.paint_budget);
+        let Some(l) = &mut self.loaded else { return };
+        let robots = l.mission.robots.len().max(1) as u64;
+        let mut busy = false;
+        for (track, map) in l.mission.robots.iter().zip(&mut l.maps) {
+            map.set_target(track, track.statements_until(time), mode, &tdt);
+            busy |= map.step(&track.painter, budget / robots);
+        }
+        // Score the settled maps whose rows are stale, round robin from where the last frame
+        // stopped, until this frame's share of the budget is spent (at least one map a frame).
+        let n = l.maps.len();
+        let mut spent = 0u64;
+        let share = budget / COVERAGE_SHARE_OF_BUDGET;
+        for k in 0..n {
+            let i = (l.next_score + k) % n;
+            let map = &l.maps[i];
+            if !map.is_settled() || l.coverage[i].is_some_and(|c| c.version == map.version()) {
+                continue;
+            }
+            if spent > 0 && spent.saturating_add(l.mission.grid.cells() as u64) > share {
+                busy = true;
+                l.next_score = i;
+                break;
+            }
+            let true_locations = l.mission.robots[i].true_locations.as_deref();
+            l.coverage[i] = Some(CoverageRow::score(map, &l.mission.truth, true_locations));
+            spent = spent.saturating_add(l.mission.grid.cells() as u64);
+            l.next_score = (i + 1) % n;
+        }
+        if busy {
+            ctx.request_repaint();
+        }
+    }
+
+    /// Draws the whole viewer.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        self.take_dropped_files(&ctx);
+        self.advance(&ctx);
+        egui::Panel::top("sources").show(ui, |ui| self.sources_ui(ui));
+        egui::Panel::top("time").show(ui, |ui| self.time_ui(ui));
+        egui::Panel::left("panels")
+            .resizable(true)
+            .default_size(250.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.side_ui(ui));
+            });
+        egui::Panel::bottom("cell")
+            .resizable(true)
+            .default_size(120.0)
+            .show(ui, |ui| self.cell_ui(ui));
+        egui::CentralPanel::default().show(ui, |ui| self.panels_ui(ui));
+        if self.deferred.is_some() {
+            // The deferred load runs at the start of the next frame.
+            ctx.request_repaint();
+        }
+    }
+
+    fn take_dropped_files(&mut self, ctx: &egui::Context) {
+        let dropped = ctx.input(|i| i.raw.dropped_files.clone());
+        let Some(file) = dropped.into_iter().next() else {
+            return;
+        };
+        let name = file.path().display().to_string();
+        #[cfg(not(target_arch = "wasm32"))]
+        match file
+            .bytes()
+            .and_then(|bytes| LoadRequest::for_file(&name, bytes))
+        {
+            Ok(r) => self.request(r),
+            Err(e) => self.status = Err(e),
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            // Browsers read files asynchronously: the bytes come back through a channel.
+            let (tx, rx) = mpsc::channel();
+            self.pending = Some(rx);
+            self.status = Ok(format!("Reading {name}…"));
+            let ctx = ctx.clone();
+            wasm_bindgen_futures::spawn_local(async move {
+                let result = match file.bytes_async().await {
+                    Ok(bytes) => LoadRequest::for_file(&name, bytes).and_then(LoadRequest::load),
+                    Err(e) => Err(format!("cannot read {name}: {e}")),
+                };
+                let _ = tx.send(result);
+                ctx.request_repaint();
+            });
+        }
+    }
+}

@@ -1,0 +1,153 @@
+//! Reads an MCAP recording written by `mdlsim run --record` (docs/cli.md) into a [`Mission`].
+//!
+//! The recording's chunks are uncompressed, so the `mcap` crate is built without its C compressors
+//! and this works in the browser too. The logs are rebuilt statement by statement and the recorded
+//! fixes re-applied where they were taken, with the scenario's TDT, so a recording can be
+//! re-corrected and repainted at any time exactly like a mission run in the app. Each statement's
+//! `true_location` (ground truth, for the position error) is read when every statement has one;
+//! recordings written before it existed have none, and show no position error.
+//!
+//! The work is split along the way a file is read: `framing` checks the raw MCAP records before
+//! the `mcap` crate parses them, `decode` sorts the messages into channels reading each field
+//! with `fields`, and [`read`] here checks the channels against the scenario and rebuilds each
+//! robot's track.
+
+mod decode;
+mod fields;
+mod framing;
+#[cfg(test)]
+mod tests;
+
+use mdl_agents::PathSample;
+use mdl_core::log::MdlLog;
+use mdl_core::paint::Painter;
+use mdl_core::tdt::TdtKind;
+use mdl_core::{GridSpec, RobotSpec};
+use mdl_sim::clock::seconds;
+
+use crate::mission::{Mission, RobotTrack};
+use decode::{Channels, RobotChannels};
+use framing::check_framing;
+
+/// Nanoseconds of one microsecond of mission clock: a recording's log times are nanoseconds from
+/// the mission's start, on the clock's microsecond grid.
+const NS_PER_MICROSECOND: u64 = 1_000;
+
+/// Reads a whole recording. `source` names it in messages.
+pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
+    check_framing(bytes).map_err(|e| format!("{source}: damaged recording: {e}"))?;
+    let Channels {
+        scenario,
+        robots,
+        truth,
+        radio_events,
+        end_ns,
+    } = decode::channels(source, bytes)?;
+    let scenario = scenario.ok_or_else(|| {
+        format!(
+            "{source} has no /scenario channel (it was written by an older mdlsim); \
+             record it again with `mdlsim run --record` to view it"
+        )
+    })?;
+    let truth = truth.ok_or_else(|| format!("{source} has no /truth grid"))?;
+    let tdt = scenario.tdt_kind().map_err(|e| e.to_string())?;
+    let grid_spec = scenario.grid().map_err(|e| e.to_string())?;
+    truth
+        .spec
+        .ensure_same(&grid_spec)
+        .map_err(|e| format!("{source}: /truth is not on the scenario's grid: {e}"))?;
+    if robots.len() != scenario.robots.len() {
+        return Err(format!(
+            "{source}: the recording has {} robot(s), its scenario {}",
+            robots.len(),
+            scenario.robots.len()
+        ));
+    }
+    // Channels are paired with the scenario's robots by number, so the numbers must be 0..n.
+    if let Some((k, _)) = robots.iter().enumerate().find(|(k, (i, _))| *k != **i) {
+        return Err(format!(
+            "{source}: the recording has channels of robot {} but none of robot {k}; its \
+             scenario's robots are numbered 0 to {}",
+            robots.keys().nth(k).copied().unwrap_or(k),
+            scenario.robots.len().saturating_sub(1)
+        ));
+    }
+    let mut tracks = Vec::new();
+    for (i, (entry, (_, ch))) in scenario.robots.iter().zip(robots).enumerate() {
+        tracks.push(track(source, i, entry.robot_spec(), ch, &grid_spec, &tdt)?);
+    }
+    Ok(Mission {
+        source: source.to_string(),
+        scenario,
+        grid: grid_spec,
+        truth,
+        tdt,
+        robots: tracks,
+        duration: seconds(end_ns / NS_PER_MICROSECOND),
+        radio_events,
+    })
+}
+
+/// Robot `i`'s track from its channels `ch`: the log rebuilt statement by statement with the
+/// recorded fixes re-applied where they were taken, corrected with `tdt`, and its path.
+fn track(
+    source: &str,
+    i: usize,
+    spec: RobotSpec,
+    mut ch: RobotChannels,
+    grid_spec: &GridSpec,
+    tdt: &TdtKind,
+) -> Result<RobotTrack, String> {
+    // The viewer looks cells of the mission's grid up in this map.
+    if let Some(g) = &ch.global {
+        g.spec.ensure_same(grid_spec).map_err(|e| {
+            format!("{source}: /robot{i}/map/global is not on the scenario's grid: {e}")
+        })?;
+    }
+    let painter = Painter::new(&spec).map_err(|e| format!("robot {i}: {e}"))?;
+    ch.statements.sort_by_key(|(index, _, _)| *index);
+    ch.fixes.sort_by_key(|(at, _)| *at);
+    let mut log = MdlLog::new();
+    let mut fixes = ch.fixes.iter().peekable();
+    // Ground truth only when every statement carries it (recordings before it carry none).
+    let mut true_locations = Some(Vec::with_capacity(ch.statements.len()));
+    for (k, (index, mut m, truth)) in ch.statements.into_iter().enumerate() {
+        if index != k as u64 {
+            return Err(format!("/robot{i}/statements: statement {k} is missing"));
+        }
+        true_locations = true_locations.zip(truth).map(|(mut all, t)| {
+            all.push(t);
+            all
+        });
+        m.corfac.pose = None;
+        log.append(m)
+            .map_err(|e| format!("/robot{i}/statements: {e}"))?;
+        while let Some((at, fixed)) = fixes.next_if(|(at, _)| *at == k) {
+            log.apply_fix(*at, *fixed, tdt)
+                .map_err(|e| format!("/robot{i}/fixes: {e}"))?;
+        }
+    }
+    if let Some((at, _)) = fixes.next() {
+        return Err(format!(
+            "/robot{i}/fixes: a fix at statement {at} lies past the log's end"
+        ));
+    }
+    let path = ch
+        .true_poses
+        .iter()
+        .zip(&ch.believed)
+        .map(|((time, true_pose), (_, believed))| PathSample {
+            time: *time,
+            true_pose: *true_pose,
+            believed: *believed,
+        })
+        .collect();
+    Ok(RobotTrack {
+        spec,
+        painter,
+        log,
+        path,
+        global_at_end: ch.global,
+        true_locations,
+    })
+}
