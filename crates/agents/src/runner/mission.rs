@@ -1,0 +1,353 @@
+//! The event loop of one mission ([`Mission`]): what happens at each instant, in its fixed order
+//! (faults, then program resumptions in robot id order, then the exchange), and the closing
+//! exchange round once it has ended.
+
+use std::future::Future;
+use std::pin::Pin;
+use std::task::Poll;
+
+use mdl_core::{GridSpec, TruthGrid};
+use mdl_sim::clock::{duration_micros, micros};
+use mdl_sim::{RobotId, Sim, TruthAccess};
+
+use super::result::{free_known_fraction, EndReason, FaultKind, FaultReport, PathSample};
+use crate::robot::Robot;
+use crate::scenario::{Completion, Fault, Scenario, ScenarioError};
+use crate::shell::poll_once;
+
+/// A robot's program driven to its end, as the future the event loop polls.
+pub(super) type Task<'a> = Pin<Box<dyn Future<Output = ()> + 'a>>;
+
+pub(super) fn id(i: usize) -> RobotId {
+    RobotId(i as u32)
+}
+
+/// The map exchange's period in clock ticks; `None` when the team does not exchange maps.
+pub(super) fn exchange_period(scenario: &Scenario) -> Option<u64> {
+    (scenario.team.exchange_period > 0.0).then(|| duration_micros(scenario.team.exchange_period))
+}
+
+/// What the runner notes of one robot as the mission goes.
+pub(super) struct RobotRecord {
+    pub(super) finished: bool,
+    pub(super) dead: bool,
+    pub(super) died_at: Option<f64>,
+    pub(super) excluded_at: Option<f64>,
+    pub(super) path: Vec<PathSample>,
+    /// Where the robot truly was at the start and after each of its commands (completed or cut
+    /// off): the agent's pose epochs index it to pair each statement with its true location.
+    pub(super) after_commands: Vec<[f64; 2]>,
+}
+
+/// A mission under way: the world, every robot's program as a task, and what the runner notes.
+/// Its methods are the event loop's steps, in the order they happen at one instant.
+pub(super) struct Mission<'a> {
+    scenario: &'a Scenario,
+    sim: Sim,
+    truth_access: &'a TruthAccess,
+    robots: &'a [Robot],
+    /// Each robot's program, until it finishes or the robot dies.
+    tasks: Vec<Option<Task<'a>>>,
+    records: Vec<RobotRecord>,
+    faults: Vec<FaultReport>,
+    /// The faults by instant (the scenario's order within one), so the clock stops at each.
+    schedule: Vec<(u64, &'a Fault)>,
+    next_fault: usize,
+    limit: u64,
+    period: Option<u64>,
+    next_exchange: u64,
+    /// The coverage cut-off scores against the world as it starts (moving obstacles aside).
+    static_truth: TruthGrid,
+    /// Who resumes at the current instant: every program starts at 0.
+    resume: Vec<usize>,
+}
+
+impl<'a> Mission<'a> {
+    /// Set-up: the fault schedule, the clock's stops and every robot's first path sample.
+    pub(super) fn start(
+        scenario: &'a Scenario,
+        grid: GridSpec,
+        sim: Sim,
+        truth_access: &'a TruthAccess,
+        robots: &'a [Robot],
+        tasks: Vec<Option<Task<'a>>>,
+    ) -> Result<Self, ScenarioError> {
+        let n = robots.len();
+        let records = (0..n)
+            .map(|i| {
+                let p = sim.true_pose(id(i), truth_access);
+                RobotRecord {
+                    finished: false,
+                    dead: false,
+                    died_at: None,
+                    excluded_at: None,
+                    path: Vec::new(),
+                    after_commands: vec![[p.x, p.y]],
+                }
+            })
+            .collect();
+        let mut schedule: Vec<(u64, &Fault)> = scenario
+            .faults
+            .iter()
+            .map(|f| match *f {
+                Fault::Kill { at, .. } | Fault::Exclude { at, .. } => (micros(at), f),
+            })
+            .collect();
+        schedule.sort_by_key(|&(at, _)| at);
+        let period = exchange_period(scenario);
+        let static_truth = sim
+            .truth_grid(grid, truth_access)
+            .map_err(ScenarioError::Sim)?;
+        let mut mission = Mission {
+            scenario,
+            sim,
+            truth_access,
+            robots,
+            tasks,
+            records,
+            faults: Vec::new(),
+            schedule,
+            next_fault: 0,
+            limit: micros(scenario.time_limit),
+            period,
+            next_exchange: period.unwrap_or(u64::MAX),
+            static_truth,
+            resume: (0..n).collect(),
+        };
+        for i in 0..n {
+            mission.sample(i);
+        }
+        Ok(mission)
+    }
+
+    /// The event loop: at each instant the faults due, then the programs whose commands
+    /// completed, then the exchange when it is due; then the clock runs on to the next instant at
+    /// which something happens.
+    pub(super) fn run_to_end(&mut self) -> EndReason {
+        loop {
+            let now = self.sim.now();
+            let time = self.sim.time();
+            self.apply_faults(now, time);
+            if self.records.iter().all(|r| r.dead) {
+                return EndReason::AllRobotsDead;
+            }
+            self.resume_programs(time);
+            if now >= self.next_exchange {
+                self.exchange(now);
+                if self.coverage_reached() {
+                    return EndReason::CoverageReached;
+                }
+            }
+            if self.records.iter().all(|r| r.dead || r.finished) {
+                return EndReason::Completed;
+            }
+            if now >= self.limit {
+                return EndReason::TimeLimit;
+            }
+            let fault_at = self
+                .schedule
+                .get(self.next_fault)
+                .map_or(u64::MAX, |&(at, _)| at);
+            self.sim
+                .advance(self.limit.min(self.next_exchange).min(fault_at));
+        }
+    }
+
+    /// Notes robot `i`'s true and believed pose, when either changed since its last sample.
+    fn sample(&mut self, i: usize) {
+        let s = PathSample {
+            time: self.sim.time(),
+            true_pose: self.sim.true_pose(id(i), self.truth_access),
+            believed: self.robots[i].pose(),
+        };
+        let path = &mut self.records[i].path;
+        if path
+            .last()
+            .is_none_or(|last| last.true_pose != s.true_pose || last.believed != s.believed)
+        {
+            path.push(s);
+        }
+    }
+
+    /// Every fault due by `now`, in the schedule's order.
+    fn apply_faults(&mut self, now: u64, time: f64) {
+        while let Some(&(at, fault)) = self.schedule.get(self.next_fault) {
+            if at > now {
+                break;
+            }
+            self.next_fault += 1;
+            self.apply_fault(fault, time);
+        }
+    }
+
+    fn apply_fault(&mut self, fault: &Fault, time: f64) {
+        let robot = fault.robot();
+        let r = robot as usize;
+        match *fault {
+            Fault::Kill { .. } if !self.records[r].dead => {
+                if self.sim.is_busy(id(r)) {
+                    // The command under way is cut off where the robot is.
+                    let p = self.sim.true_pose(id(r), self.truth_access);
+                    self.records[r].after_commands.push([p.x, p.y]);
+                }
+                self.sim.kill(id(r), self.truth_access);
+                self.tasks[r] = None;
+                self.records[r].dead = true;
+                self.records[r].died_at = Some(time);
+                self.faults.push(FaultReport {
+                    kind: FaultKind::Killed,
+                    robot,
+                    time,
+                });
+                self.sample(r);
+            }
+            Fault::Exclude { .. } => {
+                self.robots
+                    .iter()
+                    .for_each(|a| a.agent_mut().exclude(robot));
+                if self.records[r].excluded_at.is_none() {
+                    self.records[r].excluded_at = Some(time);
+                    self.faults.push(FaultReport {
+                        kind: FaultKind::Excluded,
+                        robot,
+                        time,
+                    });
+                }
+            }
+            Fault::Kill { .. } => {}
+        }
+    }
+
+    /// Hands each completed command's reading to its robot, then resumes in robot id order every
+    /// program whose command completed (at the start, every program).
+    fn resume_programs(&mut self, time: f64) {
+        for (robot, reading) in self.sim.take_completed() {
+            let i = robot.0 as usize;
+            let p = self.sim.true_pose(robot, self.truth_access);
+            self.records[i].after_commands.push([p.x, p.y]);
+            self.robots[i].shell().complete(time, reading);
+            self.resume.push(i);
+        }
+        let mut resume = std::mem::take(&mut self.resume);
+        resume.sort_unstable();
+        for i in resume.drain(..) {
+            self.resume_program(i);
+        }
+        self.resume = resume;
+    }
+
+    /// Runs robot `i`'s program up to its next command and begins that command; a program that
+    /// gives none is finished.
+    fn resume_program(&mut self, i: usize) {
+        if self.records[i].dead || self.records[i].finished {
+            return;
+        }
+        let Some(task) = self.tasks[i].as_mut() else {
+            return;
+        };
+        let command = match poll_once(task.as_mut()) {
+            Poll::Ready(()) => None,
+            // A program suspends only on its commands; one that gave none is over.
+            Poll::Pending => self.robots[i].shell().take_command(),
+        };
+        match command {
+            Some(c) => self
+                .sim
+                .begin(id(i), &c)
+                .expect("a robot is idle when its program resumes"),
+            None => {
+                self.records[i].finished = true;
+                self.tasks[i] = None;
+            }
+        }
+        self.sample(i);
+    }
+
+    /// The map exchange, every live robot in id order.
+    fn exchange(&mut self, now: u64) {
+        self.next_exchange = self
+            .next_exchange
+            .saturating_add(self.period.unwrap_or(u64::MAX));
+        for (i, robot) in self.robots.iter().enumerate() {
+            let record = &self.records[i];
+            if record.dead {
+                continue;
+            }
+            let mut agent = robot.agent_mut();
+            // A finished robot keeps its radio on and keeps the newest map of each robot (what the
+            // closing round fuses), so nothing piles up in its inbox however long the others go
+            // on; it no longer fuses or sends. Table 6, lines 51–52: read what arrived, fuse,
+            // broadcast.
+            agent.hear(self.sim.io(id(i)).receive());
+            if !record.finished {
+                agent.fuse();
+                for (to, bytes) in agent.share(now) {
+                    self.sim.io(id(i)).send(to, bytes);
+                }
+            }
+        }
+    }
+
+    /// Whether a live robot's global map has reached the scenario's coverage cut-off.
+    fn coverage_reached(&self) -> bool {
+        let Completion::Coverage { free_known } = self.scenario.completion else {
+            return false;
+        };
+        self.records
+            .iter()
+            .zip(self.robots)
+            .filter(|(record, _)| !record.dead)
+            .any(|(_, robot)| {
+                free_known_fraction(robot.agent().global_map(), &self.static_truth) >= free_known
+            })
+    }
+
+    /// Ends the event loop: a command still under way is cut off where its robot is, and the
+    /// programs' tasks are dropped (they borrow the robots). Returns the world and the notes.
+    pub(super) fn stop(self) -> (Sim, Vec<RobotRecord>, Vec<FaultReport>) {
+        let Mission {
+            sim,
+            truth_access,
+            tasks,
+            mut records,
+            faults,
+            ..
+        } = self;
+        for (i, record) in records.iter_mut().enumerate() {
+            if sim.is_busy(id(i)) {
+                // A command still under way when the mission ended is cut off where the robot is.
+                let p = sim.true_pose(id(i), truth_access);
+                record.after_commands.push([p.x, p.y]);
+            }
+        }
+        drop(tasks);
+        (sim, records, faults)
+    }
+}
+
+/// A closing round so every live robot's global map holds every live robot's final map. No
+/// program acts any more, so instead of waiting out the latency every robot hears at once all
+/// that is still queued for it: the same messages in the same order, with the loss and
+/// corruption decided when they were sent.
+pub(super) fn closing_round(
+    sim: &mut Sim,
+    truth_access: &TruthAccess,
+    robots: &[Robot],
+    records: &[RobotRecord],
+) {
+    let now = sim.now();
+    for (i, (r, record)) in robots.iter().zip(records).enumerate() {
+        if !record.dead {
+            for (to, bytes) in r.agent_mut().share(now) {
+                sim.io(id(i)).send(to, bytes);
+            }
+        }
+    }
+    for (i, (r, record)) in robots.iter().zip(records).enumerate() {
+        if !record.dead {
+            let mut agent = r.agent_mut();
+            agent.hear(sim.io(id(i)).receive_pending(truth_access));
+            agent.fuse();
+        }
+    }
+}

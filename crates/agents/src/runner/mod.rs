@@ -1,0 +1,176 @@
+//! The mission runner: builds the world and the agents from a scenario, drives every robot's
+//! program on the mission clock, and collects what came of it.
+//!
+//! Programs are `async` state machines ([`crate::shell`]). The runner gives each robot's command to
+//! the simulation, lets the clock run to the next instant at which something happens (a command
+//! completes, a fault is due, the map exchange is due, the time limit), and resumes the programs
+//! whose commands completed. What happens at one instant happens in a fixed order: first the
+//! faults due then (in the scenario's order), then every robot whose command completed resumes its
+//! program, in robot id order, and last, when the exchange is due, every robot in id order reads
+//! its messages, fuses and broadcasts. Faults come first so that a robot killed or excluded at an
+//! instant is so for everything else at that instant.
+//!
+//! The runner is the only code that holds the simulation's [`TruthAccess`](mdl_sim::TruthAccess): it uses ground truth to
+//! kill robots on schedule, to note each robot's true path as it goes and to score the maps and
+//! logs afterwards, and hands programs nothing but their agent and their robot's I/O handle.
+//! Everything is single-threaded and seeded, so a scenario and seed give bit-identical results on
+//! any machine and in any sweep, whatever its thread count.
+
+mod mission;
+mod result;
+
+pub use result::{
+    free_known_fraction, EndReason, FaultKind, FaultReport, MissionResult, PathSample, RobotResult,
+};
+
+use mdl_core::metrics::{position_error, MapMetrics};
+use mdl_core::paint::PaintMode;
+use mdl_core::tdt::TdtKind;
+use mdl_core::{GridSpec, LocalMap, TruthGrid};
+use mdl_sim::{Sim, TruePose};
+
+use crate::agent::{MappingAgent, Pose};
+use crate::programs::{Program, ProgramStatus};
+use crate::robot::Robot;
+use crate::scenario::{Scenario, ScenarioError};
+use mission::{closing_round, exchange_period, id, Mission, RobotRecord, Task};
+
+/// Drives a program: one iteration after another until it is done. An iteration that gave no
+/// command is followed by the robot's idle wait, so a program always moves the clock on.
+async fn drive(program: &mut dyn Program, robot: &Robot) {
+    loop {
+        let before = robot.shell().issued();
+        if program.step(robot).await == ProgramStatus::Done {
+            return;
+        }
+        if robot.shell().issued() == before {
+            robot.idle().await;
+        }
+    }
+}
+
+/// Runs a scenario to its end.
+pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
+    scenario.validate()?;
+    let tdt = scenario.tdt_kind()?;
+    let grid = scenario.grid()?;
+    let (sim, truth_access) = Sim::new(scenario.sim_config())?;
+    let robots = build_robots(scenario, grid, &tdt);
+    let mut programs: Vec<Box<dyn Program>> = (0..robots.len())
+        .map(|i| scenario.program.build(scenario.seed, i as u32))
+        .collect();
+    let tasks = programs
+        .iter_mut()
+        .zip(&robots)
+        .map(|(p, r)| Some(Box::pin(drive(p.as_mut(), r)) as Task<'_>))
+        .collect();
+    let mut mission = Mission::start(scenario, grid, sim, &truth_access, &robots, tasks)?;
+    let end = mission.run_to_end();
+    let (mut sim, records, faults) = mission.stop();
+    // Stopping moves no clock: this is the instant the mission ended at.
+    let duration = sim.time();
+    drop(programs);
+    if exchange_period(scenario).is_some() {
+        closing_round(&mut sim, &truth_access, &robots, &records);
+    }
+    let truth = sim
+        .truth_grid(grid, &truth_access)
+        .map_err(ScenarioError::Sim)?;
+    let robots = robots
+        .into_iter()
+        .map(Robot::into_agent)
+        .zip(records)
+        .enumerate()
+        .map(|(i, (agent, record))| {
+            let true_pose = sim.true_pose(id(i), &truth_access);
+            robot_result(agent, record, true_pose, &truth)
+        })
+        .collect();
+    Ok(MissionResult {
+        end,
+        duration,
+        seed: scenario.seed,
+        tdt: scenario.tdt.clone(),
+        truth,
+        robots,
+        radio: sim.radio_counters(),
+        radio_events: sim.radio_events(&truth_access).to_vec(),
+        faults,
+    })
+}
+
+/// Every robot of the scenario, with its mapping agent at its start pose.
+fn build_robots(scenario: &Scenario, grid: GridSpec, tdt: &TdtKind) -> Vec<Robot> {
+    scenario
+        .robots
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            Robot::new(
+                MappingAgent::new(
+                    i as u32,
+                    r.robot_spec(),
+                    Pose {
+                        x: r.start.x,
+                        y: r.start.y,
+                        heading: r.start.heading_deg.to_radians(),
+                    },
+                    grid,
+                    tdt.clone(),
+                )
+                .expect("robot specs are validated with the scenario"),
+            )
+        })
+        .collect()
+}
+
+/// One robot's result: its maps and log scored against the world's `truth` at the end, each
+/// statement paired with where the robot truly was then.
+fn robot_result(
+    a: MappingAgent,
+    record: RobotRecord,
+    true_pose: TruePose,
+    truth: &TruthGrid,
+) -> RobotResult {
+    let RobotRecord {
+        finished,
+        died_at,
+        excluded_at,
+        path,
+        after_commands,
+        ..
+    } = record;
+    let score = |m: &LocalMap| MapMetrics::compute(m.view(), truth).expect("same grid");
+    // Every command goes through the agent, which counts it, and through the traced handle;
+    // if not, statements would be paired with the wrong true poses.
+    assert_eq!(after_commands.len() as u64, a.counters().commands + 1);
+    let true_locations: Vec<[f64; 2]> = a
+        .pose_epochs()
+        .iter()
+        .map(|&k| after_commands[k as usize])
+        .collect();
+    let error = |mode| {
+        position_error(a.log(), &true_locations, mode).expect("one true location per statement")
+    };
+    RobotResult {
+        position_error_raw: error(PaintMode::Raw),
+        position_error_corrected: error(PaintMode::Corrected),
+        global: a.global_map().clone(),
+        last_best: a.last_best_map().clone(),
+        metrics_global: MapMetrics::compute(a.global_map().view(), truth).expect("same grid"),
+        metrics_raw: score(a.raw_map()),
+        metrics_corrected: score(a.corrected_map()),
+        counters: a.counters(),
+        true_pose,
+        believed_pose: a.pose(),
+        finished,
+        died_at,
+        excluded_at,
+        spec: a.spec().clone(),
+        raw: a.raw_map().clone(),
+        corrected: a.corrected_map().clone(),
+        log: a.log().clone(),
+        true_locations,
+        path,
+    }
+}

@@ -1,0 +1,260 @@
+//! What came of a mission ([`MissionResult`]): how it ended, the faults that took effect, and
+//! each robot's maps, log, path and scores against ground truth; re-correcting a result's logs
+//! with another TDT, and the coverage fraction the cut-off uses.
+
+use serde::{Deserialize, Serialize};
+
+use mdl_core::log::MdlLog;
+use mdl_core::metrics::{coverage_gain_abs, position_error, MapMetrics};
+use mdl_core::paint::{PaintMode, Painter};
+use mdl_core::tdt::{Tdt, TdtKind};
+use mdl_core::{GlobalMap, LocalMap, RobotSpec, TruthGrid};
+use mdl_sim::radio::{RadioCounters, RadioEvent};
+use mdl_sim::TruePose;
+
+use crate::agent::{AgentCounters, Pose};
+use crate::scenario::ScenarioError;
+
+/// What ended a mission.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// Every live robot's program finished.
+    Completed,
+    /// The time limit was reached first.
+    TimeLimit,
+    /// Every robot died.
+    AllRobotsDead,
+    /// A global map reached the scenario's coverage cut-off.
+    CoverageReached,
+}
+
+/// What a fault did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaultKind {
+    /// The robot died ([`Fault::Kill`](crate::scenario::Fault::Kill)).
+    Killed,
+    /// The robot was declared defective
+    /// ([`Fault::Exclude`](crate::scenario::Fault::Exclude)): every robot drops its data from its
+    /// global map at its next fusion.
+    Excluded,
+}
+
+/// A scheduled fault that took effect, and when. A fault scheduled after the mission ended, a
+/// kill of a robot already dead and a repeated exclusion change nothing and are not reported.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FaultReport {
+    pub kind: FaultKind,
+    pub robot: u32,
+    /// When the runner applied it, seconds: the first instant the runner stopped at on or after
+    /// the fault's `at` (it stops at every fault's), before anything else happened then.
+    pub time: f64,
+}
+
+/// One robot's share of a mission result.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RobotResult {
+    pub spec: RobotSpec,
+    /// This robot's fused global map and its last, best one.
+    pub global: GlobalMap,
+    pub last_best: GlobalMap,
+    pub metrics_global: MapMetrics,
+    pub raw: LocalMap,
+    pub corrected: LocalMap,
+    pub log: MdlLog,
+    /// Where the robot truly was at each statement of `log` (ground truth, for scoring).
+    pub true_locations: Vec<[f64; 2]>,
+    pub metrics_raw: MapMetrics,
+    pub metrics_corrected: MapMetrics,
+    /// Mean distance from each statement's recorded location to its true one, world units
+    /// ([`position_error`]); `None` for an empty log.
+    pub position_error_raw: Option<f64>,
+    /// The same with every correction applied: what the TDT achieved.
+    pub position_error_corrected: Option<f64>,
+    pub counters: AgentCounters,
+    /// Where the robot really ended (ground truth, for reports).
+    pub true_pose: TruePose,
+    /// Where it believed it ended, corrected.
+    pub believed_pose: Pose,
+    pub finished: bool,
+    /// When the robot was killed, seconds, if it was: it stopped where it was and did nothing from
+    /// then on, and its maps and log are what it had then.
+    #[serde(default)]
+    pub died_at: Option<f64>,
+    /// When the robot was declared defective, seconds, if it was (its data is left out of every
+    /// global map from each robot's next fusion on, its own included).
+    #[serde(default)]
+    pub excluded_at: Option<f64>,
+    /// The true and believed pose over the mission: a sample at the start and whenever a command
+    /// of the robot completed and either had changed (for the viewer, the recordings and path
+    /// plots). Between two samples a robot drove straight or turned in place.
+    pub path: Vec<PathSample>,
+}
+
+/// Where a robot really was and where it believed it was, at `time` seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PathSample {
+    pub time: f64,
+    pub true_pose: TruePose,
+    /// The agent's pose belief, corrected by every fix so far.
+    pub believed: Pose,
+}
+
+impl RobotResult {
+    /// Cov(raw) − Cov(corrected): positive when correction improved the map (Eq. 36).
+    pub fn coverage_gain(&self) -> f64 {
+        coverage_gain_abs(
+            self.metrics_raw.paper_coverage,
+            self.metrics_corrected.paper_coverage,
+        )
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MissionResult {
+    pub end: EndReason,
+    /// The mission's simulated duration, seconds: the clock when the mission ended (the time
+    /// limit, or the instant it completed, reached its coverage cut-off or lost its last robot).
+    /// The closing exchange round (every live robot's final map to every other) takes no time.
+    pub duration: f64,
+    pub seed: u64,
+    pub tdt: String,
+    pub truth: TruthGrid,
+    pub robots: Vec<RobotResult>,
+    pub radio: RadioCounters,
+    /// Every radio event of the mission, in order (the counters' itemised record).
+    pub radio_events: Vec<RadioEvent>,
+    /// Every fault that took effect, in the order it did.
+    #[serde(default)]
+    pub faults: Vec<FaultReport>,
+}
+
+impl MissionResult {
+    /// The statements' position error ([`position_error`]), raw or as corrected now, mean over the
+    /// robots that recorded any; `None` when none did.
+    pub fn mean_position_error(&self, mode: PaintMode) -> Option<f64> {
+        let errors: Vec<f64> = self
+            .robots
+            .iter()
+            .filter_map(|r| match mode {
+                PaintMode::Raw => r.position_error_raw,
+                PaintMode::Corrected => r.position_error_corrected,
+            })
+            .collect();
+        (!errors.is_empty()).then(|| errors.iter().sum::<f64>() / errors.len() as f64)
+    }
+
+    /// Re-corrects every robot's log with another TDT (the same raw record), repaints and rescores
+    /// the corrected maps. The raw maps do not change.
+    ///
+    /// A result can be deserialised from anything its types allow, so every part this reads is
+    /// checked first and a part that does not fit is an error naming it; on an error the result is
+    /// left as it was.
+    pub fn recorrect(&mut self, tdt: &TdtKind) -> Result<(), ScenarioError> {
+        let invalid = |field: String, value: String, why: String| ScenarioError::Invalid {
+            field,
+            value,
+            why,
+        };
+        let grid = self.truth.spec;
+        grid.validate()
+            .map_err(|e| invalid("truth.spec".into(), format!("{grid:?}"), e.to_string()))?;
+        // Before any map is allocated on the truth's grid, so the allocation is one the truth's
+        // own data justifies.
+        if self.truth.occupied.len() != grid.cells() {
+            return Err(invalid(
+                "truth.occupied".into(),
+                format!("{} cells", self.truth.occupied.len()),
+                format!("the truth grid {grid:?} has {} cells", grid.cells()),
+            ));
+        }
+        let mut fresh = Vec::with_capacity(self.robots.len());
+        for (i, r) in self.robots.iter().enumerate() {
+            let painter = Painter::new(&r.spec).map_err(|e| {
+                invalid(
+                    format!("robots[{i}].spec"),
+                    "the robot spec".into(),
+                    e.to_string(),
+                )
+            })?;
+            if r.corrected.spec() != &grid {
+                return Err(invalid(
+                    format!("robots[{i}].corrected.spec"),
+                    format!("{:?}", r.corrected.spec()),
+                    format!("not the truth's grid {grid:?}"),
+                ));
+            }
+            // The log is rebuilt through its checked API (what `MdlLog::reapply` does, statement
+            // by statement), so statements and registry points that never went through it are
+            // refused instead of indexing past the log.
+            let log_error = |e: mdl_core::log::LogError| match e {
+                mdl_core::log::LogError::Tdt { .. } => {
+                    invalid("tdt".into(), tdt.name().to_string(), e.to_string())
+                }
+                e => invalid(format!("robots[{i}].log"), "the log".into(), e.to_string()),
+            };
+            let mut log = MdlLog::new();
+            let mut points = r.log.registry_points().iter().peekable();
+            for (k, m) in r.log.statements().iter().enumerate() {
+                let mut m = m.clone();
+                m.corfac.pose = None;
+                log.append(m).map_err(log_error)?;
+                while let Some(p) = points.next_if(|p| p.at == k) {
+                    log.apply_fix(p.at, p.fixed, tdt).map_err(log_error)?;
+                }
+            }
+            if let Some(p) = points.next() {
+                return Err(invalid(
+                    format!("robots[{i}].log"),
+                    format!("a registry point at statement {}", p.at),
+                    format!(
+                        "registry points must be in statement order and within the log's {} \
+                         statements",
+                        r.log.len()
+                    ),
+                ));
+            }
+            let mut corrected = LocalMap::new(grid)
+                .map_err(|e| invalid("truth.spec".into(), format!("{grid:?}"), e.to_string()))?;
+            corrected.label_table = r.corrected.label_table.clone();
+            painter.paint_log(&log, PaintMode::Corrected, &mut corrected);
+            let metrics = MapMetrics::compute(corrected.view(), &self.truth)
+                .map_err(|e| invalid("truth".into(), format!("{grid:?}"), e.to_string()))?;
+            let position_error = position_error(&log, &r.true_locations, PaintMode::Corrected)
+                .map_err(|e| {
+                    invalid(
+                        format!("robots[{i}].true_locations"),
+                        format!("{} entries", r.true_locations.len()),
+                        e.to_string(),
+                    )
+                })?;
+            fresh.push((log, corrected, metrics, position_error));
+        }
+        for (r, (log, corrected, metrics, position_error)) in self.robots.iter_mut().zip(fresh) {
+            r.log = log;
+            r.corrected = corrected;
+            r.metrics_corrected = metrics;
+            r.position_error_corrected = position_error;
+        }
+        self.tdt = tdt.name().to_string();
+        Ok(())
+    }
+}
+
+/// Fraction of the truly free cells a map knows (for the coverage cut-off).
+pub fn free_known_fraction(map: &GlobalMap, truth: &TruthGrid) -> f64 {
+    let (free, known) = truth
+        .occupied
+        .iter()
+        .zip(&map.known)
+        .filter(|(t, _)| **t == 0)
+        .fold((0usize, 0usize), |(f, k), (_, &kn)| {
+            (f + 1, k + kn as usize)
+        });
+    if free == 0 {
+        1.0
+    } else {
+        known as f64 / free as f64
+    }
+}
