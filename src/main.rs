@@ -196,20 +196,11 @@ fn load_with(name: &str, set: &[String]) -> Result<mdl_agents::Scenario> {
 }
 
 fn load_scenario(name: &str) -> Result<mdl_agents::Scenario> {
-    match PRESETS.iter().find(|(n, _)| *n == name) {
-        Some((_, text)) => {
-            mdl_agents::Scenario::from_toml_str(text).with_context(|| format!("scenario {name}"))
-        }
-        // Sized before it is read: a huge file is refused, not loaded.
-        None if std::path::Path::new(name).exists() => {
-            mdl_agents::Scenario::from_file(std::path::Path::new(name))
-                .with_context(|| format!("scenario {name}"))
-        }
-        None => bail!(
-            "`{name}` is neither a preset ({}) nor a scenario file",
-            PRESETS.map(|(n, _)| n).join(", ")
-        ),
-    }
+    // Sized before it is read: a huge file is refused, not loaded.
+    mdl_agents::Scenario::load(name).map_err(|e| match e {
+        mdl_agents::ScenarioError::NotFound { .. } => anyhow::Error::new(e),
+        e => anyhow::Error::new(e).context(format!("scenario {name}")),
+    })
 }
 
 fn run(cli: Cli) -> Result<()> {

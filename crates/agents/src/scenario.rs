@@ -41,6 +41,9 @@ pub enum ScenarioError {
     /// A scenario file could not be read.
     #[error("cannot read scenario file {path}: {why}")]
     Read { path: String, why: String },
+    /// [`Scenario::load`] found neither a preset nor a file of that name.
+    #[error("`{name}` is neither a preset ({presets}) nor a scenario file")]
+    NotFound { name: String, presets: String },
 }
 
 /// A ring robot described by its few numbers (the dissertation's robot by default).

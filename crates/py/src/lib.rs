@@ -179,24 +179,26 @@ fn override_error(key: &str, value: &Bound<'_, PyAny>, e: &OverrideError) -> PyE
 /// A scenario by preset name or file path; `dir` is tried for a relative path that is not found
 /// as given (a grid file's directory).
 fn load_scenario(name: &str, dir: Option<&Path>) -> PyResult<Scenario> {
-    if let Some(s) = mdl_agents::preset(name) {
-        return s.map_err(|e| input_error(format!("preset {name}: {}", chain(&e))));
-    }
-    let given = PathBuf::from(name);
-    let path = if given.is_file() {
-        given
-    } else if let Some(p) = dir.map(|d| d.join(name)).filter(|p| p.is_file()) {
-        p
-    } else {
-        return Err(input_error(format!(
-            "`{name}` is neither a preset ({}) nor a scenario file",
-            mdl_agents::preset_names().join(", ")
-        )));
+    // A relative path not found as given is tried beside the grid file.
+    let beside = dir
+        .map(|d| d.join(name))
+        .filter(|p| !Path::new(name).exists() && p.is_file());
+    let found = match &beside {
+        Some(p) => Scenario::from_file(p),
+        None => Scenario::load(name),
     };
     // Sized before it is read: a huge file is refused, not loaded.
-    Scenario::from_file(&path).map_err(|e| match e {
-        mdl_agents::ScenarioError::Read { .. } => input_error(e.to_string()),
-        _ => input_error(format!("scenario {}: {}", path.display(), chain(&e))),
+    found.map_err(|e| match e {
+        mdl_agents::ScenarioError::Read { .. } | mdl_agents::ScenarioError::NotFound { .. } => {
+            input_error(e.to_string())
+        }
+        _ if mdl_agents::presets::preset_text(name).is_some() => {
+            input_error(format!("preset {name}: {}", chain(&e)))
+        }
+        _ => {
+            let path = beside.unwrap_or_else(|| PathBuf::from(name));
+            input_error(format!("scenario {}: {}", path.display(), chain(&e)))
+        }
     })
 }
 
