@@ -339,7 +339,7 @@ fn run(cli: Cli) -> Result<()> {
                 outln!("{summary}")?;
             } else {
                 outln!(
-                    "{}: seed {}, TDT {}, ended {:?} after {:.1} s of simulated time \
+                    "{}: seed {}, TDT {}, ended {} after {:.1} s of simulated time \
                      ({:.1} s wall, {:.0}× real time)",
                     s.name,
                     r.seed,
@@ -477,7 +477,7 @@ fn export_command(
     let stem = format!("{}-{robot}", map.name());
     let [pgm, yaml, png] = export::write_map(out, &stem, view.spec, &cells, &picture)?;
     outln!(
-        "{}: seed {}, ended {:?} after {:.1} s; wrote {}, {} and {}",
+        "{}: seed {}, ended {} after {:.1} s; wrote {}, {} and {}",
         s.name,
         r.seed,
         r.end,

@@ -404,7 +404,7 @@ mod tests {
             seed,
             tdt,
             score: Score {
-                end: "Completed".into(),
+                end: mdl_agents::EndReason::Completed,
                 duration: 1.0,
                 cov_raw: 0.0,
                 cov_corrected: 0.0,

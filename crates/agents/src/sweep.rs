@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::overrides::{apply, Override, OverrideError};
-use crate::runner::{run, MissionResult};
+use crate::runner::{run, EndReason, MissionResult};
 use crate::scenario::{Scenario, ScenarioError};
 
 /// Why a sweep or a grid file was refused or failed.
@@ -97,8 +97,8 @@ impl Cell {
 /// How one mission scored under one TDT: the columns every sweep row ends with.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Score {
-    /// What ended the mission (`Completed`, `TimeLimit`, …).
-    pub end: String,
+    /// What ended the mission (`completed`, `time_limit`, …).
+    pub end: EndReason,
     /// The mission's simulated duration, seconds.
     pub duration: f64,
     /// Paper coverage (Eq. 36) of the raw local maps, mean over the robots.
@@ -131,7 +131,7 @@ impl Score {
     pub fn of(result: &MissionResult) -> Score {
         let (cov_raw, cov_corrected) = mean_coverage(result);
         Score {
-            end: format!("{:?}", result.end),
+            end: result.end,
             duration: result.duration,
             cov_raw,
             cov_corrected,
@@ -147,7 +147,7 @@ impl Score {
     pub fn csv_fields(&self) -> [String; 8] {
         let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
         [
-            self.end.clone(),
+            self.end.name().to_string(),
             self.duration.to_string(),
             self.cov_raw.to_string(),
             self.cov_corrected.to_string(),

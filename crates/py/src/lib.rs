@@ -659,7 +659,7 @@ fn run_row<'py>(py: Python<'py>, r: &RunRow) -> PyResult<Bound<'py, PyDict>> {
 
 /// The score columns of a sweep row, as `runs.json` has them.
 fn set_score(d: &Bound<'_, PyDict>, s: &Score) -> PyResult<()> {
-    d.set_item("end", &s.end)?;
+    d.set_item("end", s.end.name())?;
     d.set_item("duration", s.duration)?;
     d.set_item("cov_raw", s.cov_raw)?;
     d.set_item("cov_corrected", s.cov_corrected)?;

@@ -29,6 +29,25 @@ pub enum EndReason {
     CoverageReached,
 }
 
+impl EndReason {
+    /// The name everything writes (`completed`, `time_limit`, `all_robots_dead`,
+    /// `coverage_reached`): the serde name, in JSON, CSV, Python and the CLI's text alike.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::Completed => "completed",
+            EndReason::TimeLimit => "time_limit",
+            EndReason::AllRobotsDead => "all_robots_dead",
+            EndReason::CoverageReached => "coverage_reached",
+        }
+    }
+}
+
+impl std::fmt::Display for EndReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// What a fault did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -256,5 +275,24 @@ pub fn free_known_fraction(map: &GlobalMap, truth: &TruthGrid) -> f64 {
         1.0
     } else {
         known as f64 / free as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_end_reason_is_named_as_serde_writes_it() {
+        for end in [
+            EndReason::Completed,
+            EndReason::TimeLimit,
+            EndReason::AllRobotsDead,
+            EndReason::CoverageReached,
+        ] {
+            let json = serde_json::to_string(&end).unwrap();
+            assert_eq!(json, format!("\"{}\"", end.name()));
+            assert_eq!(end.to_string(), end.name());
+        }
     }
 }
