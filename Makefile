@@ -7,10 +7,12 @@ fmt:
 	cargo fmt --all -- --check
 	cargo fmt --manifest-path fuzz/Cargo.toml --all -- --check
 
-# The layering check first: it reads `cargo metadata` and takes well under a second. clippy.toml
+# The layering and dependency checks first (licences allowed, duplicate versions listed): they read
+# `cargo metadata` and take a second or two. clippy.toml
 # bans the platform's maths (mdl_core::math has it on libm); the docs build with warnings as errors.
 lint:
 	python3 scripts/check-layering.py
+	python3 scripts/check-deps.py
 	cargo clippy --workspace --all-targets -- -D warnings
 	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 
