@@ -8,6 +8,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use mdl_agents::stats::mean_ci;
 use mdl_agents::sweep::{value_text, GridFile, GridRow, Progress, RunRow, Score, MOVEMENT_LEVELS};
 
 /// The dissertation's numbers, transcribed (Tables 9–13).
@@ -35,17 +36,6 @@ pub fn progress_bar(show: bool) -> (ProgressBar, impl Fn(Progress) + Sync) {
         }
     };
     (bar, tick)
-}
-
-/// Mean and the half-width of a 95 % confidence interval (normal approximation).
-pub(crate) fn mean_ci(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    if v.len() < 2 {
-        return (m, f64::NAN);
-    }
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, 1.96 * (var / n).sqrt())
 }
 
 /// The dissertation's value for a table cell, if it has one.

@@ -14,7 +14,8 @@ mod fault_matrix;
 use std::collections::BTreeMap;
 use std::sync::Mutex;
 
-use fault_matrix::{check, mean_ci, scenario, Cell, Outcome, SEEDS};
+use fault_matrix::{check, scenario, Cell, Outcome, SEEDS};
+use mdl_agents::stats::{mean_ci, mean_se, t975};
 use mdl_agents::{run, EndReason};
 
 fn run_all(jobs: Vec<(Cell, u64, f64)>, threads: usize) -> BTreeMap<(usize, u64), Outcome> {
@@ -107,9 +108,10 @@ fn main() {
             .range((index, 0)..=(index, u64::MAX))
             .map(|(_, o)| o)
             .collect();
-        let (fk, fk_ci, with_survivors) =
-            mean_ci(&rows.iter().map(|o| o.free_known).collect::<Vec<_>>());
-        let (cov, cov_ci, _) = mean_ci(&rows.iter().map(|o| o.cov).collect::<Vec<_>>());
+        let (fk, fk_se, with_survivors) =
+            mean_se(&rows.iter().map(|o| o.free_known).collect::<Vec<_>>());
+        let fk_ci = t975(with_survivors.saturating_sub(1)) * fk_se;
+        let (cov, cov_ci) = mean_ci(&rows.iter().map(|o| o.cov).collect::<Vec<_>>());
         let ended = |e: EndReason| rows.iter().filter(|o| o.end == e).count();
         let duration = rows.iter().map(|o| o.duration).sum::<f64>() / rows.len() as f64;
         let applied: usize = rows.iter().map(|o| o.faults.len()).sum();

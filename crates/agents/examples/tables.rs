@@ -1,5 +1,6 @@
 //! Prints the mean coverage gains and position errors that docs/results.md and
 //! docs/architecture.md quote, for the seed ranges the tests use.
+use mdl_agents::stats::mean_se;
 use mdl_agents::{run, MissionResult, Scenario};
 use mdl_core::paint::PaintMode;
 use mdl_core::tdt::TdtKind;
@@ -43,14 +44,6 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
-/// Mean and standard error.
-fn mean_se(v: &[f64]) -> (f64, f64) {
-    let m = mean(v.iter().copied());
-    let n = v.len() as f64;
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
-}
-
 fn mean_gains(rows: &[([f64; 3], [f64; 4])]) -> [f64; 3] {
     [0, 1, 2].map(|k| mean(rows.iter().map(|r| r.0[k])))
 }
@@ -62,7 +55,7 @@ fn error_line(label: &str, rows: &[[f64; 4]]) -> String {
     let linear = mean(rows.iter().map(|e| e[0]));
     let nearer =
         |than: usize, k: usize| mean_se(&rows.iter().map(|e| e[than] - e[k]).collect::<Vec<_>>());
-    let ((s, sse), (c, cse), (cs, csse)) = (nearer(0, 1), nearer(0, 2), nearer(1, 2));
+    let ((s, sse, _), (c, cse, _), (cs, csse, _)) = (nearer(0, 1), nearer(0, 2), nearer(1, 2));
     format!(
         "{label}: raw {raw:.2} linear {linear:.3} | stepped nearer by {s:.4} ± {sse:.4} | scaled-stepped nearer by {c:.4} ± {cse:.4} ({:.1} % of linear) | scaled-stepped nearer than stepped by {cs:.4} ± {csse:.4}",
         100.0 * c / linear

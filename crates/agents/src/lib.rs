@@ -16,6 +16,7 @@ pub mod robot;
 pub mod runner;
 pub mod scenario;
 pub mod shell;
+pub mod stats;
 pub mod sweep;
 pub mod tunnel;
 

@@ -2,6 +2,7 @@
 //! over a fixed range of 30 seeds; faults.
 
 use mdl_agents::scenario::Fault;
+use mdl_agents::stats::mean_se;
 use mdl_agents::{run, EndReason, MissionResult, Scenario};
 use mdl_core::paint::PaintMode;
 use mdl_core::tdt::TdtKind;
@@ -11,13 +12,6 @@ const SEEDS: std::ops::Range<u64> = 200..230;
 /// Mean coverage gain over the robots' local maps.
 fn gain(r: &MissionResult) -> f64 {
     r.robots.iter().map(|x| x.coverage_gain()).sum::<f64>() / r.robots.len() as f64
-}
-
-fn mean_se(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
 }
 
 #[test]
@@ -35,12 +29,12 @@ fn correction_helps_more_with_more_error_and_scaled_stepped_keeps_up() {
             r.recorrect(&TdtKind::ScaledStepped).unwrap();
             scaled.push(gain(&r));
         }
-        let (m, se) = mean_se(&linear);
+        let (m, se, _) = mean_se(&linear);
         assert!(
             m - 3.0 * se > 0.0,
             "pos/rot {pos_rot}: gain {m:.1} ± {se:.1}"
         );
-        let (ms, _) = mean_se(&scaled);
+        let (ms, _, _) = mean_se(&scaled);
         // As in experiment one, on Cov the two agree to within 3 % (Table 13 has scaled-stepped
         // clearly ahead); the ordering shows on the position error (the next test, docs/results.md).
         assert!(
@@ -87,7 +81,7 @@ fn scaled_stepped_puts_statements_nearer_the_true_path_than_stepped_and_stepped_
         ("linear − stepped", &stepped),
         ("stepped − scaled", &scaled),
     ] {
-        let (m, se) = mean_se(v);
+        let (m, se, _) = mean_se(v);
         assert!(m - 3.0 * se > 0.0, "{what}: {m:.4} ± {se:.4}");
     }
 }

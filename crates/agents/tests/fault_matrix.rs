@@ -10,7 +10,8 @@
 
 mod support;
 
-use support::fault_matrix::{check, mean_ci, scenario, Cell, Outcome, SEEDS};
+use mdl_agents::stats::mean_se;
+use support::fault_matrix::{check, scenario, Cell, Outcome, SEEDS};
 
 use mdl_agents::{run, EndReason};
 
@@ -31,11 +32,11 @@ fn every_fault_ends_reports_itself_and_loses_no_dead_robots_map() {
         .map(|seed| (seed, outcomes(Cell::None, &[(seed, 0.0)]).remove(0)))
         .collect();
     let windows: Vec<(u64, f64)> = clean.iter().map(|(s, o)| (*s, o.duration)).collect();
-    let baseline = mean_ci(&clean.iter().map(|(_, o)| o.free_known).collect::<Vec<_>>()).0;
+    let baseline = mean_se(&clean.iter().map(|(_, o)| o.free_known).collect::<Vec<_>>()).0;
     for cell in &Cell::ALL[1..] {
         let got = outcomes(*cell, &windows);
         let (free_known, _, with_survivors) =
-            mean_ci(&got.iter().map(|o| o.free_known).collect::<Vec<_>>());
+            mean_se(&got.iter().map(|o| o.free_known).collect::<Vec<_>>());
         eprintln!(
             "{:<40} free known {free_known:.3} (baseline {baseline:.3}), ends {:?}",
             cell.label(),

@@ -1,6 +1,7 @@
 //! Missions end to end: determinism, the trace completing on every shape, the map it makes, and
 //! correction helping where the dissertation says it should (statistics over fixed seed ranges).
 
+use mdl_agents::stats::mean_se;
 use mdl_agents::{run, EndReason, Scenario};
 use mdl_core::math;
 use mdl_core::paint::PaintMode;
@@ -75,14 +76,6 @@ fn without_error_the_raw_map_matches_the_truth_within_tolerance() {
     }
 }
 
-/// Mean and standard error.
-fn mean_se(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-    (m, (var / n).sqrt())
-}
-
 const SEEDS: std::ops::Range<u64> = 100..130; // 30 seeds, a fixed range
 
 #[test]
@@ -96,13 +89,13 @@ fn correction_improves_maps_under_the_full_error_set_and_scaled_stepped_keeps_up
             r.recorrect(&TdtKind::ScaledStepped).unwrap();
             scaled.push(r.robots[0].coverage_gain());
         }
-        let (m, se) = mean_se(&linear);
+        let (m, se, _) = mean_se(&linear);
         // Positive with a margin of three standard errors.
         assert!(
             m - 3.0 * se > 0.0,
             "{shape:?}: linear gain {m:.1} ± {se:.1}"
         );
-        let (ms, ses) = mean_se(&scaled);
+        let (ms, ses, _) = mean_se(&scaled);
         assert!(
             ms - 3.0 * ses > 0.0,
             "{shape:?}: scaled gain {ms:.1} ± {ses:.1}"
@@ -138,13 +131,13 @@ fn scaled_stepped_and_stepped_put_statements_nearer_the_true_path_than_linear() 
             scaled.push(linear - position_error(&r, PaintMode::Corrected));
         }
         // Correcting at all takes more than 4 units off the mean position error (of 10–13 raw).
-        let (c, cse) = mean_se(&corrected);
+        let (c, cse, _) = mean_se(&corrected);
         assert!(
             c - 3.0 * cse > 4.0,
             "{shape:?}: raw − linear {c:.2} ± {cse:.2}"
         );
         for (name, v) in [("stepped", &stepped), ("scaled-stepped", &scaled)] {
-            let (m, se) = mean_se(v);
+            let (m, se, _) = mean_se(v);
             assert!(
                 m - 3.0 * se > 0.0,
                 "{shape:?}: linear − {name} {m:.4} ± {se:.4}"

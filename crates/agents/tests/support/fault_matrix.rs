@@ -379,34 +379,3 @@ pub fn check_radio_counters(r: &MissionResult) -> Result<(), String> {
     }
     Ok(())
 }
-
-/// Mean and the half-width of its two-sided 95 % confidence interval (Student's t), over the
-/// finite values.
-pub fn mean_ci(values: &[f64]) -> (f64, f64, usize) {
-    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    let n = v.len();
-    if n == 0 {
-        return (f64::NAN, f64::NAN, 0);
-    }
-    let mean = v.iter().sum::<f64>() / n as f64;
-    if n == 1 {
-        return (mean, f64::NAN, 1);
-    }
-    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    (mean, t975(n - 1) * (var / n as f64).sqrt(), n)
-}
-
-/// The 97.5 % quantile of Student's t with `df` degrees of freedom.
-fn t975(df: usize) -> f64 {
-    const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
-    match df {
-        0 => f64::NAN,
-        1..=30 => T[df - 1],
-        // Within 0.005 of the exact value from here on.
-        _ => 1.960 + 2.4 / df as f64,
-    }
-}
