@@ -212,70 +212,7 @@ fn run(cli: Cli) -> Result<()> {
             out,
             quiet,
             set,
-        } => {
-            let overrides = overrides::parse_all(&set)?;
-            if seeds == Some(0) {
-                bail!("--seeds must be at least 1, got 0");
-            }
-            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-            let threads = threads.unwrap_or(cores);
-            if threads == 0 {
-                bail!("--threads must be at least 1, got 0");
-            }
-            let started = std::time::Instant::now();
-            if let Some(file) = grid {
-                let name = file.display().to_string();
-                let size = std::fs::metadata(&file)
-                    .with_context(|| format!("cannot read grid file {name}"))?
-                    .len();
-                mdl_agents::limits::check_scenario_bytes(size)
-                    .with_context(|| format!("grid file {name}"))?;
-                let text = std::fs::read_to_string(&file)
-                    .with_context(|| format!("cannot read grid file {name}"))?;
-                let g = mdl_agents::GridFile::parse(&text, &name)?;
-                let base = match file.parent().map(|d| d.join(&g.base)) {
-                    Some(p) if !std::path::Path::new(&g.base).exists() && p.is_file() => {
-                        load_scenario(&p.display().to_string())?
-                    }
-                    _ => load_scenario(&g.base)?,
-                };
-                let seeds = seeds.or(g.seeds).unwrap_or(30);
-                prepare_dir("--out", &out)?;
-                let (bar, tick) = sweep::progress_bar(!quiet);
-                let rows = mdl_agents::run_grid(&g, &base, seeds, threads, &tick, &overrides);
-                bar.finish_and_clear();
-                let rows = rows?;
-                let tables = sweep::grid_report(&g, &rows, seeds);
-                // Files first: they are what a sweep is for, and they must not be lost because
-                // nobody reads the tables (`mdlsim sweep | head`).
-                sweep::write_grid_outputs(&out, &g, &rows, &tables)?;
-                outln!("{tables}")?;
-                outln!(
-                    "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",
-                    rows.len() / g.tdts.len().max(1),
-                    started.elapsed().as_secs_f64(),
-                    out.join("runs.csv").display()
-                )?;
-                return Ok(());
-            }
-            let seeds = seeds.unwrap_or(30);
-            prepare_dir("--out", &out)?;
-            let (bar, tick) = sweep::progress_bar(!quiet);
-            let rows = mdl_agents::run_sweep(seeds, threads, &tick, &overrides);
-            bar.finish_and_clear();
-            let rows = rows?;
-            let tables = sweep::report(&rows, seeds);
-            sweep::write_outputs(&out, &rows, &tables)?;
-            plots::write_plots(&out, &rows, seeds)?;
-            outln!("{tables}")?;
-            outln!(
-                "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",
-                rows.len() / 3,
-                started.elapsed().as_secs_f64(),
-                out.join("runs.csv").display()
-            )?;
-            Ok(())
-        }
+        } => sweep_command(seeds, threads, grid, out, quiet, set),
         Command::Run {
             scenario,
             seed,
@@ -283,108 +220,7 @@ fn run(cli: Cli) -> Result<()> {
             set,
             png,
             record,
-        } => {
-            let mut s = load_with(&scenario, &set)?;
-            if let Some(seed) = seed {
-                s.seed = seed;
-            }
-            // Every output is checked before the mission, which may take minutes.
-            if let Some(dir) = &png {
-                prepare_dir("--png", dir)?;
-            }
-            if let Some(file) = &record {
-                prepare_file("--record", file)?;
-            }
-            // Wall-clock time is read around the mission, never inside it: it only reports the
-            // real-time factor.
-            let started = std::time::Instant::now();
-            let r = mdl_agents::run(&s)?;
-            let wall = started.elapsed().as_secs_f64();
-            let real_time_factor = r.duration / wall.max(1e-9);
-            if let Some(dir) = &png {
-                write_run_pictures(dir, &r)?;
-            }
-            if let Some(file) = &record {
-                record::write_recording(file, &s, &r)?;
-            }
-            let robots: Vec<serde_json::Value> = r
-                .robots
-                .iter()
-                .enumerate()
-                .map(|(i, x)| {
-                    serde_json::json!({
-                        "robot": i,
-                        "raw": x.metrics_raw,
-                        "corrected": x.metrics_corrected,
-                        "global": x.metrics_global,
-                        "coverage_gain": x.coverage_gain(),
-                        "position_error_raw": x.position_error_raw,
-                        "position_error_corrected": x.position_error_corrected,
-                        "counters": x.counters,
-                    })
-                })
-                .collect();
-            if json {
-                let summary = serde_json::json!({
-                    "scenario": s.name,
-                    "seed": r.seed,
-                    "tdt": r.tdt,
-                    "end": r.end,
-                    "duration_s": r.duration,
-                    "wall_s": wall,
-                    "real_time_factor": real_time_factor,
-                    "radio": r.radio,
-                    "robots": robots,
-                });
-                outln!("{summary}")?;
-            } else {
-                outln!(
-                    "{}: seed {}, TDT {}, ended {} after {:.1} s of simulated time \
-                     ({:.1} s wall, {:.0}× real time)",
-                    s.name,
-                    r.seed,
-                    r.tdt,
-                    r.end,
-                    r.duration,
-                    wall,
-                    real_time_factor
-                )?;
-                outln!(
-                    "{:<6} {:>12} {:>12} {:>8} {:>9} {:>9} {:>8} {:>7} {:>6}",
-                    "robot",
-                    "Cov raw",
-                    "Cov corr.",
-                    "gain",
-                    "pos raw",
-                    "pos corr.",
-                    "moves",
-                    "scans",
-                    "fixes"
-                )?;
-                let units = |e: Option<f64>| e.map_or("-".to_string(), |e| format!("{e:.2}"));
-                for (i, x) in r.robots.iter().enumerate() {
-                    outln!(
-                        "{:<6} {:>12.1} {:>12.1} {:>8.1} {:>9} {:>9} {:>8} {:>7} {:>6}",
-                        i,
-                        x.metrics_raw.paper_coverage,
-                        x.metrics_corrected.paper_coverage,
-                        x.coverage_gain(),
-                        units(x.position_error_raw),
-                        units(x.position_error_corrected),
-                        x.counters.moves,
-                        x.counters.scans,
-                        x.counters.fixes
-                    )?;
-                }
-            }
-            if let Some(dir) = &png {
-                output::note(&format!("wrote pictures into {}", dir.display()));
-            }
-            if let Some(file) = &record {
-                output::note(&format!("wrote recording {}", file.display()));
-            }
-            Ok(())
-        }
+        } => run_command(&scenario, seed, json, &set, png, record),
         Command::Export {
             scenario,
             map,
@@ -405,6 +241,202 @@ fn run(cli: Cli) -> Result<()> {
             tdt,
         } => paint_example_command(out, drift, cells, &tdt),
     }
+}
+
+/// `mdlsim sweep`: the built-in experiments, or a user's grid file.
+fn sweep_command(
+    seeds: Option<u64>,
+    threads: Option<usize>,
+    grid: Option<PathBuf>,
+    out: PathBuf,
+    quiet: bool,
+    set: Vec<String>,
+) -> Result<()> {
+    let overrides = overrides::parse_all(&set)?;
+    if seeds == Some(0) {
+        bail!("--seeds must be at least 1, got 0");
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = threads.unwrap_or(cores);
+    if threads == 0 {
+        bail!("--threads must be at least 1, got 0");
+    }
+    let started = std::time::Instant::now();
+    if let Some(file) = grid {
+        let name = file.display().to_string();
+        let size = std::fs::metadata(&file)
+            .with_context(|| format!("cannot read grid file {name}"))?
+            .len();
+        mdl_agents::limits::check_scenario_bytes(size)
+            .with_context(|| format!("grid file {name}"))?;
+        let text = std::fs::read_to_string(&file)
+            .with_context(|| format!("cannot read grid file {name}"))?;
+        let g = mdl_agents::GridFile::parse(&text, &name)?;
+        let base = match file.parent().map(|d| d.join(&g.base)) {
+            Some(p) if !std::path::Path::new(&g.base).exists() && p.is_file() => {
+                load_scenario(&p.display().to_string())?
+            }
+            _ => load_scenario(&g.base)?,
+        };
+        let seeds = seeds.or(g.seeds).unwrap_or(30);
+        prepare_dir("--out", &out)?;
+        let (bar, tick) = sweep::progress_bar(!quiet);
+        let rows = mdl_agents::run_grid(&g, &base, seeds, threads, &tick, &overrides);
+        bar.finish_and_clear();
+        let rows = rows?;
+        let tables = sweep::grid_report(&g, &rows, seeds);
+        // Files first: they are what a sweep is for, and they must not be lost because
+        // nobody reads the tables (`mdlsim sweep | head`).
+        sweep::write_grid_outputs(&out, &g, &rows, &tables)?;
+        outln!("{tables}")?;
+        outln!(
+            "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",
+            rows.len() / g.tdts.len().max(1),
+            started.elapsed().as_secs_f64(),
+            out.join("runs.csv").display()
+        )?;
+        return Ok(());
+    }
+    let seeds = seeds.unwrap_or(30);
+    prepare_dir("--out", &out)?;
+    let (bar, tick) = sweep::progress_bar(!quiet);
+    let rows = mdl_agents::run_sweep(seeds, threads, &tick, &overrides);
+    bar.finish_and_clear();
+    let rows = rows?;
+    let tables = sweep::report(&rows, seeds);
+    sweep::write_outputs(&out, &rows, &tables)?;
+    plots::write_plots(&out, &rows, seeds)?;
+    outln!("{tables}")?;
+    outln!(
+        "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",
+        rows.len() / 3,
+        started.elapsed().as_secs_f64(),
+        out.join("runs.csv").display()
+    )?;
+    Ok(())
+}
+
+/// `mdlsim run`: one mission, its summary, and the pictures and recording asked for.
+fn run_command(
+    scenario: &str,
+    seed: Option<u64>,
+    json: bool,
+    set: &[String],
+    png: Option<PathBuf>,
+    record: Option<PathBuf>,
+) -> Result<()> {
+    let mut s = load_with(scenario, set)?;
+    if let Some(seed) = seed {
+        s.seed = seed;
+    }
+    // Every output is checked before the mission, which may take minutes.
+    if let Some(dir) = &png {
+        prepare_dir("--png", dir)?;
+    }
+    if let Some(file) = &record {
+        prepare_file("--record", file)?;
+    }
+    // Wall-clock time is read around the mission, never inside it: it only reports the
+    // real-time factor.
+    let started = std::time::Instant::now();
+    let r = mdl_agents::run(&s)?;
+    let wall = started.elapsed().as_secs_f64();
+    let real_time_factor = r.duration / wall.max(1e-9);
+    if let Some(dir) = &png {
+        write_run_pictures(dir, &r)?;
+    }
+    if let Some(file) = &record {
+        record::write_recording(file, &s, &r)?;
+    }
+    print_run_summary(&s, &r, wall, real_time_factor, json)?;
+    if let Some(dir) = &png {
+        output::note(&format!("wrote pictures into {}", dir.display()));
+    }
+    if let Some(file) = &record {
+        output::note(&format!("wrote recording {}", file.display()));
+    }
+    Ok(())
+}
+
+/// The summary `mdlsim run` prints: one JSON object, or a line and a table per robot.
+fn print_run_summary(
+    s: &mdl_agents::Scenario,
+    r: &mdl_agents::MissionResult,
+    wall: f64,
+    real_time_factor: f64,
+    json: bool,
+) -> Result<()> {
+    let robots: Vec<serde_json::Value> = r
+        .robots
+        .iter()
+        .enumerate()
+        .map(|(i, x)| {
+            serde_json::json!({
+                "robot": i,
+                "raw": x.metrics_raw,
+                "corrected": x.metrics_corrected,
+                "global": x.metrics_global,
+                "coverage_gain": x.coverage_gain(),
+                "position_error_raw": x.position_error_raw,
+                "position_error_corrected": x.position_error_corrected,
+                "counters": x.counters,
+            })
+        })
+        .collect();
+    if json {
+        let summary = serde_json::json!({
+            "scenario": s.name,
+            "seed": r.seed,
+            "tdt": r.tdt,
+            "end": r.end,
+            "duration_s": r.duration,
+            "wall_s": wall,
+            "real_time_factor": real_time_factor,
+            "radio": r.radio,
+            "robots": robots,
+        });
+        outln!("{summary}")?;
+    } else {
+        outln!(
+            "{}: seed {}, TDT {}, ended {} after {:.1} s of simulated time \
+             ({:.1} s wall, {:.0}× real time)",
+            s.name,
+            r.seed,
+            r.tdt,
+            r.end,
+            r.duration,
+            wall,
+            real_time_factor
+        )?;
+        outln!(
+            "{:<6} {:>12} {:>12} {:>8} {:>9} {:>9} {:>8} {:>7} {:>6}",
+            "robot",
+            "Cov raw",
+            "Cov corr.",
+            "gain",
+            "pos raw",
+            "pos corr.",
+            "moves",
+            "scans",
+            "fixes"
+        )?;
+        let units = |e: Option<f64>| e.map_or("-".to_string(), |e| format!("{e:.2}"));
+        for (i, x) in r.robots.iter().enumerate() {
+            outln!(
+                "{:<6} {:>12.1} {:>12.1} {:>8.1} {:>9} {:>9} {:>8} {:>7} {:>6}",
+                i,
+                x.metrics_raw.paper_coverage,
+                x.metrics_corrected.paper_coverage,
+                x.coverage_gain(),
+                units(x.position_error_raw),
+                units(x.position_error_corrected),
+                x.counters.moves,
+                x.counters.scans,
+                x.counters.fixes
+            )?;
+        }
+    }
+    Ok(())
 }
 
 /// `run --png`: the truth, every robot's raw and corrected local map, robot 0's global map and its
