@@ -6,7 +6,8 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use mdl_core::{MapView, TruthGrid, OCCUPIED};
 
-pub type Rgb = [u8; 3];
+pub use mdl_core::palette::Rgb;
+use mdl_core::palette::{self, FREE, UNKNOWN};
 
 /// An RGB picture, row 0 at the top.
 pub struct Picture {
@@ -93,8 +94,6 @@ impl Picture {
     }
 }
 
-pub const UNKNOWN: Rgb = [150, 150, 150];
-pub const FREE: Rgb = [255, 255, 255];
 /// Truth obstacles under an overlay.
 pub const TRUTH: Rgb = [170, 200, 235];
 /// Mapped obstacles over the truth.
@@ -105,12 +104,7 @@ pub const MAPPED_ON_TRUTH: Rgb = [40, 40, 140];
 /// A map the usual way: grey unknown, white free, black occupied (grey levels for fused beliefs).
 pub fn map_picture(map: MapView<'_>) -> Picture {
     Picture::from_cells(map.spec.width as usize, map.spec.height as usize, |i| {
-        if map.known[i] == 0 {
-            UNKNOWN
-        } else {
-            let v = 255 - map.occupancy[i];
-            [v, v, v]
-        }
+        palette::map_cell(map, i)
     })
 }
 
@@ -130,34 +124,17 @@ pub fn overlay_picture(map: MapView<'_>, truth: &TruthGrid) -> Picture {
     })
 }
 
-/// Coverage picture (dissertation Fig. 46): the map agrees with the truth.
-pub const AGREE: Rgb = [0, 0, 0];
-/// Coverage picture: the map disagrees with the truth.
-pub const DISAGREE: Rgb = [144, 238, 144];
-/// Coverage picture: the map does not know the cell.
-pub const COVERAGE_UNKNOWN: Rgb = [64, 64, 64];
-
 /// The coverage map of the dissertation's Fig. 46: agreement with the truth dark (black),
 /// disagreement bright (light green), unknown cells dark grey.
 pub fn coverage_picture(map: MapView<'_>, truth: &TruthGrid) -> Picture {
-    Picture::from_cells(
-        map.spec.width as usize,
-        map.spec.height as usize,
-        |i| match truth.agreement(map, i) {
-            Some(true) => AGREE,
-            Some(false) => DISAGREE,
-            None => COVERAGE_UNKNOWN,
-        },
-    )
+    Picture::from_cells(map.spec.width as usize, map.spec.height as usize, |i| {
+        palette::coverage_cell(map, truth, i)
+    })
 }
 
 /// The truth: black occupied, white free.
 pub fn truth_picture(truth: &TruthGrid) -> Picture {
     Picture::from_cells(truth.spec.width as usize, truth.spec.height as usize, |i| {
-        if truth.occupied[i] == OCCUPIED {
-            [0, 0, 0]
-        } else {
-            FREE
-        }
+        palette::truth_cell(truth, i)
     })
 }

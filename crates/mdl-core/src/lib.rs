@@ -18,6 +18,7 @@ pub mod math;
 pub mod message;
 pub mod metrics;
 pub mod paint;
+pub mod palette;
 pub mod spec;
 pub mod splitmix;
 pub mod statement;

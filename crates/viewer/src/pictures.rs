@@ -1,19 +1,25 @@
-//! Map pictures for the screen, in the CLI's colours (src/render.rs): grey unknown, white free,
-//! black occupied; the coverage map of Fig. 46 black where the map agrees with the truth, light
-//! green where it disagrees, dark grey where it does not know. Rows are flipped so north is up.
+//! Map pictures for the screen, in the CLI's colours ([`mdl_core::palette`]): grey unknown, white
+//! free, black occupied; the coverage map of Fig. 46 black where the map agrees with the truth,
+//! light green where it disagrees, dark grey where it does not know. Rows are flipped so north is
+//! up.
 
 use egui::{Color32, ColorImage};
-use mdl_core::{MapView, TruthGrid, OCCUPIED};
+use mdl_core::palette::{self, Rgb};
+use mdl_core::{MapView, TruthGrid};
 
-pub const UNKNOWN: Color32 = Color32::from_rgb(150, 150, 150);
-pub const FREE: Color32 = Color32::from_rgb(255, 255, 255);
-pub const OCCUPIED_COLOUR: Color32 = Color32::from_rgb(0, 0, 0);
+const fn colour([r, g, b]: Rgb) -> Color32 {
+    Color32::from_rgb(r, g, b)
+}
+
+pub const UNKNOWN: Color32 = colour(palette::UNKNOWN);
+pub const FREE: Color32 = colour(palette::FREE);
+pub const OCCUPIED_COLOUR: Color32 = colour(palette::OCCUPIED_COLOUR);
 /// Coverage map: the map agrees with the truth.
-pub const AGREE: Color32 = Color32::from_rgb(0, 0, 0);
+pub const AGREE: Color32 = colour(palette::AGREE);
 /// Coverage map: the map disagrees with the truth.
-pub const DISAGREE: Color32 = Color32::from_rgb(144, 238, 144);
+pub const DISAGREE: Color32 = colour(palette::DISAGREE);
 /// Coverage map: the map does not know the cell.
-pub const COVERAGE_UNKNOWN: Color32 = Color32::from_rgb(64, 64, 64);
+pub const COVERAGE_UNKNOWN: Color32 = colour(palette::COVERAGE_UNKNOWN);
 /// Cells the selected statement painted.
 pub const HIGHLIGHT: Color32 = Color32::from_rgba_premultiplied(200, 40, 200, 200);
 /// Terrain patches over the environment.
@@ -31,37 +37,22 @@ fn from_cells(width: usize, height: usize, colour: impl Fn(usize) -> Color32) ->
 /// A map the usual way; fused beliefs show as grey levels.
 pub fn map_image(map: MapView<'_>) -> ColorImage {
     from_cells(map.spec.width as usize, map.spec.height as usize, |i| {
-        if map.known[i] == 0 {
-            UNKNOWN
-        } else {
-            let v = 255 - map.occupancy[i];
-            Color32::from_gray(v)
-        }
+        colour(palette::map_cell(map, i))
     })
 }
 
 /// The truth: black occupied, white free.
 pub fn truth_image(truth: &TruthGrid) -> ColorImage {
     from_cells(truth.spec.width as usize, truth.spec.height as usize, |i| {
-        if truth.occupied[i] == OCCUPIED {
-            OCCUPIED_COLOUR
-        } else {
-            FREE
-        }
+        colour(palette::truth_cell(truth, i))
     })
 }
 
 /// The coverage map of Fig. 46.
 pub fn coverage_image(map: MapView<'_>, truth: &TruthGrid) -> ColorImage {
-    from_cells(
-        map.spec.width as usize,
-        map.spec.height as usize,
-        |i| match truth.agreement(map, i) {
-            Some(true) => AGREE,
-            Some(false) => DISAGREE,
-            None => COVERAGE_UNKNOWN,
-        },
-    )
+    from_cells(map.spec.width as usize, map.spec.height as usize, |i| {
+        colour(palette::coverage_cell(map, truth, i))
+    })
 }
 
 /// The cells a statement painted (known in `footprint`), highlighted, the rest transparent.
