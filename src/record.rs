@@ -394,84 +394,7 @@ fn record_into(file: std::fs::File, s: &Scenario, r: &MissionResult) -> Result<(
     );
     let grid = schema_grid();
     for (i, x) in r.robots.iter().enumerate() {
-        let statements = rec.channel(&format!("/robot{i}/statements"), &schema_statement())?;
-        let perceived = rec.channel(&format!("/robot{i}/pose/perceived"), &schema_perceived())?;
-        let fixes = rec.channel(&format!("/robot{i}/fixes"), &schema_fix())?;
-        let true_pose = rec.channel(&format!("/robot{i}/pose/true"), &schema_true_pose())?;
-        let believed = rec.channel(&format!("/robot{i}/pose/believed"), &schema_believed())?;
-        let corrected = rec.channel(&format!("/robot{i}/map/local_corrected"), &grid)?;
-        let global = rec.channel(&format!("/robot{i}/map/global"), &grid)?;
-        let log = &x.log;
-        anyhow::ensure!(
-            x.true_locations.len() == log.len(),
-            "robot {i} has {} statements but {} true locations",
-            log.len(),
-            x.true_locations.len()
-        );
-        for (k, (m, truth)) in log.statements().iter().zip(&x.true_locations).enumerate() {
-            let time = m.time.0;
-            let at = log_time_ns(time);
-            rec.push(
-                statements,
-                at,
-                json!({
-                    "index": k,
-                    "time": time,
-                    "statement": m,
-                    "effective_pose_correction": log.effective_pose_correction(k),
-                    "true_location": truth,
-                }),
-            );
-            if let Some(loc) = m.position.location {
-                rec.push(
-                    perceived,
-                    at,
-                    json!({"index": k, "x": loc.x, "y": loc.y, "theta": m.position.rotation}),
-                );
-            }
-        }
-        for (n, f) in log.applied_fixes().iter().enumerate() {
-            let at = log.get(f.point.at).map_or(end, |m| log_time_ns(m.time.0));
-            rec.push(
-                fixes,
-                at,
-                json!({
-                    "fix": n,
-                    "at": f.point.at,
-                    "fixed": f.point.fixed,
-                    "delta": f.delta,
-                    "total": f.total,
-                    "block_start": f.block_start,
-                }),
-            );
-        }
-        for p in &x.path {
-            let at = log_time_ns(p.time);
-            let t = p.true_pose;
-            rec.push(
-                true_pose,
-                at,
-                json!({"time": p.time, "x": t.x, "y": t.y, "heading": t.heading, "config": t.config, "alive": t.alive}),
-            );
-            let b = p.believed;
-            rec.push(
-                believed,
-                at,
-                json!({"time": p.time, "x": b.x, "y": b.y, "heading": b.heading}),
-            );
-        }
-        let v = x.corrected.view();
-        rec.push(
-            corrected,
-            end,
-            grid_message(v.spec, v.occupancy, Some(v.known), end),
-        );
-        let v = x.global.view();
-        rec.push(
-            global,
-            end,
-            grid_message(v.spec, v.occupancy, Some(v.known), end),
-        );
+        record_robot(&mut rec, i, x, &grid, end)?;
     }
     let truth = rec.channel("/truth", &grid)?;
     rec.push(
@@ -490,4 +413,94 @@ fn record_into(file: std::fs::File, s: &Scenario, r: &MissionResult) -> Result<(
         );
     }
     rec.finish()
+}
+
+/// Robot `i`'s channels: its statements and perceived poses at their times, its fixes, its true
+/// and believed path, and its corrected local and global maps at the mission's `end`.
+fn record_robot<W: std::io::Write + std::io::Seek>(
+    rec: &mut Recorder<W>,
+    i: usize,
+    x: &mdl_agents::RobotResult,
+    grid: &Value,
+    end: u64,
+) -> Result<()> {
+    let statements = rec.channel(&format!("/robot{i}/statements"), &schema_statement())?;
+    let perceived = rec.channel(&format!("/robot{i}/pose/perceived"), &schema_perceived())?;
+    let fixes = rec.channel(&format!("/robot{i}/fixes"), &schema_fix())?;
+    let true_pose = rec.channel(&format!("/robot{i}/pose/true"), &schema_true_pose())?;
+    let believed = rec.channel(&format!("/robot{i}/pose/believed"), &schema_believed())?;
+    let corrected = rec.channel(&format!("/robot{i}/map/local_corrected"), grid)?;
+    let global = rec.channel(&format!("/robot{i}/map/global"), grid)?;
+    let log = &x.log;
+    anyhow::ensure!(
+        x.true_locations.len() == log.len(),
+        "robot {i} has {} statements but {} true locations",
+        log.len(),
+        x.true_locations.len()
+    );
+    for (k, (m, truth)) in log.statements().iter().zip(&x.true_locations).enumerate() {
+        let time = m.time.0;
+        let at = log_time_ns(time);
+        rec.push(
+            statements,
+            at,
+            json!({
+                "index": k,
+                "time": time,
+                "statement": m,
+                "effective_pose_correction": log.effective_pose_correction(k),
+                "true_location": truth,
+            }),
+        );
+        if let Some(loc) = m.position.location {
+            rec.push(
+                perceived,
+                at,
+                json!({"index": k, "x": loc.x, "y": loc.y, "theta": m.position.rotation}),
+            );
+        }
+    }
+    for (n, f) in log.applied_fixes().iter().enumerate() {
+        let at = log.get(f.point.at).map_or(end, |m| log_time_ns(m.time.0));
+        rec.push(
+            fixes,
+            at,
+            json!({
+                "fix": n,
+                "at": f.point.at,
+                "fixed": f.point.fixed,
+                "delta": f.delta,
+                "total": f.total,
+                "block_start": f.block_start,
+            }),
+        );
+    }
+    for p in &x.path {
+        let at = log_time_ns(p.time);
+        let t = p.true_pose;
+        rec.push(
+            true_pose,
+            at,
+            json!({"time": p.time, "x": t.x, "y": t.y, "heading": t.heading, "config": t.config, "alive": t.alive}),
+        );
+        let b = p.believed;
+        rec.push(
+            believed,
+            at,
+            json!({"time": p.time, "x": b.x, "y": b.y, "heading": b.heading}),
+        );
+    }
+    let v = x.corrected.view();
+    rec.push(
+        corrected,
+        end,
+        grid_message(v.spec, v.occupancy, Some(v.known), end),
+    );
+    let v = x.global.view();
+    rec.push(
+        global,
+        end,
+        grid_message(v.spec, v.occupancy, Some(v.known), end),
+    );
+    Ok(())
 }

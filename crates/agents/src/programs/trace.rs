@@ -216,115 +216,12 @@ impl Trace {
             self.phase = Phase::Done;
             return ProgramStatus::Done;
         }
-        let radius = robot.agent().spec().configs[0].radius;
-        let (front, front_left, left) = (sonar_at(n, 0.0), sonar_at(n, 45.0), sonar_at(n, 90.0));
-        let d = self.p.standoff;
+        let sonars = [sonar_at(n, 0.0), sonar_at(n, 45.0), sonar_at(n, 90.0)];
         match self.phase {
-            Phase::Start => {
-                // Find Registry Point, Remember Origin (Table 5, lines 3–7).
-                self.origin_waypoint = self.registry_point(robot, true).await.map(|(w, _, _)| w);
-                self.start = Some(robot.pose());
-                let turn = self.p.approach_heading_deg.to_radians() - robot.pose().heading;
-                if turn.abs() > 1e-9 {
-                    robot.rotate_by(turn).await;
-                }
-                self.phase = Phase::Approach;
-            }
-            Phase::Approach => {
-                let ranges = robot.sonar().await;
-                match ranges.get(front).copied().flatten() {
-                    Some(r) if r <= d + 0.5 => {
-                        // Turn the object to the left side and start following.
-                        self.begin_following(robot).await;
-                    }
-                    Some(r) => {
-                        if self.step_ahead(robot, (r - d).min(3.0 * self.p.step)).await {
-                            self.begin_following(robot).await;
-                        }
-                    }
-                    None => {
-                        self.step_ahead(robot, 2.0 * self.p.step).await;
-                    }
-                }
-            }
-            Phase::Follow => {
-                let ranges = robot.sonar().await;
-                let seen = self.registry_point(robot, false).await;
-                if let Some((w, range, fixed)) = seen {
-                    let close = self
-                        .origin_range_at_loop_start
-                        .is_some_and(|r0| range <= r0 + self.p.close_waypoint_margin);
-                    if Some(w) == self.origin_waypoint && self.travelled > self.p.min_loop && close
-                    {
-                        if !fixed {
-                            self.fix_now(robot);
-                        }
-                        self.phase = Phase::Return;
-                        return ProgramStatus::Running;
-                    }
-                }
-                let get = |i: usize| ranges.get(i).copied().flatten();
-                let (f, fl, l) = (get(front), get(front_left), get(left));
-                let max_turn = self.p.max_turn_deg.to_radians();
-                if f.is_some_and(|f| f < d + self.p.step) {
-                    // Concave corner: something ahead, turn clockwise away from it.
-                    robot.rotate_by(-max_turn).await;
-                } else if l.is_none_or(|l| l > 3.0 * d) && fl.is_none_or(|fl| fl > 3.0 * d) {
-                    // Convex corner: the object fell away on the left; swing round it.
-                    self.step_ahead(robot, self.p.step).await;
-                    robot.rotate_by(max_turn).await;
-                } else {
-                    // Eq. 42: the edge runs from A (left echo) to B (front-left echo).
-                    let mut turn = 0.0;
-                    if let (Some(l), Some(fl)) = (l, fl) {
-                        let s = std::f64::consts::FRAC_1_SQRT_2;
-                        let a = (0.0, radius + l);
-                        let b = ((radius + fl) * s, (radius + fl) * s);
-                        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-                        if dx > 0.0 {
-                            turn += math::atan2(dy, dx);
-                        }
-                    }
-                    let gap = l.or(fl.map(|fl| fl * std::f64::consts::FRAC_1_SQRT_2));
-                    if let Some(g) = gap {
-                        turn += (self.p.gain_deg * (g - d)).to_radians();
-                    }
-                    let turn = turn.clamp(-max_turn, max_turn);
-                    if turn.abs() > 1f64.to_radians() {
-                        robot.rotate_by(turn).await;
-                    }
-                    self.step_ahead(robot, self.p.step).await;
-                }
-                let start = self.loop_start.expect("set when following begins");
-                let here = robot.pose();
-                if self.travelled > self.p.min_loop
-                    && math::hypot(here.x - start.x, here.y - start.y) < self.p.close_radius
-                {
-                    self.phase = Phase::Return;
-                }
-            }
-            Phase::Return => {
-                // Move To Origin, Find Registry Point, Adjust Correction Factors, Halt (lines 10–13).
-                let start = self.start.expect("start is remembered first");
-                let here = robot.pose();
-                let (dx, dy) = (start.x - here.x, start.y - here.y);
-                let dist = math::hypot(dx, dy);
-                if dist > 0.5 {
-                    let turn = math::atan2(dy, dx) - here.heading;
-                    let turn = (turn + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                        - std::f64::consts::PI;
-                    robot.rotate_by(turn).await;
-                    robot.move_by(dist).await;
-                }
-                if !self
-                    .registry_point(robot, true)
-                    .await
-                    .is_some_and(|(_, _, fixed)| fixed)
-                {
-                    self.geometric_fix(robot, start, front).await;
-                }
-                self.phase = Phase::Done;
-            }
+            Phase::Start => self.start_step(robot).await,
+            Phase::Approach => self.approach_step(robot, sonars[0]).await,
+            Phase::Follow => self.follow_step(robot, sonars).await,
+            Phase::Return => self.return_step(robot, sonars[0]).await,
             Phase::Done => {}
         }
         if self.phase == Phase::Done {
@@ -332,5 +229,119 @@ impl Trace {
         } else {
             ProgramStatus::Running
         }
+    }
+
+    /// Find Registry Point, Remember Origin (Table 5, lines 3–7), then face the approach heading.
+    async fn start_step(&mut self, robot: &Robot) {
+        self.origin_waypoint = self.registry_point(robot, true).await.map(|(w, _, _)| w);
+        self.start = Some(robot.pose());
+        let turn = self.p.approach_heading_deg.to_radians() - robot.pose().heading;
+        if turn.abs() > 1e-9 {
+            robot.rotate_by(turn).await;
+        }
+        self.phase = Phase::Approach;
+    }
+
+    /// Drive towards the object until it is within the standoff, then start following it.
+    async fn approach_step(&mut self, robot: &Robot, front: usize) {
+        let d = self.p.standoff;
+        let ranges = robot.sonar().await;
+        match ranges.get(front).copied().flatten() {
+            Some(r) if r <= d + 0.5 => {
+                // Turn the object to the left side and start following.
+                self.begin_following(robot).await;
+            }
+            Some(r) => {
+                if self.step_ahead(robot, (r - d).min(3.0 * self.p.step)).await {
+                    self.begin_following(robot).await;
+                }
+            }
+            None => {
+                self.step_ahead(robot, 2.0 * self.p.step).await;
+            }
+        }
+    }
+
+    /// One step along the object's contour (Eq. 42), ending the loop back at the origin waypoint or
+    /// near where following began. `sonars` are the front, front-left and left sonars.
+    async fn follow_step(&mut self, robot: &Robot, [front, front_left, left]: [usize; 3]) {
+        let radius = robot.agent().spec().configs[0].radius;
+        let d = self.p.standoff;
+        let ranges = robot.sonar().await;
+        let seen = self.registry_point(robot, false).await;
+        if let Some((w, range, fixed)) = seen {
+            let close = self
+                .origin_range_at_loop_start
+                .is_some_and(|r0| range <= r0 + self.p.close_waypoint_margin);
+            if Some(w) == self.origin_waypoint && self.travelled > self.p.min_loop && close {
+                if !fixed {
+                    self.fix_now(robot);
+                }
+                self.phase = Phase::Return;
+                return;
+            }
+        }
+        let get = |i: usize| ranges.get(i).copied().flatten();
+        let (f, fl, l) = (get(front), get(front_left), get(left));
+        let max_turn = self.p.max_turn_deg.to_radians();
+        if f.is_some_and(|f| f < d + self.p.step) {
+            // Concave corner: something ahead, turn clockwise away from it.
+            robot.rotate_by(-max_turn).await;
+        } else if l.is_none_or(|l| l > 3.0 * d) && fl.is_none_or(|fl| fl > 3.0 * d) {
+            // Convex corner: the object fell away on the left; swing round it.
+            self.step_ahead(robot, self.p.step).await;
+            robot.rotate_by(max_turn).await;
+        } else {
+            // Eq. 42: the edge runs from A (left echo) to B (front-left echo).
+            let mut turn = 0.0;
+            if let (Some(l), Some(fl)) = (l, fl) {
+                let s = std::f64::consts::FRAC_1_SQRT_2;
+                let a = (0.0, radius + l);
+                let b = ((radius + fl) * s, (radius + fl) * s);
+                let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+                if dx > 0.0 {
+                    turn += math::atan2(dy, dx);
+                }
+            }
+            let gap = l.or(fl.map(|fl| fl * std::f64::consts::FRAC_1_SQRT_2));
+            if let Some(g) = gap {
+                turn += (self.p.gain_deg * (g - d)).to_radians();
+            }
+            let turn = turn.clamp(-max_turn, max_turn);
+            if turn.abs() > 1f64.to_radians() {
+                robot.rotate_by(turn).await;
+            }
+            self.step_ahead(robot, self.p.step).await;
+        }
+        let start = self.loop_start.expect("set when following begins");
+        let here = robot.pose();
+        if self.travelled > self.p.min_loop
+            && math::hypot(here.x - start.x, here.y - start.y) < self.p.close_radius
+        {
+            self.phase = Phase::Return;
+        }
+    }
+
+    /// Move To Origin, Find Registry Point, Adjust Correction Factors, Halt (lines 10–13).
+    async fn return_step(&mut self, robot: &Robot, front: usize) {
+        let start = self.start.expect("start is remembered first");
+        let here = robot.pose();
+        let (dx, dy) = (start.x - here.x, start.y - here.y);
+        let dist = math::hypot(dx, dy);
+        if dist > 0.5 {
+            let turn = math::atan2(dy, dx) - here.heading;
+            let turn = (turn + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            robot.rotate_by(turn).await;
+            robot.move_by(dist).await;
+        }
+        if !self
+            .registry_point(robot, true)
+            .await
+            .is_some_and(|(_, _, fixed)| fixed)
+        {
+            self.geometric_fix(robot, start, front).await;
+        }
+        self.phase = Phase::Done;
     }
 }

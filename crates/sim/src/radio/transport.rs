@@ -81,17 +81,7 @@ impl Radio {
             },
         });
 
-        // Candidate recipients in ascending id, so the draws do not depend on the listing order.
-        let mut candidates: Vec<u32> = match to {
-            Destination::Broadcast => positions
-                .iter()
-                .map(|&(id, _, _)| id)
-                .filter(|&id| id != from)
-                .collect(),
-            Destination::Robot(id) => vec![id],
-        };
-        candidates.sort_unstable();
-        candidates.dedup();
+        let candidates = recipients(from, to, positions);
 
         let position_of = |id: u32| {
             positions
@@ -100,12 +90,7 @@ impl Radio {
                 .map(|&(_, x, y)| (x, y))
         };
         let sender_at = position_of(from);
-        let on_air = self.free_at.get(&from).copied().unwrap_or(0).max(now);
-        let off_air = on_air.saturating_add(self.config.airtime_micros(payload.len()));
-        self.free_at.insert(from, off_air);
-        let deliver_at = off_air
-            .saturating_add(crate::clock::micros(self.config.latency))
-            .max(now.saturating_add(1));
+        let deliver_at = self.transmit(now, from, payload.len());
         let config = &self.config;
         let rng = self
             .streams
@@ -169,6 +154,17 @@ impl Radio {
             );
         }
         seq
+    }
+
+    /// Puts `bytes` on `from`'s transmitter at `now` (after whatever it is still sending) and
+    /// returns when the copies arrive: the airtime, then the latency, and never at `now` itself.
+    fn transmit(&mut self, now: u64, from: u32, bytes: usize) -> u64 {
+        let on_air = self.free_at.get(&from).copied().unwrap_or(0).max(now);
+        let off_air = on_air.saturating_add(self.config.airtime_micros(bytes));
+        self.free_at.insert(from, off_air);
+        off_air
+            .saturating_add(crate::clock::micros(self.config.latency))
+            .max(now.saturating_add(1))
     }
 
     /// The messages for `robot` whose delivery instant is `now` or earlier, in order of delivery instant
@@ -250,6 +246,22 @@ impl Radio {
 /// mask. The positions and masks come from a splitmix64 sequence seeded by one draw of the sender's
 /// stream, so the main stream's consumption stays fixed however many bytes are altered. Positions
 /// are chosen by Floyd's algorithm (one draw per position, no rejection).
+/// Who a message to `to` from `from` may reach, in ascending id, so the draws do not depend on the
+/// order `positions` lists the robots in.
+fn recipients(from: u32, to: Destination, positions: &[(u32, f64, f64)]) -> Vec<u32> {
+    let mut candidates: Vec<u32> = match to {
+        Destination::Broadcast => positions
+            .iter()
+            .map(|&(id, _, _)| id)
+            .filter(|&id| id != from)
+            .collect(),
+        Destination::Robot(id) => vec![id],
+    };
+    candidates.sort_unstable();
+    candidates.dedup();
+    candidates
+}
+
 fn corrupt(payload: &mut [u8], count: u32, seed: u64) {
     let n = payload.len() as u64;
     let k = u64::from(count).min(n);

@@ -33,6 +33,7 @@ pub use config::{
 };
 
 use mdl_core::bounds::{Bound, MAX_ANGLE_DEG, MAX_SECONDS, MIN_COMMAND_SECONDS};
+use mdl_core::math;
 use mdl_core::{ConfigId, GridSpec, TruthGrid, WaypointAnswer};
 use serde::{Deserialize, Serialize};
 
@@ -42,7 +43,7 @@ use crate::io::{Command, Message, Reading, RobotId, RobotIo};
 use crate::physics::{Hits, Physics};
 use crate::radio::{Delivery, Destination, Radio, RadioCounters, RadioEvent};
 use crate::rng::{Stream, StreamRng};
-use mdl_core::math;
+use crate::world::Occupancy;
 
 /// A moving disc stops this far short of what it would touch, so the next move can start.
 const SKIN: f64 = 1e-6;
@@ -150,6 +151,93 @@ pub struct Sim {
     substep: u64,
 }
 
+/// The origin and every placed waypoint: each coordinate within its bound, in free space inside
+/// the world (`occupancy` is the world at time 0).
+fn check_waypoints(config: &SimConfig, occupancy: &Occupancy) -> Result<(), SimError> {
+    let (w, h) = (config.world.width, config.world.height);
+    let wp = &config.waypoints;
+    let inside = |p: [f64; 2]| p[0] > 0.0 && p[0] < w && p[1] > 0.0 && p[1] < h;
+    for (name, p) in config
+        .waypoints
+        .origin
+        .iter()
+        .map(|p| ("waypoints.origin".to_string(), *p))
+        .chain(
+            wp.placed
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (format!("waypoints.placed[{i}]"), *p)),
+        )
+    {
+        check(format!("{name}[0]"), p[0], Bound::COORDINATE)?;
+        check(format!("{name}[1]"), p[1], Bound::COORDINATE)?;
+        if !inside(p) || occupancy.is_occupied(p[0], p[1]) {
+            return Err(SimError::Invalid {
+                field: name,
+                value: format!("({}, {})", p[0], p[1]),
+                why: "must lie in free space inside the world".into(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Robot `i`'s definition: its spec, start, rates, command times and own errors.
+fn check_robot(i: usize, r: &RobotDef) -> Result<(), SimError> {
+    r.spec
+        .validate()
+        .map_err(|error| SimError::Spec { robot: i, error })?;
+    check(format!("robots[{i}].start.x"), r.start.x, Bound::COORDINATE)?;
+    check(format!("robots[{i}].start.y"), r.start.y, Bound::COORDINATE)?;
+    check(
+        format!("robots[{i}].start.heading_deg"),
+        r.start.heading_deg,
+        Bound::ANGLE_DEG,
+    )?;
+    check(format!("robots[{i}].speed"), r.speed, Bound::LENGTH)?;
+    check(
+        format!("robots[{i}].turn_rate_deg"),
+        r.turn_rate_deg,
+        Bound::above(0.0, MAX_ANGLE_DEG),
+    )?;
+    for (name, v) in r.times.fields() {
+        check(
+            format!("robots[{i}].times.{name}"),
+            v,
+            Bound::COMMAND_SECONDS,
+        )?;
+    }
+    if let Some(e) = &r.errors {
+        e.validate().map_err(|error| SimError::Errors {
+            field: format!("robots[{i}].errors"),
+            error,
+        })?;
+    }
+    Ok(())
+}
+
+/// Robot `i` at its start: its own error model (or the scenario's) and its random streams.
+fn initial_state(i: usize, r: &RobotDef, config: &SimConfig) -> RobotState {
+    let seed = config.seed;
+    let id = i as u32;
+    RobotState {
+        x: r.start.x,
+        y: r.start.y,
+        heading: r.start.heading_deg.to_radians(),
+        config: ConfigId(0),
+        alive: true,
+        waypoints_left: r.waypoints,
+        errors: r.errors.clone().unwrap_or_else(|| config.errors.clone()),
+        streams: Streams {
+            movement: StreamRng::new(seed, id, Stream::Move),
+            rotation: StreamRng::new(seed, id, Stream::Rotate),
+            sonar: StreamRng::new(seed, id, Stream::Sonar),
+            laser: StreamRng::new(seed, id, Stream::Laser),
+            waypoint: StreamRng::new(seed, id, Stream::Waypoint),
+        },
+    }
+}
+
 /// Errors unless `v` lies in `bound` ([`mdl_core::bounds`]), naming `field`.
 fn check(field: String, v: f64, bound: Bound) -> Result<(), SimError> {
     bound.check(v).map_err(|why| SimError::Invalid {
@@ -199,59 +287,9 @@ impl Sim {
         let (w, h) = (config.world.width, config.world.height);
         // Prepared once: every start and waypoint is tested against it.
         let occupancy = config.world.occupancy_at(0.0);
-        let inside = |p: [f64; 2]| p[0] > 0.0 && p[0] < w && p[1] > 0.0 && p[1] < h;
-        for (name, p) in config
-            .waypoints
-            .origin
-            .iter()
-            .map(|p| ("waypoints.origin".to_string(), *p))
-            .chain(
-                wp.placed
-                    .iter()
-                    .enumerate()
-                    .map(|(i, p)| (format!("waypoints.placed[{i}]"), *p)),
-            )
-        {
-            check(format!("{name}[0]"), p[0], Bound::COORDINATE)?;
-            check(format!("{name}[1]"), p[1], Bound::COORDINATE)?;
-            if !inside(p) || occupancy.is_occupied(p[0], p[1]) {
-                return Err(SimError::Invalid {
-                    field: name,
-                    value: format!("({}, {})", p[0], p[1]),
-                    why: "must lie in free space inside the world".into(),
-                });
-            }
-        }
+        check_waypoints(&config, &occupancy)?;
         for (i, r) in config.robots.iter().enumerate() {
-            r.spec
-                .validate()
-                .map_err(|error| SimError::Spec { robot: i, error })?;
-            check(format!("robots[{i}].start.x"), r.start.x, Bound::COORDINATE)?;
-            check(format!("robots[{i}].start.y"), r.start.y, Bound::COORDINATE)?;
-            check(
-                format!("robots[{i}].start.heading_deg"),
-                r.start.heading_deg,
-                Bound::ANGLE_DEG,
-            )?;
-            check(format!("robots[{i}].speed"), r.speed, Bound::LENGTH)?;
-            check(
-                format!("robots[{i}].turn_rate_deg"),
-                r.turn_rate_deg,
-                Bound::above(0.0, MAX_ANGLE_DEG),
-            )?;
-            for (name, v) in r.times.fields() {
-                check(
-                    format!("robots[{i}].times.{name}"),
-                    v,
-                    Bound::COMMAND_SECONDS,
-                )?;
-            }
-            if let Some(e) = &r.errors {
-                e.validate().map_err(|error| SimError::Errors {
-                    field: format!("robots[{i}].errors"),
-                    error,
-                })?;
-            }
+            check_robot(i, r)?;
         }
         let discs: Vec<(f64, f64, f64)> = config
             .robots
@@ -293,30 +331,11 @@ impl Sim {
                 });
             }
         }
-        let seed = config.seed;
         let robots = config
             .robots
             .iter()
             .enumerate()
-            .map(|(i, r)| {
-                let id = i as u32;
-                RobotState {
-                    x: r.start.x,
-                    y: r.start.y,
-                    heading: r.start.heading_deg.to_radians(),
-                    config: ConfigId(0),
-                    alive: true,
-                    waypoints_left: r.waypoints,
-                    errors: r.errors.clone().unwrap_or_else(|| config.errors.clone()),
-                    streams: Streams {
-                        movement: StreamRng::new(seed, id, Stream::Move),
-                        rotation: StreamRng::new(seed, id, Stream::Rotate),
-                        sonar: StreamRng::new(seed, id, Stream::Sonar),
-                        laser: StreamRng::new(seed, id, Stream::Laser),
-                        waypoint: StreamRng::new(seed, id, Stream::Waypoint),
-                    },
-                }
-            })
+            .map(|(i, r)| initial_state(i, r, &config))
             .collect();
         let reach_radius = config
             .robots
