@@ -31,10 +31,8 @@ fn sim_in(world: WorldSpec, starts: impl IntoIterator<Item = (f64, f64, f64)>) -
 /// `n` paper robots on a grid 40 apart in an open square world sized to hold them.
 fn open_world_with(n: usize) -> Sim {
     let side = (n as f64).sqrt().ceil() as usize;
-    let mut world = WorldSpec::paper_three_objects();
-    world.obstacles.clear();
-    world.width = 40.0 * side as f64 + 20.0;
-    world.height = world.width;
+    let width = 40.0 * side as f64 + 20.0;
+    let world = WorldSpec::new(width, width);
     sim_in(
         world,
         (0..n).map(|i| {

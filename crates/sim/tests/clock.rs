@@ -17,16 +17,6 @@ const SUBSTEP: f64 = 0.1;
 /// Two paper robots touch when their centres are this far apart (radius 5 each).
 const TOUCH: f64 = 10.0;
 
-fn empty_world() -> WorldSpec {
-    WorldSpec {
-        width: 100.0,
-        height: 100.0,
-        wall_thickness: 1.0,
-        obstacles: vec![],
-        terrain: vec![],
-        moving: vec![],
-    }
-}
 
 /// A paper robot (radius 5) at `(x, y)` facing `heading_deg`, driving at `speed`.
 fn paper(x: f64, y: f64, heading_deg: f64, speed: f64) -> RobotDef {
@@ -41,7 +31,7 @@ fn build(robots: Vec<RobotDef>) -> (Sim, TruthAccess) {
     let config = SimConfig {
         errors: ErrorModel::none(),
         substep: SUBSTEP,
-        ..SimConfig::new(empty_world(), robots)
+        ..SimConfig::new(WorldSpec::new(100.0, 100.0), robots)
     };
     assert_eq!(config.robots[0].spec.configs[0].radius, TOUCH / 2.0);
     Sim::new(config).unwrap()

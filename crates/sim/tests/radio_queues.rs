@@ -12,14 +12,7 @@ use mdl_sim::world::WorldSpec;
 /// `robots` robots 20 apart with a radio of `latency_us` microseconds and no airtime to speak of,
 /// so instants count like the old ticks.
 fn sim(robots: usize, latency_us: u32) -> (Sim, mdl_sim::TruthAccess) {
-    let world = WorldSpec {
-        width: 100.0,
-        height: 100.0,
-        wall_thickness: 1.0,
-        obstacles: vec![],
-        terrain: vec![],
-        moving: vec![],
-    };
+    let world = WorldSpec::new(100.0, 100.0);
     let robots = (0..robots)
         .map(|i| {
             RobotDef::new(
