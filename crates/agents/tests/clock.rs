@@ -226,15 +226,11 @@ fn corridor(seed: u64) -> Scenario {
     s
 }
 
-/// Where robot `r` is along x at `t`, bounded from below: between two samples a robot drove
-/// straight or turned, so its x then lies between the samples' (the nearer of the two for the
-/// robot on the right is a lower bound, the farther for the robot on the left an upper bound).
+/// The least and the greatest x robot `r` can have had at `t`: between two samples a robot drove
+/// straight or turned, so its x then lies between the two samples' x.
 fn x_bounds_at(r: &RobotResult, t: f64) -> (f64, f64) {
     let after = r.path.partition_point(|p| p.time < t);
-    let before = r.path[..after.min(r.path.len())]
-        .last()
-        .or(r.path.first())
-        .expect("a path has its start");
+    let before = &r.path[after.saturating_sub(1)];
     let next = r.path.get(after).unwrap_or(before);
     let (a, b) = (before.true_pose.x, next.true_pose.x);
     (a.min(b), a.max(b))
