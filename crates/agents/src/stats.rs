@@ -7,20 +7,16 @@
 /// left out (a mission that recorded no statement has no position error). The standard error is
 /// NaN for fewer than two values, and both are NaN for none.
 pub fn mean_se(values: &[f64]) -> (f64, f64, usize) {
-    let n = values.iter().filter(|x| x.is_finite()).count();
+    let finite: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    let n = finite.len();
     if n == 0 {
         return (f64::NAN, f64::NAN, 0);
     }
-    let mean = values.iter().filter(|x| x.is_finite()).sum::<f64>() / n as f64;
+    let mean = finite.iter().sum::<f64>() / n as f64;
     if n == 1 {
         return (mean, f64::NAN, 1);
     }
-    let var = values
-        .iter()
-        .filter(|x| x.is_finite())
-        .map(|x| (x - mean) * (x - mean))
-        .sum::<f64>()
-        / (n - 1) as f64;
+    let var = finite.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1) as f64;
     (mean, (var / n as f64).sqrt(), n)
 }
 

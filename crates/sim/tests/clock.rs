@@ -17,7 +17,6 @@ const SUBSTEP: f64 = 0.1;
 /// Two paper robots touch when their centres are this far apart (radius 5 each).
 const TOUCH: f64 = 10.0;
 
-
 /// A paper robot (radius 5) at `(x, y)` facing `heading_deg`, driving at `speed`.
 fn paper(x: f64, y: f64, heading_deg: f64, speed: f64) -> RobotDef {
     RobotDef {
