@@ -3,10 +3,11 @@
 
 The design: dependencies point one way,
 
-    mdl-core  <-  mdl-sim  <-  mdl-agents  <-  {mdlsim, mdl-viewer, mdl-py}
+    mdl-core  <-  mdl-sim  <-  mdl-agents  <-  mdl-report  <-  {mdlsim, mdl-viewer, mdl-py}
 
 so mdl-core depends on no workspace crate, mdl-sim only on mdl-core, mdl-agents only on mdl-core
-and mdl-sim, and the three front ends on those three but never on each other. Dev-dependencies are
+and mdl-sim, mdl-report (a sweep's tables, files and figures, which two front ends write alike)
+on those three, and the three front ends on those four but never on each other. Dev-dependencies are
 exempt from that, except that they too may not point up the layers. Besides:
 
 * mdl-core depends on nothing heavier than nalgebra and serde (no physics, no I/O, no threads; it
@@ -36,21 +37,23 @@ LAYERS = {
     "mdl-core": 0,
     "mdl-sim": 1,
     "mdl-agents": 2,
-    **{name: 3 for name in FRONT_ENDS},
+    "mdl-report": 3,
+    **{name: 4 for name in FRONT_ENDS},
 }
 
 RULES = {
     "mdl-core": "mdl-core depends on no workspace crate",
     "mdl-sim": "mdl-sim depends only on mdl-core",
     "mdl-agents": "mdl-agents depends only on mdl-core and mdl-sim",
+    "mdl-report": "mdl-report depends only on mdl-core, mdl-sim and mdl-agents",
     **{
-        name: "the front ends (mdlsim, mdl-viewer, mdl-py) depend only on mdl-core, mdl-sim and "
-        "mdl-agents, never on each other"
+        name: "the front ends (mdlsim, mdl-viewer, mdl-py) depend only on mdl-core, mdl-sim, "
+        "mdl-agents and mdl-report, never on each other"
         for name in FRONT_ENDS
     },
 }
 
-DEV_RULE = "dev-dependencies may not point up the layers (mdl-core <- mdl-sim <- mdl-agents <- front ends)"
+DEV_RULE = "dev-dependencies may not point up the layers (mdl-core <- mdl-sim <- mdl-agents <- mdl-report <- front ends)"
 
 # mdl-core's normal and build dependencies: what it uses today, plus nalgebra.
 ALLOWED_CORE_DEPS = {"serde", "thiserror", "crc32fast", "libm", "nalgebra"}

@@ -4,10 +4,9 @@
 mod export;
 mod output;
 mod paint_example;
-mod plots;
+mod progress;
 mod record;
 mod render;
-mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -280,14 +279,13 @@ fn sweep_command(
         };
         let seeds = seeds.or(g.seeds).unwrap_or(30);
         prepare_dir("--out", &out)?;
-        let (bar, tick) = sweep::progress_bar(!quiet);
+        let (bar, tick) = progress::progress_bar(!quiet);
         let rows = mdl_agents::run_grid(&g, &base, seeds, threads, &tick, &overrides);
         bar.finish_and_clear();
         let rows = rows?;
-        let tables = sweep::grid_report(&g, &rows, seeds);
         // Files first: they are what a sweep is for, and they must not be lost because
         // nobody reads the tables (`mdlsim sweep | head`).
-        sweep::write_grid_outputs(&out, &g, &rows, &tables)?;
+        let tables = mdl_report::write_grid(&out, &g, &rows, seeds)?;
         outln!("{tables}")?;
         outln!(
             "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",
@@ -299,13 +297,11 @@ fn sweep_command(
     }
     let seeds = seeds.unwrap_or(30);
     prepare_dir("--out", &out)?;
-    let (bar, tick) = sweep::progress_bar(!quiet);
+    let (bar, tick) = progress::progress_bar(!quiet);
     let rows = mdl_agents::run_sweep(seeds, threads, &tick, &overrides);
     bar.finish_and_clear();
     let rows = rows?;
-    let tables = sweep::report(&rows, seeds);
-    sweep::write_outputs(&out, &rows, &tables)?;
-    plots::write_plots(&out, &rows, seeds)?;
+    let tables = mdl_report::write_sweep(&out, &rows, seeds)?;
     outln!("{tables}")?;
     outln!(
         "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",

@@ -1,42 +1,14 @@
-//! `mdlsim sweep`: the tables printed beside the dissertation's (Tables 9–13), the per-grid-point
-//! summary, the CSV and JSON of every run, and the progress bar. The missions themselves are run
-//! by the sweep engine of `mdl-agents`.
+//! The tables of a sweep: the dissertation's experiments beside its Tables 9–13 ([`report`]) and
+//! the per-point summary of a grid ([`grid_report`]).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::Path;
 
-use anyhow::{Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use mdl_agents::stats::mean_ci;
-use mdl_agents::sweep::{value_text, GridFile, GridRow, Progress, RunRow, Score, MOVEMENT_LEVELS};
+use mdl_agents::sweep::{value_text, GridFile, GridRow, RunRow, MOVEMENT_LEVELS};
 
 /// The dissertation's numbers, transcribed (Tables 9–13).
 const PAPER_TABLES: &str = include_str!("../data/paper-tables.csv");
-
-/// A progress bar over the sweep's missions (hidden when `show` is false) and the callback that
-/// advances it; the engine reports the total with every finished mission.
-pub fn progress_bar(show: bool) -> (ProgressBar, impl Fn(Progress) + Sync) {
-    let bar = if show {
-        ProgressBar::new(0)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} missions, {elapsed} elapsed, ~{eta} left",
-        )
-        .expect("a valid template"),
-    );
-    let tick = {
-        let bar = bar.clone();
-        move |p: Progress| {
-            bar.set_length(p.total as u64);
-            bar.inc(1);
-        }
-    };
-    (bar, tick)
-}
 
 /// The dissertation's value for a table cell, if it has one.
 pub(crate) fn paper_value(
@@ -226,45 +198,6 @@ pub(crate) fn nearer_than(rows: &[RunRow], reference: &str, tdt: &str) -> Vec<(f
         .collect()
 }
 
-/// The score columns of a `runs.json` row (serde_json sorts an object's keys).
-fn score_json(score: &Score) -> Result<serde_json::Map<String, serde_json::Value>> {
-    match serde_json::to_value(score)? {
-        serde_json::Value::Object(map) => Ok(map),
-        _ => unreachable!("a struct serialises to an object"),
-    }
-}
-
-/// Writes `runs.csv` and `runs.json` (every run) and `tables.txt` into `dir`.
-pub fn write_outputs(dir: &Path, rows: &[RunRow], tables: &str) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let mut csv = format!(
-        "experiment,shape,robots,pos_rot_error,movement_error,seed,tdt,{}\n",
-        Score::COLUMNS.join(",")
-    );
-    for r in rows {
-        let _ = writeln!(
-            csv,
-            "{},{},{},{},{},{},{},{}",
-            r.experiment,
-            r.shape,
-            r.robots,
-            r.pos_rot_error,
-            r.movement_error,
-            r.seed,
-            r.tdt,
-            r.score.csv_fields().join(",")
-        );
-    }
-    let write = |name: &str, text: &str| {
-        let path = dir.join(name);
-        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))
-    };
-    write("runs.csv", &csv)?;
-    write("runs.json", &serde_json::to_string_pretty(rows)?)?;
-    write("tables.txt", tables)?;
-    Ok(())
-}
-
 /// Mean coverage gain (absolute and %) and mean corrected position error, ± 95 % CI, per grid
 /// point and TDT.
 pub fn grid_report(grid: &GridFile, rows: &[GridRow], seeds: u64) -> String {
@@ -324,64 +257,10 @@ pub fn grid_report(grid: &GridFile, rows: &[GridRow], seeds: u64) -> String {
     out
 }
 
-fn csv_field(s: String) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s
-    }
-}
-
-/// Writes `runs.csv` and `runs.json` (every run, one column per axis key) and `tables.txt`.
-pub fn write_grid_outputs(
-    dir: &Path,
-    grid: &GridFile,
-    rows: &[GridRow],
-    tables: &str,
-) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let mut csv = String::from("point,");
-    for a in &grid.axis {
-        csv.push_str(&csv_field(a.key.clone()));
-        csv.push(',');
-    }
-    csv.push_str("seed,tdt,");
-    csv.push_str(&Score::COLUMNS.join(","));
-    csv.push('\n');
-    let mut json = Vec::new();
-    for r in rows {
-        let _ = write!(csv, "{},", r.point);
-        let mut obj = serde_json::Map::new();
-        obj.insert("point".into(), r.point.into());
-        for (a, v) in grid.axis.iter().zip(&r.values) {
-            let _ = write!(csv, "{},", csv_field(value_text(v)));
-            obj.insert(a.key.clone(), serde_json::to_value(v)?);
-        }
-        let _ = writeln!(
-            csv,
-            "{},{},{}",
-            r.seed,
-            r.tdt,
-            r.score.csv_fields().join(",")
-        );
-        obj.insert("seed".into(), r.seed.into());
-        obj.insert("tdt".into(), r.tdt.clone().into());
-        obj.extend(score_json(&r.score)?);
-        json.push(serde_json::Value::Object(obj));
-    }
-    let write = |name: &str, text: &str| {
-        let path = dir.join(name);
-        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))
-    };
-    write("runs.csv", &csv)?;
-    write("runs.json", &serde_json::to_string_pretty(&json)?)?;
-    write("tables.txt", tables)?;
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mdl_agents::sweep::Score;
 
     /// A full-set experiment-two row at movement error 0.150 with a corrected position error.
     fn row(seed: u64, tdt: &'static str, pos_err_corrected: f64) -> RunRow {

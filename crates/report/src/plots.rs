@@ -18,7 +18,7 @@ use mdl_agents::sweep::{RunRow, MOVEMENT_LEVELS};
 
 use mdl_agents::stats::mean_ci;
 
-use crate::sweep::{cell_rows, nearer_than, paper_value};
+use crate::tables::{cell_rows, nearer_than, paper_value};
 
 /// Colours of our series; the dissertation's series use the same colour with the blue channel one
 /// lower, so they can be found in the SVG text and dashed.
