@@ -4,9 +4,12 @@
 //! Every paper mission is run once with the linear TDT and re-corrected with the stepped and the
 //! distance-scaled stepped TDTs (the same raw record, as §4.6 intends). Jobs are numbered before
 //! any thread starts and results are stored by job number, so the rows are the same for any thread
-//! count. Printing, files and progress bars belong to the front ends: they pass a progress
-//! callback and get typed errors.
+//! count. A sweep can also be run a range of jobs at a time ([`run_sweep_jobs`], [`run_grid_jobs`]),
+//! on other processes or machines: the rows of consecutive ranges, concatenated, are the rows of
+//! the whole sweep, and they round-trip through serde (JSON included) bit for bit. Printing, files
+//! and progress bars belong to the front ends: they pass a progress callback and get typed errors.
 
+use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -40,6 +43,21 @@ pub enum SweepError {
     /// A grid file that does not parse or is inconsistent; `why` names the line or the key.
     #[error("grid file {file}: {why}")]
     GridFile { file: String, why: String },
+    /// A front end's [`MissionHook`] failed on a job's mission.
+    #[error("job {job} (cell {cell}, seed {seed}): {why}")]
+    Hook {
+        job: usize,
+        cell: usize,
+        seed: u64,
+        why: String,
+    },
+    /// A range of jobs that is empty, reversed or reaches past the sweep's last job.
+    #[error("jobs {start}..{end}: the sweep has jobs 0..{total}; a range must lie inside it and hold at least one")]
+    JobRange {
+        start: usize,
+        end: usize,
+        total: usize,
+    },
 }
 
 /// How far a sweep is: called once per finished mission, from the worker threads.
@@ -52,6 +70,44 @@ pub struct Progress {
 
 /// A progress callback that ignores every report.
 pub fn no_progress(_: Progress) {}
+
+/// One job of a sweep: its number, its cell (grid point) and its seed. Job `index` is cell
+/// `index / seeds` at seed `index % seeds`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Job {
+    pub index: usize,
+    pub cell: usize,
+    pub seed: u64,
+}
+
+impl Job {
+    fn of(index: usize, seeds: u64) -> Job {
+        Job {
+            index,
+            cell: index / seeds as usize,
+            seed: (index % seeds as usize) as u64,
+        }
+    }
+
+    fn failed(self, why: String) -> SweepError {
+        SweepError::Hook {
+            job: self.index,
+            cell: self.cell,
+            seed: self.seed,
+            why,
+        }
+    }
+}
+
+/// Called from the worker threads with every mission of a sweep as it ran, before any
+/// re-correction: where a front end keeps what the rows leave out (its maps, say). An error fails
+/// the job.
+pub type MissionHook<'a> = &'a (dyn Fn(Job, &MissionResult) -> Result<(), String> + Sync);
+
+/// A [`MissionHook`] that keeps nothing.
+pub fn keep_nothing(_: Job, _: &MissionResult) -> Result<(), String> {
+    Ok(())
+}
 
 /// Movement error levels of both experiments.
 pub const MOVEMENT_LEVELS: [f64; 5] = [0.150, 0.175, 0.200, 0.225, 0.250];
@@ -95,7 +151,7 @@ impl Cell {
 }
 
 /// How one mission scored under one TDT: the columns every sweep row ends with.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Score {
     /// What ended the mission (`completed`, `time_limit`, …).
     pub end: EndReason,
@@ -160,15 +216,15 @@ impl Score {
 }
 
 /// One paper-sweep mission under one TDT.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRow {
     pub experiment: u8,
-    pub shape: &'static str,
+    pub shape: String,
     pub robots: usize,
     pub pos_rot_error: f64,
     pub movement_error: f64,
     pub seed: u64,
-    pub tdt: &'static str,
+    pub tdt: String,
     #[serde(flatten)]
     pub score: Score,
 }
@@ -232,16 +288,51 @@ fn rows_of(cell: &Cell, seed: u64, mut result: MissionResult) -> Result<Vec<RunR
         }
         rows.push(RunRow {
             experiment: cell.experiment,
-            shape: cell.shape_name(),
+            shape: cell.shape_name().to_string(),
             robots: cell.robots,
             pos_rot_error: cell.pos_rot,
             movement_error: cell.movement,
             seed,
-            tdt: name,
+            tdt: name.to_string(),
             score: Score::of(&result),
         });
     }
     Ok(rows)
+}
+
+/// The jobs of the dissertation's sweep over seeds `0..seeds`: one per cell and seed, job
+/// `k` being cell `k / seeds` at seed `k % seeds`.
+fn paper_jobs(seeds: u64) -> Vec<(Cell, u64)> {
+    cells()
+        .into_iter()
+        .flat_map(|c| (0..seeds).map(move |s| (c, s)))
+        .collect()
+}
+
+/// How many jobs (missions) the dissertation's sweep over `seeds` seeds has; each gives one row
+/// per TDT (linear, stepped, scaled-stepped).
+pub fn sweep_job_count(seeds: u64) -> usize {
+    cells().len() * seeds as usize
+}
+
+/// Checks that `jobs` is a non-empty range inside `0..total`.
+fn check_range(jobs: &Range<usize>, total: usize) -> Result<(), SweepError> {
+    if jobs.start < jobs.end && jobs.end <= total {
+        Ok(())
+    } else {
+        Err(SweepError::JobRange {
+            start: jobs.start,
+            end: jobs.end,
+            total,
+        })
+    }
+}
+
+/// Checks `overrides` (`--set`) on the first mission of the dissertation's sweep, so that a bad
+/// key fails before any mission runs.
+pub fn check_overrides(overrides: &[Override]) -> Result<(), SweepError> {
+    apply(&cells()[0].scenario(0), overrides)?;
+    Ok(())
 }
 
 /// Runs every cell for seeds `0..seeds` on `threads` threads (0 counts as 1).
@@ -254,16 +345,40 @@ pub fn run_sweep(
     progress: &(dyn Fn(Progress) + Sync),
     overrides: &[Override],
 ) -> Result<Vec<RunRow>, SweepError> {
-    let jobs: Vec<(Cell, u64)> = cells()
-        .into_iter()
-        .flat_map(|c| (0..seeds).map(move |s| (c, s)))
-        .collect();
-    if let Some(&(cell, seed)) = jobs.first() {
-        apply(&cell.scenario(seed), overrides)?;
+    if seeds == 0 {
+        return Ok(Vec::new());
     }
-    let per_job = run_jobs(&jobs, threads, progress, |&(cell, seed)| {
+    run_sweep_jobs(
+        seeds,
+        0..sweep_job_count(seeds),
+        threads,
+        progress,
+        overrides,
+        &keep_nothing,
+    )
+}
+
+/// Runs the jobs `jobs` of the dissertation's sweep over `seeds` seeds (see [`sweep_job_count`])
+/// and returns their rows, in job order: the same rows [`run_sweep`] gives for those jobs. `keep`
+/// sees every mission before its rows are scored.
+pub fn run_sweep_jobs(
+    seeds: u64,
+    jobs: Range<usize>,
+    threads: usize,
+    progress: &(dyn Fn(Progress) + Sync),
+    overrides: &[Override],
+    keep: MissionHook<'_>,
+) -> Result<Vec<RunRow>, SweepError> {
+    let all = paper_jobs(seeds);
+    check_range(&jobs, all.len())?;
+    check_overrides(overrides)?;
+    let numbered: Vec<(usize, (Cell, u64))> = jobs.clone().zip(all[jobs].iter().copied()).collect();
+    let per_job = run_jobs(&numbered, threads, progress, |&(index, (cell, seed))| {
         let s = apply(&cell.scenario(seed), overrides)?;
-        rows_of(&cell, seed, run(&s)?)
+        let result = run(&s)?;
+        let job = Job::of(index, seeds);
+        keep(job, &result).map_err(|why| job.failed(why))?;
+        rows_of(&cell, seed, result)
     })?;
     Ok(per_job.into_iter().flatten().collect())
 }
@@ -422,7 +537,7 @@ pub fn value_text(v: &toml::Value) -> String {
 }
 
 /// One mission of a grid under one TDT.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GridRow {
     pub point: usize,
     /// The value of each axis, in the grid file's order.
@@ -443,14 +558,65 @@ pub fn run_grid(
     progress: &(dyn Fn(Progress) + Sync),
     set: &[Override],
 ) -> Result<Vec<GridRow>, SweepError> {
-    let points = grid.points();
-    let mut scenarios = Vec::new();
-    for (k, p) in points.iter().enumerate() {
-        let mut o = set.to_vec();
-        o.extend(grid.overrides(p)?);
-        let s = apply(base, &o).map_err(|source| SweepError::GridPoint { point: k, source })?;
-        scenarios.push(s);
+    if seeds == 0 {
+        return Ok(Vec::new());
     }
+    let jobs = grid.job_count(seeds);
+    run_grid_jobs(
+        grid,
+        base,
+        seeds,
+        0..jobs,
+        threads,
+        progress,
+        set,
+        &keep_nothing,
+    )
+}
+
+impl GridFile {
+    /// The scenario of every grid point, in point order: `base` with `set` applied, then the
+    /// point's own values. Fails on the first point whose overrides are refused.
+    pub fn scenarios(
+        &self,
+        base: &Scenario,
+        set: &[Override],
+    ) -> Result<Vec<Scenario>, SweepError> {
+        let mut scenarios = Vec::new();
+        for (k, p) in self.points().iter().enumerate() {
+            let mut o = set.to_vec();
+            o.extend(self.overrides(p)?);
+            let s = apply(base, &o).map_err(|source| SweepError::GridPoint { point: k, source })?;
+            scenarios.push(s);
+        }
+        Ok(scenarios)
+    }
+
+    /// How many jobs (missions) the grid has over `seeds` seeds: job `k` is point `k / seeds` at
+    /// seed `k % seeds`; each gives one row per TDT.
+    pub fn job_count(&self, seeds: u64) -> usize {
+        self.points().len() * seeds as usize
+    }
+}
+
+/// Runs the jobs `jobs` of a grid over `seeds` seeds (see [`GridFile::job_count`]) and returns
+/// their rows in job order: the same rows [`run_grid`] gives for those jobs. Every point is
+/// checked, not only those the range touches, so every range of a bad grid fails alike. `keep`
+/// sees every mission before its rows are scored.
+#[allow(clippy::too_many_arguments)] // the grid, the range, how to run it and what to keep
+pub fn run_grid_jobs(
+    grid: &GridFile,
+    base: &Scenario,
+    seeds: u64,
+    jobs: Range<usize>,
+    threads: usize,
+    progress: &(dyn Fn(Progress) + Sync),
+    set: &[Override],
+    keep: MissionHook<'_>,
+) -> Result<Vec<GridRow>, SweepError> {
+    let points = grid.points();
+    check_range(&jobs, points.len() * seeds as usize)?;
+    let scenarios = grid.scenarios(base, set)?;
     let tdts: Vec<Option<(String, TdtKind)>> = if grid.tdts.is_empty() {
         vec![None]
     } else {
@@ -459,42 +625,37 @@ pub fn run_grid(
             .map(|t| Ok(Some((t.clone(), TdtKind::from_name(t)?))))
             .collect::<Result<_, TdtError>>()?
     };
-    let jobs: Vec<(usize, u64)> = (0..points.len())
-        .flat_map(|k| (0..seeds).map(move |s| (k, s)))
-        .collect();
-    let per_job = run_jobs(
-        &jobs,
-        threads,
-        progress,
-        |&(k, seed)| -> Result<_, SweepError> {
-            let mut s = scenarios[k].clone();
-            s.seed = seed;
-            let mut result = run(&s)?;
-            let values: Vec<toml::Value> = grid
-                .axis
-                .iter()
-                .zip(&points[k])
-                .map(|(a, &i)| a.values[i].clone())
-                .collect();
-            let mut rows = Vec::new();
-            for t in &tdts {
-                let name = match t {
-                    Some((name, kind)) => {
-                        result.recorrect(kind)?;
-                        name.clone()
-                    }
-                    None => s.tdt.clone(),
-                };
-                rows.push(GridRow {
-                    point: k,
-                    values: values.clone(),
-                    seed,
-                    tdt: name,
-                    score: Score::of(&result),
-                });
-            }
-            Ok(rows)
-        },
-    )?;
+    let jobs: Vec<Job> = jobs.map(|j| Job::of(j, seeds)).collect();
+    let per_job = run_jobs(&jobs, threads, progress, |&job| -> Result<_, SweepError> {
+        let (k, seed) = (job.cell, job.seed);
+        let mut s = scenarios[k].clone();
+        s.seed = seed;
+        let mut result = run(&s)?;
+        keep(job, &result).map_err(|why| job.failed(why))?;
+        let values: Vec<toml::Value> = grid
+            .axis
+            .iter()
+            .zip(&points[k])
+            .map(|(a, &i)| a.values[i].clone())
+            .collect();
+        let mut rows = Vec::new();
+        for t in &tdts {
+            let name = match t {
+                Some((name, kind)) => {
+                    result.recorrect(kind)?;
+                    name.clone()
+                }
+                None => s.tdt.clone(),
+            };
+            rows.push(GridRow {
+                point: k,
+                values: values.clone(),
+                seed,
+                tdt: name,
+                score: Score::of(&result),
+            });
+        }
+        Ok(rows)
+    })?;
     Ok(per_job.into_iter().flatten().collect())
 }

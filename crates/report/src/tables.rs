@@ -266,12 +266,12 @@ mod tests {
     fn row(seed: u64, tdt: &'static str, pos_err_corrected: f64) -> RunRow {
         RunRow {
             experiment: 2,
-            shape: "three-objects",
+            shape: "three-objects".into(),
             robots: 2,
             pos_rot_error: 2.0,
             movement_error: 0.15,
             seed,
-            tdt,
+            tdt: tdt.into(),
             score: Score {
                 end: mdl_agents::EndReason::Completed,
                 duration: 1.0,
