@@ -484,17 +484,17 @@ fn export_command(
         export::MapKind::Local => (
             x.corrected.view(),
             render::map_picture(x.corrected.view()),
-            export::trinary_cells(x.corrected.view()),
+            mdl_report::ros_map::trinary_cells(x.corrected.view()),
         ),
         export::MapKind::LocalRaw => (
             x.raw.view(),
             render::map_picture(x.raw.view()),
-            export::trinary_cells(x.raw.view()),
+            mdl_report::ros_map::trinary_cells(x.raw.view()),
         ),
         export::MapKind::Global => (
             x.global.view(),
             render::map_picture(x.global.view()),
-            export::trinary_cells(x.global.view()),
+            mdl_report::ros_map::trinary_cells(x.global.view()),
         ),
         export::MapKind::Coverage => (
             x.global.view(),

@@ -1,5 +1,6 @@
 //! What a finished sweep becomes: the tables printed beside the dissertation's, the result files
-//! (`runs.csv`, `runs.json`, `tables.txt`) and the SVG figures.
+//! (`runs.csv`, `runs.json`, `tables.txt`), the SVG figures, and missions' maps as ROS map_server
+//! maps ([`ros_map`]).
 //!
 //! It owns the formats of those files, so that every front end that runs a sweep — the `mdlsim`
 //! CLI, the Python module's local and Ray backends — writes them byte for byte alike from the same
@@ -8,6 +9,7 @@
 
 mod files;
 mod plots;
+pub mod ros_map;
 mod tables;
 
 use std::path::Path;
