@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the Python module `mdlsim` into a fresh virtual environment and runs its pytest suite.
-# Everything a fresh machine needs is done here: the venv, maturin/numpy/pytest from PyPI, the
-# module (maturin develop), the CLI binary the sweep-equality test compares against.
+# Everything a fresh machine needs is done here: the venv, maturin/numpy/pytest/Ray from PyPI,
+# the module (maturin develop), the CLI binary the sweep-equality tests compare against. The Ray
+# tests start their own local Ray instance on loopback.
 #
 #   CARGO_TARGET_DIR  where cargo builds (default: target/ in the clone); the venv goes beside it
 #   PYTHON            the interpreter to build the venv from (default: python3)
@@ -18,11 +19,13 @@ venv="${MDLSIM_VENV:-$target/python-venv}"
 MATURIN="maturin==1.16.0"
 NUMPY="numpy==2.2.6"
 PYTEST="pytest==8.3.5"
+# The Ray backend of mdlsim.sweep is tested against a local cluster (crates/py/tests/test_ray.py).
+RAY="ray==2.61.0"
 
 started=$SECONDS
 rm -rf "$venv"
 "$python" -m venv "$venv"
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "$MATURIN" "$NUMPY" "$PYTEST"
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "$MATURIN" "$NUMPY" "$PYTEST" "$RAY"
 
 # The dev profile optimises dependencies at opt-level 3 and the workspace at 1: fast enough for
 # the statistical tests, and it shares the artefacts of `cargo test`.

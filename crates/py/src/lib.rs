@@ -6,12 +6,14 @@
 //! binding over `mdl-agents` and `mdl-core` and must never be a dependency of them; bad input from
 //! Python becomes `mdlsim.InputError` (a `ValueError`), never a panic.
 
+mod sweep;
+
 use std::error::Error as StdError;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use mdl_agents::overrides::{self, Override, OverrideError};
-use mdl_agents::sweep::{no_progress, value_text, GridFile, GridRow, RunRow, Score, SweepError};
+use mdl_agents::sweep::{value_text, Score};
 use mdl_agents::{MissionResult, RobotResult, Scenario};
 use mdl_core::log::MdlLog;
 use mdl_core::metrics::{coverage_gain_pct, position_error, MapMetrics};
@@ -631,106 +633,6 @@ fn toml_text(value: &Bound<'_, PyAny>) -> PyResult<String> {
     }
 }
 
-fn sweep_error(e: SweepError) -> PyErr {
-    match &e {
-        SweepError::Override(OverrideError::Invalid { arg, why, .. }) => {
-            input_error(format!("set: cannot apply `{arg}`: {why}"))
-        }
-        SweepError::GridPoint {
-            point,
-            source: OverrideError::Invalid { arg, why, .. },
-        } => input_error(format!("grid point {point}: cannot apply `{arg}`: {why}")),
-        _ => input_error(chain(&e)),
-    }
-}
-
-fn run_row<'py>(py: Python<'py>, r: &RunRow) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("experiment", r.experiment)?;
-    d.set_item("shape", r.shape)?;
-    d.set_item("robots", r.robots)?;
-    d.set_item("pos_rot_error", r.pos_rot_error)?;
-    d.set_item("movement_error", r.movement_error)?;
-    d.set_item("seed", r.seed)?;
-    d.set_item("tdt", r.tdt)?;
-    set_score(&d, &r.score)?;
-    Ok(d)
-}
-
-/// The score columns of a sweep row, as `runs.json` has them.
-fn set_score(d: &Bound<'_, PyDict>, s: &Score) -> PyResult<()> {
-    d.set_item("end", s.end.name())?;
-    d.set_item("duration", s.duration)?;
-    d.set_item("cov_raw", s.cov_raw)?;
-    d.set_item("cov_corrected", s.cov_corrected)?;
-    d.set_item("gain_abs", s.gain_abs)?;
-    d.set_item("gain_pct", s.gain_pct)?;
-    d.set_item("pos_err_raw", s.pos_err_raw)?;
-    d.set_item("pos_err_corrected", s.pos_err_corrected)?;
-    Ok(())
-}
-
-fn grid_row<'py>(py: Python<'py>, grid: &GridFile, r: &GridRow) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("point", r.point)?;
-    for (a, v) in grid.axis.iter().zip(&r.values) {
-        d.set_item(&a.key, from_toml(py, v)?)?;
-    }
-    d.set_item("seed", r.seed)?;
-    d.set_item("tdt", &r.tdt)?;
-    set_score(&d, &r.score)?;
-    Ok(d)
-}
-
-/// Runs a sweep with the GIL released and returns one dict per mission and TDT, the rows of
-/// `mdlsim sweep`'s runs.json. `grid_text` None runs the paper's experiments.
-#[pyfunction]
-#[pyo3(signature = (grid_text, grid_name, grid_dir, seeds, threads, set))]
-fn sweep<'py>(
-    py: Python<'py>,
-    grid_text: Option<&str>,
-    grid_name: &str,
-    grid_dir: Option<PathBuf>,
-    seeds: Option<u64>,
-    threads: usize,
-    set: Vec<(String, Bound<'py, PyAny>)>,
-) -> PyResult<Bound<'py, PyList>> {
-    if seeds == Some(0) {
-        return Err(input_error("seeds = 0: must be at least 1"));
-    }
-    if threads == 0 {
-        return Err(input_error("threads = 0: must be at least 1"));
-    }
-    let overrides = set
-        .iter()
-        .map(|(k, v)| override_of(k, v))
-        .collect::<PyResult<Vec<_>>>()?;
-    let rows = PyList::empty(py);
-    match grid_text {
-        None => {
-            let seeds = seeds.unwrap_or(30);
-            let result =
-                py.detach(|| mdl_agents::run_sweep(seeds, threads, &no_progress, &overrides));
-            for r in result.map_err(sweep_error)? {
-                rows.append(run_row(py, &r)?)?;
-            }
-        }
-        Some(text) => {
-            let grid = GridFile::parse(text, grid_name).map_err(sweep_error)?;
-            let base = load_scenario(&grid.base, grid_dir.as_deref())
-                .map_err(|e| input_error(format!("grid {grid_name}: base: {e}")))?;
-            let seeds = seeds.or(grid.seeds).unwrap_or(30);
-            let result = py.detach(|| {
-                mdl_agents::run_grid(&grid, &base, seeds, threads, &no_progress, &overrides)
-            });
-            for r in result.map_err(sweep_error)? {
-                rows.append(grid_row(py, &grid, &r)?)?;
-            }
-        }
-    }
-    Ok(rows)
-}
-
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", m.py().get_type::<InputError>())?;
@@ -740,6 +642,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(presets, m)?)?;
     m.add_function(wrap_pyfunction!(tdt_names, m)?)?;
     m.add_function(wrap_pyfunction!(toml_text, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_jobs, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_finish, m)?)?;
     Ok(())
 }

@@ -45,8 +45,9 @@ from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Tuple, Union
 
 import numpy as np
 
-from . import _native
+from . import _native, _sweep
 from ._native import InputError
+from ._sweep import SweepInterrupted, SweepTaskError, TaskRetryWarning
 
 __all__ = [
     "COVERAGE_AGREE",
@@ -61,6 +62,9 @@ __all__ = [
     "RobotResult",
     "Scenario",
     "Statement",
+    "SweepInterrupted",
+    "SweepTaskError",
+    "TaskRetryWarning",
     "preset",
     "presets",
     "sweep",
@@ -464,6 +468,14 @@ def sweep(
     seeds: Optional[int] = None,
     threads: Optional[int] = None,
     set: Optional[Mapping[str, Any]] = None,
+    backend: str = "local",
+    out: Union[None, str, "os.PathLike[str]"] = None,
+    progress: Optional[bool] = None,
+    address: Optional[str] = None,
+    task_seeds: Optional[int] = None,
+    cpus_per_task: int = 1,
+    retries: int = 3,
+    maps: bool = False,
 ) -> List[Dict[str, Any]]:
     """Runs a sweep and returns one dict per mission and TDT: the rows of ``mdlsim sweep``.
 
@@ -474,20 +486,58 @@ def sweep(
     "errors.movement_error", "values": [0.15, 0.25]}]}``. A relative ``base`` path is tried as
     given, then beside the grid file.
 
-    ``seeds`` runs seeds 0..N (default: the grid's ``seeds``, else 30); ``threads`` defaults to
-    every core and does not change the numbers; ``set`` overrides scenario keys in every mission
-    (like ``--set``). The GIL is released while the missions run.
+    ``seeds`` runs seeds 0..N (default: the grid's ``seeds``, else 30); ``set`` overrides
+    scenario keys in every mission (like ``--set``). ``out``, if given, receives the CLI's files:
+    ``runs.csv``, ``runs.json``, ``tables.txt`` and, for the dissertation's sweep, the figures —
+    byte for byte those of ``mdlsim sweep --out`` for the same sweep. ``maps=True`` also writes
+    every mission's maps (the truth; each robot's corrected and raw local map, global map and
+    coverage map, as ROS map_server PGM + YAML, as the mission ran, before any re-correction)
+    under ``out/maps/jobs-<start>-<end>/`` (one directory a task) ``/point-<p>-seed-<s>/``
+    (``cell-`` for the dissertation's sweep); they are never sent to the driver. ``progress``
+    draws a bar on stderr (default: when stderr is a terminal).
+
+    ``backend="local"`` runs the missions on ``threads`` threads (default: every core; the count
+    does not change the numbers) with the GIL released. ``backend="ray"`` runs them as tasks on a
+    Ray cluster — ``address`` as :func:`ray.init` takes it (``"auto"``, ``"ray://host:10001"``;
+    None with Ray not yet initialised starts a local instance for this sweep) — each task one
+    cell (grid point) × up to ``task_seeds`` seeds (default: whole cells, cut smaller when there
+    are fewer than two tasks per CPU) on ``cpus_per_task`` CPUs. A failed task is run again up to
+    ``retries`` times, each failure reported as a :class:`TaskRetryWarning`; the rows and files
+    are identical to the local backend's whatever the number of workers and the order tasks
+    finish in. See docs/cluster.md.
     """
     text, name, directory = _grid_source(grid)
-    if threads is None:
-        threads = os.cpu_count() or 1
-    for arg, value in (("seeds", seeds), ("threads", threads)):
+    for arg, value, least in (
+        ("seeds", seeds, 1),
+        ("threads", threads, 1),
+        ("task_seeds", task_seeds, 1),
+        ("cpus_per_task", cpus_per_task, 1),
+        ("retries", retries, 0),
+    ):
         if value is not None and (
-            isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0
+            isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least
         ):
-            raise InputError(f"{arg} = {value!r}: must be an integer >= 1")
-    overrides = list((set or {}).items())
-    return list(_native.sweep(text, name, directory, seeds, int(threads), overrides))
+            raise InputError(f"{arg} = {value!r}: must be an integer >= {least}")
+    if backend not in ("local", "ray"):
+        raise InputError(f"backend = {backend!r}: must be 'local' or 'ray'")
+    if backend == "local" and (address is not None or task_seeds is not None):
+        raise InputError("address and task_seeds are for backend='ray'")
+    spec = _sweep.SweepSpec(
+        text, name, directory, None if seeds is None else int(seeds), tuple((set or {}).items())
+    )
+    rows, _ = _sweep.run(
+        spec,
+        backend=backend,
+        threads=None if threads is None else int(threads),
+        out=None if out is None else Path(os.fspath(out)),
+        progress=progress,
+        address=address,
+        task_seeds=None if task_seeds is None else int(task_seeds),
+        cpus_per_task=int(cpus_per_task),
+        retries=int(retries),
+        maps=bool(maps),
+    )
+    return list(rows)
 
 
 def sweep_frame(

@@ -5,7 +5,7 @@ top) and dtypes. Here every band is (height, width) uint8 in storage order, row 
 """
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -62,11 +62,32 @@ class MissionResult:
 def presets() -> List[str]: ...
 def tdt_names() -> List[str]: ...
 def toml_text(value: Dict[str, Any]) -> str: ...
-def sweep(
+def sweep_plan(
     grid_text: Optional[str],
     grid_name: str,
     grid_dir: Optional[str],
     seeds: Optional[int],
-    threads: int,
     set: Sequence[Tuple[str, Any]],
-) -> List[Dict[str, Any]]: ...
+) -> Tuple[int, int, int]: ...
+def sweep_jobs(
+    grid_text: Optional[str],
+    grid_name: str,
+    grid_dir: Optional[str],
+    seeds: Optional[int],
+    set: Sequence[Tuple[str, Any]],
+    start: int,
+    end: int,
+    threads: int,
+    progress: Optional[Callable[[int, int], None]] = None,
+    maps: Optional[str] = None,
+) -> str: ...
+def sweep_finish(
+    grid_text: Optional[str],
+    grid_name: str,
+    grid_dir: Optional[str],
+    seeds: Optional[int],
+    set: Sequence[Tuple[str, Any]],
+    chunks: Sequence[Tuple[int, int, str]],
+    out: Optional[str],
+    partial: bool = False,
+) -> Tuple[List[Dict[str, Any]], Optional[str]]: ...
