@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the Python module `mdlsim` into a fresh virtual environment and runs its pytest suite.
-# Everything a fresh machine needs is done here: the venv, maturin/numpy/pytest/Ray from PyPI,
+# Everything a fresh machine needs is done here: the venv, maturin/numpy/pytest/Ray/pandas from PyPI,
 # the module (maturin develop), the CLI binary the sweep-equality tests compare against. The Ray
 # tests start their own local Ray instance on loopback.
 #
@@ -21,11 +21,13 @@ NUMPY="numpy==2.2.6"
 PYTEST="pytest==8.3.5"
 # The Ray backend of mdlsim.sweep is tested against a local cluster (crates/py/tests/test_ray.py).
 RAY="ray==2.61.0"
+# mdlsim.sweep_frame's optional dependency, tested rather than skipped.
+PANDAS="pandas==2.2.3"
 
 started=$SECONDS
 rm -rf "$venv"
 "$python" -m venv "$venv"
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "$MATURIN" "$NUMPY" "$PYTEST" "$RAY"
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "$MATURIN" "$NUMPY" "$PYTEST" "$RAY" "$PANDAS"
 
 # The dev profile optimises dependencies at opt-level 3 and the workspace at 1: fast enough for
 # the statistical tests, and it shares the artefacts of `cargo test`.

@@ -83,7 +83,12 @@ def test_set_overrides_apply_to_every_mission():
     assert plain != slower
 
 
-def test_sweep_frame_when_pandas_is_installed():
-    pd = pytest.importorskip("pandas")
+def test_sweep_frame_is_a_pandas_frame_of_the_rows():
+    import pandas as pd  # installed by scripts/test-python.sh: this is never skipped
+
     frame = mdlsim.sweep_frame({"base": "exp1-potato", "seeds": 2})
+    rows = mdlsim.sweep({"base": "exp1-potato", "seeds": 2})
     assert isinstance(frame, pd.DataFrame) and len(frame) == 2
+    assert list(frame.columns) == list(rows[0])
+    assert frame["seed"].tolist() == [0, 1]
+    assert frame["cov_corrected"].tolist() == [r["cov_corrected"] for r in rows]
