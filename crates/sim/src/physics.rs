@@ -3,7 +3,8 @@
 //!
 //! Nothing here is simulated dynamically. Robots are moved kinematically by the simulator (a shape
 //! cast tells how far a disc can go before it touches something), so the scene is a set of
-//! colliders without bodies and a BVH broad phase kept current with `set_aabb` after each change.
+//! colliders without bodies and a BVH broad phase kept current with `set_aabb` after each change
+//! and refitted once per simulated second ([`Physics::maintain`]).
 //! Obstacles are closed polylines (their outline), which handles concave shapes exactly; walls are
 //! boxes filling the wall band. Everything runs in f64 (`rapier2d-f64`) with Rapier's
 //! `enhanced-determinism`, so the same calls give the same answers on every machine.
@@ -112,6 +113,24 @@ impl Physics {
             physics.refresh(h);
         }
         physics
+    }
+
+    /// Brings the broad phase's tree up to date after a round of `set_aabb` calls: drains its list
+    /// of changed leaves (which `set_aabb` alone only grows) and refits and re-optimises the
+    /// tree, so that parent boxes shrink back around leaves that moved away and casts stay as
+    /// cheap late in a mission as early. The pair events an update reports are not used (nothing
+    /// here is simulated dynamically). Queries answer the same either way: a tree's shape
+    /// changes which nodes a query visits, never what it finds.
+    pub(crate) fn maintain(&mut self) {
+        let mut events = Vec::new();
+        self.broad_phase.update(
+            &self.params,
+            &self.colliders,
+            &self.bodies,
+            &[],
+            &[],
+            &mut events,
+        );
     }
 
     fn refresh(&mut self, h: ColliderHandle) {
@@ -382,5 +401,44 @@ mod tests {
         assert!(!p.disc_touches(20.0, 57.0, 3.0, Hits::Scenery, None));
         p.disable_robot(1);
         assert!(!p.disc_touches(20.0, 57.0, 3.0, Hits::Everything, None));
+    }
+
+    /// A fan of rays from robot 0's centre, each the distance to the first thing it meets.
+    fn fan(p: &Physics) -> Vec<Option<f64>> {
+        (0..360)
+            .map(|k| {
+                let a = (k as f64).to_radians();
+                let (s, c) = math::sin_cos(a);
+                p.cast_ray((20.0, 20.0), (c, s), 200.0, Hits::Everything, Some(0))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn maintaining_the_tree_changes_no_answer() {
+        // Robot 1 wanders, the tree maintained now and then; every ray then answers as in a
+        // scene built with robot 1 where it ended.
+        let mut p = scene();
+        for step in 0..200 {
+            let t = step as f64 * 0.37;
+            let (s, c) = math::sin_cos(t);
+            p.set_robot_position(1, 70.0 + 15.0 * c, 75.0 + 15.0 * s);
+            if step % 7 == 0 {
+                p.maintain();
+            }
+        }
+        let (s, c) = math::sin_cos(199.0 * 0.37);
+        let end = (70.0 + 15.0 * c, 75.0 + 15.0 * s);
+        p.maintain();
+        let fresh = {
+            let mut f = scene();
+            f.set_robot_position(1, end.0, end.1);
+            f
+        };
+        let (got, want) = (fan(&p), fan(&fresh));
+        assert_eq!(got, want);
+        // Robot 1 is in some ray's way: the fan is not only walls and the obstacle.
+        let at_start = fan(&scene());
+        assert_ne!(got, at_start);
     }
 }

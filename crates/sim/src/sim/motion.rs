@@ -4,7 +4,7 @@
 //! which commands complete (the `Motion` record sits with the robot state it is part of).
 
 use super::{Activity, Motion, Sim, Work, SKIN};
-use crate::clock::seconds;
+use crate::clock::{seconds, MICROS_PER_SECOND};
 use crate::errors::moved_distance;
 use crate::io::Reading;
 use mdl_core::math;
@@ -128,6 +128,12 @@ impl Sim {
     /// Sets the clock to `t` and everything that moves to where it is then: the moving obstacles,
     /// every resolved move, then every sub-stepped move in robot order.
     fn set_time(&mut self, t: u64) {
+        // The broad phase is refitted once per simulated second, when the clock enters a new
+        // one: often enough that its boxes stay tight as robots roam, rarely enough to cost
+        // nothing beside the casts it saves (see `Physics::maintain`).
+        if t / MICROS_PER_SECOND != self.now / MICROS_PER_SECOND {
+            self.physics.maintain();
+        }
         self.now = t;
         let secs = seconds(t);
         for (k, m) in self.config.world.moving.iter().enumerate() {
