@@ -209,19 +209,58 @@ pub fn mean_obstacle_distance(
     map: MapView<'_>,
     truth: &TruthGrid,
 ) -> Result<Option<f64>, MetricError> {
+    mean_obstacle_distance_to(map, &TruthDistances::new(truth))
+}
+
+/// The truth's distance transform, computed the first time a map needs it and shared by every map
+/// scored against the same truth: a mission scores three maps a robot, and a transform costs
+/// O(cells) each time, the bulk of scoring a large world.
+#[derive(Debug)]
+pub struct TruthDistances<'a> {
+    truth: &'a TruthGrid,
+    /// Squared distance, cells², from every cell to the nearest truly occupied cell.
+    d2: std::sync::OnceLock<Vec<u64>>,
+}
+
+impl<'a> TruthDistances<'a> {
+    pub fn new(truth: &'a TruthGrid) -> Self {
+        TruthDistances {
+            truth,
+            d2: std::sync::OnceLock::new(),
+        }
+    }
+
+    pub fn truth(&self) -> &'a TruthGrid {
+        self.truth
+    }
+
+    fn squared(&self) -> &[u64] {
+        self.d2.get_or_init(|| {
+            let truth = self.truth;
+            let sites: Vec<bool> = truth.occupied.iter().map(|&t| truth_occupied(t)).collect();
+            squared_edt(
+                &sites,
+                truth.spec.width as usize,
+                truth.spec.height as usize,
+            )
+        })
+    }
+}
+
+/// [`mean_obstacle_distance`] with the truth's distance transform shared across maps.
+pub fn mean_obstacle_distance_to(
+    map: MapView<'_>,
+    distances: &TruthDistances<'_>,
+) -> Result<Option<f64>, MetricError> {
+    let truth = distances.truth;
     check(&map, truth)?;
     let mapped = cell_states(&map, truth).filter(|s| s.1).count();
     if mapped == 0 || !truth.occupied.iter().any(|&t| truth_occupied(t)) {
         return Ok(None);
     }
-    let sites: Vec<bool> = truth.occupied.iter().map(|&t| truth_occupied(t)).collect();
-    let d2 = squared_edt(
-        &sites,
-        truth.spec.width as usize,
-        truth.spec.height as usize,
-    );
+    let d2 = distances.squared();
     let total: f64 = cell_states(&map, truth)
-        .zip(&d2)
+        .zip(d2)
         .filter(|(s, _)| s.1)
         .map(|(_, &d)| (d as f64).sqrt())
         .sum();
@@ -276,13 +315,23 @@ pub struct MapMetrics {
 
 impl MapMetrics {
     pub fn compute(map: MapView<'_>, truth: &TruthGrid) -> Result<Self, MetricError> {
+        Self::compute_with(map, &TruthDistances::new(truth))
+    }
+
+    /// [`MapMetrics::compute`] against `distances.truth()`, sharing its distance transform with
+    /// every other map scored with the same `distances`: the same numbers, one transform.
+    pub fn compute_with(
+        map: MapView<'_>,
+        distances: &TruthDistances<'_>,
+    ) -> Result<Self, MetricError> {
+        let truth = distances.truth;
         check(&map, truth)?;
         Ok(MapMetrics {
             paper_coverage: paper_coverage(map, truth)?,
             known_cells: map.known.iter().filter(|&&k| k != 0).count(),
             known_accuracy: known_accuracy(map, truth)?,
             occupied_iou: occupied_iou(map, truth)?,
-            mean_obstacle_distance: mean_obstacle_distance(map, truth)?,
+            mean_obstacle_distance: mean_obstacle_distance_to(map, distances)?,
         })
     }
 }
@@ -543,6 +592,33 @@ mod tests {
             mean_obstacle_distance(map.view(), &free_truth).unwrap(),
             None
         );
+    }
+
+    #[test]
+    fn shared_distances_score_every_map_as_alone_and_refuse_another_grid() {
+        let truth = truth_of(5, &["#....", "..#..", "....."]);
+        let distances = TruthDistances::new(&truth);
+        // The second map needs the transform the first one computed; the third needs none.
+        for rows in [
+            ["#..#.", "?????", "....#"],
+            ["?.#??", "#...#", "??..."],
+            [".....", "?????", "....."],
+        ] {
+            let map = map_of(5, &rows);
+            let alone = MapMetrics::compute(map.view(), &truth).unwrap();
+            assert_eq!(
+                MapMetrics::compute_with(map.view(), &distances).unwrap(),
+                alone
+            );
+        }
+        assert_eq!(
+            mean_obstacle_distance_to(map_of(5, &["#....", ".....", "....#"]).view(), &distances)
+                .unwrap(),
+            // (0,0) on an obstacle; (4,2) is √(4 + 1) cells from (2,1); resolution 0.5.
+            Some((0.0 + 5f64.sqrt()) / 2.0 * 0.5)
+        );
+        let other = map_of(4, &["....", "....", "...."]);
+        assert!(MapMetrics::compute_with(other.view(), &distances).is_err());
     }
 
     #[test]

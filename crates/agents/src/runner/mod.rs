@@ -23,10 +23,10 @@ pub use result::{
     free_known_fraction, EndReason, FaultKind, FaultReport, MissionResult, PathSample, RobotResult,
 };
 
-use mdl_core::metrics::{position_error, MapMetrics};
+use mdl_core::metrics::{position_error, MapMetrics, TruthDistances};
 use mdl_core::paint::PaintMode;
 use mdl_core::tdt::TdtKind;
-use mdl_core::{GridSpec, LocalMap, TruthGrid};
+use mdl_core::{GridSpec, LocalMap};
 use mdl_sim::{Sim, TruePose};
 
 use crate::agent::{MappingAgent, Pose};
@@ -76,6 +76,8 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
     let truth = sim
         .truth_grid(grid, &truth_access)
         .map_err(ScenarioError::Sim)?;
+    // One distance transform of the truth scores every robot's three maps.
+    let distances = TruthDistances::new(&truth);
     let robots = robots
         .into_iter()
         .map(Robot::into_agent)
@@ -83,9 +85,10 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         .enumerate()
         .map(|(i, (agent, record))| {
             let true_pose = sim.true_pose(id(i), &truth_access);
-            robot_result(agent, record, true_pose, &truth)
+            robot_result(agent, record, true_pose, &distances)
         })
         .collect();
+    drop(distances); // its borrow of the truth ends before the truth moves into the result
     Ok(MissionResult {
         end,
         duration,
@@ -130,7 +133,7 @@ fn robot_result(
     a: MappingAgent,
     record: RobotRecord,
     true_pose: TruePose,
-    truth: &TruthGrid,
+    distances: &TruthDistances<'_>,
 ) -> RobotResult {
     let RobotRecord {
         finished,
@@ -140,7 +143,7 @@ fn robot_result(
         after_commands,
         ..
     } = record;
-    let score = |m: &LocalMap| MapMetrics::compute(m.view(), truth).expect("same grid");
+    let score = |m: &LocalMap| MapMetrics::compute_with(m.view(), distances).expect("same grid");
     // Every command goes through the agent, which counts it, and through the traced handle;
     // if not, statements would be paired with the wrong true poses.
     assert_eq!(after_commands.len() as u64, a.counters().commands + 1);
@@ -157,7 +160,8 @@ fn robot_result(
         position_error_corrected: error(PaintMode::Corrected),
         global: a.global_map().clone(),
         last_best: a.last_best_map().clone(),
-        metrics_global: MapMetrics::compute(a.global_map().view(), truth).expect("same grid"),
+        metrics_global: MapMetrics::compute_with(a.global_map().view(), distances)
+            .expect("same grid"),
         metrics_raw: score(a.raw_map()),
         metrics_corrected: score(a.corrected_map()),
         counters: a.counters(),

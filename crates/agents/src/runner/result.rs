@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use mdl_core::log::MdlLog;
-use mdl_core::metrics::{coverage_gain_abs, position_error, MapMetrics};
+use mdl_core::metrics::{coverage_gain_abs, position_error, MapMetrics, TruthDistances};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::{Tdt, TdtKind};
 use mdl_core::{GlobalMap, LocalMap, RobotSpec, TruthGrid};
@@ -189,6 +189,7 @@ impl MissionResult {
             ));
         }
         let mut fresh = Vec::with_capacity(self.robots.len());
+        let distances = TruthDistances::new(&self.truth);
         for (i, r) in self.robots.iter().enumerate() {
             let painter = Painter::new(&r.spec).map_err(|e| {
                 invalid(
@@ -238,7 +239,7 @@ impl MissionResult {
                 .map_err(|e| invalid("truth.spec".into(), format!("{grid:?}"), e.to_string()))?;
             corrected.label_table = r.corrected.label_table.clone();
             painter.paint_log(&log, PaintMode::Corrected, &mut corrected);
-            let metrics = MapMetrics::compute(corrected.view(), &self.truth)
+            let metrics = MapMetrics::compute_with(corrected.view(), &distances)
                 .map_err(|e| invalid("truth".into(), format!("{grid:?}"), e.to_string()))?;
             let position_error = position_error(&log, &r.true_locations, PaintMode::Corrected)
                 .map_err(|e| {
