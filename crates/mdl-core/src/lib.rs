@@ -11,6 +11,7 @@
 //! agents, the CLI, the viewer (also in wasm32) and the Python module all build on it.
 
 pub mod bounds;
+pub mod distance;
 pub mod fusion;
 pub mod grid;
 pub mod log;
