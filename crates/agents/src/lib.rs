@@ -23,7 +23,7 @@ pub mod tunnel;
 pub use agent::{MappingAgent, Pose};
 pub use overrides::{Override, OverrideError};
 pub use presets::{preset, preset_names, PRESETS};
-pub use runner::{run, EndReason, MissionResult, PathSample, RobotResult};
+pub use runner::{run, run_until, EndReason, MissionResult, PathSample, RobotResult};
 pub use scenario::{Scenario, ScenarioError};
 pub use sweep::{
     run_grid, run_grid_jobs, run_sweep, run_sweep_jobs, sweep_job_count, GridFile, GridRow, Job,

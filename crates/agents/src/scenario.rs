@@ -44,6 +44,9 @@ pub enum ScenarioError {
     /// [`Scenario::load`] found neither a preset nor a file of that name.
     #[error("`{name}` is neither a preset ({presets}) nor a scenario file")]
     NotFound { name: String, presets: String },
+    /// [`crate::runner::run_until`] was told to stop before the mission ended.
+    #[error("the mission was stopped at {at} s of simulated time, before its end")]
+    Stopped { at: f64 },
 }
 
 /// A ring robot described by its few numbers (the dissertation's robot by default).

@@ -204,6 +204,43 @@ fn load_scenario(name: &str, dir: Option<&Path>) -> PyResult<Scenario> {
     })
 }
 
+/// Runs `scenario` on a thread of its own while this one, without the GIL, looks every 20 ms
+/// for a signal Python wants handled (Ctrl-C): the handler's exception (KeyboardInterrupt) stops
+/// the mission at its next instant and is returned as the `Err`. `Ok` holds how the run ended.
+fn run_interruptibly(
+    py: Python<'_>,
+    scenario: &Scenario,
+) -> PyResult<Result<MissionResult, mdl_agents::ScenarioError>> {
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let mut signal = None;
+    let result = py.detach(|| {
+        std::thread::scope(|scope| {
+            let mission = scope.spawn(|| {
+                mdl_agents::run_until(scenario, &|| {
+                    stop.load(std::sync::atomic::Ordering::Relaxed)
+                })
+            });
+            while !mission.is_finished() {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+                if signal.is_none() {
+                    if let Err(e) = Python::attach(|py| py.check_signals()) {
+                        signal = Some(e);
+                        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+                    }
+                }
+            }
+            mission.join()
+        })
+    });
+    if let Some(e) = signal {
+        return Err(e);
+    }
+    match result {
+        Ok(r) => Ok(r),
+        Err(panic) => std::panic::resume_unwind(panic),
+    }
+}
+
 /// A mission's setting: everything `run()` needs, as the scenario file format describes it.
 #[pyclass(name = "Scenario", module = "mdlsim._native")]
 #[derive(Clone)]
@@ -300,11 +337,11 @@ impl PyScenario {
         self.clone()
     }
 
-    /// Runs the mission to its end with the GIL released.
+    /// Runs the mission to its end with the GIL released. Ctrl-C (any pending signal handler
+    /// that raises) stops it within a few hundredths of a second and raises, leaving the
+    /// process as it was.
     fn run(&self, py: Python<'_>) -> PyResult<PyMission> {
-        let scenario = self.inner.clone();
-        let result = py
-            .detach(move || mdl_agents::run(&scenario))
+        let result = run_interruptibly(py, &self.inner)?
             .map_err(|e| input_error(format!("scenario {}: {}", self.inner.name, chain(&e))))?;
         PyMission::new(py, &self.inner.name, result)
     }
@@ -636,6 +673,7 @@ fn toml_text(value: &Bound<'_, PyAny>) -> PyResult<String> {
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", m.py().get_type::<InputError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<PyScenario>()?;
     m.add_class::<PyMission>()?;
     m.add_class::<PyRobot>()?;

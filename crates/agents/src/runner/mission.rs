@@ -123,26 +123,40 @@ impl<'a> Mission<'a> {
     /// The event loop: at each instant the faults due, then the programs whose commands
     /// completed, then the exchange when it is due; then the clock runs on to the next instant at
     /// which something happens.
-    pub(super) fn run_to_end(&mut self) -> EndReason {
+    /// Runs the mission to its end, or until `stop` says so (asked once per instant the clock
+    /// stops at): `None` then.
+    pub(super) fn run_to_end(&mut self, stop: &dyn Fn() -> bool) -> Option<EndReason> {
         loop {
+            if stop() {
+                return None;
+            }
+            if let Some(end) = self.step() {
+                return Some(end);
+            }
+        }
+    }
+
+    /// What happens at one instant, then the clock's move to the next; the end, if it came.
+    fn step(&mut self) -> Option<EndReason> {
+        {
             let now = self.sim.now();
             let time = self.sim.time();
             self.apply_faults(now, time);
             if self.records.iter().all(|r| r.dead) {
-                return EndReason::AllRobotsDead;
+                return Some(EndReason::AllRobotsDead);
             }
             self.resume_programs(time);
             if now >= self.next_exchange {
                 self.exchange(now);
                 if self.coverage_reached() {
-                    return EndReason::CoverageReached;
+                    return Some(EndReason::CoverageReached);
                 }
             }
             if self.records.iter().all(|r| r.dead || r.finished) {
-                return EndReason::Completed;
+                return Some(EndReason::Completed);
             }
             if now >= self.limit {
-                return EndReason::TimeLimit;
+                return Some(EndReason::TimeLimit);
             }
             let fault_at = self
                 .schedule
@@ -151,6 +165,7 @@ impl<'a> Mission<'a> {
             self.sim
                 .advance(self.limit.min(self.next_exchange).min(fault_at));
         }
+        None
     }
 
     /// Notes robot `i`'s true and believed pose, when either changed since its last sample.

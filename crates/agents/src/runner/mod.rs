@@ -51,6 +51,17 @@ async fn drive(program: &mut dyn Program, robot: &Robot) {
 
 /// Runs a scenario to its end.
 pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
+    run_until(scenario, &|| false)
+}
+
+/// Runs a scenario to its end unless `stop` returns true first, which it is asked once per
+/// instant the mission clock stops at (a front end's Ctrl-C: it reads a flag another thread
+/// sets); then [`ScenarioError::Stopped`]. Whether and when `stop` says so is the only thing that
+/// can differ from [`run`]: a mission that is not stopped is [`run`]'s, bit for bit.
+pub fn run_until(
+    scenario: &Scenario,
+    stop: &dyn Fn() -> bool,
+) -> Result<MissionResult, ScenarioError> {
     scenario.validate()?;
     let tdt = scenario.tdt_kind()?;
     let grid = scenario.grid()?;
@@ -65,10 +76,13 @@ pub fn run(scenario: &Scenario) -> Result<MissionResult, ScenarioError> {
         .map(|(p, r)| Some(Box::pin(drive(p.as_mut(), r)) as Task<'_>))
         .collect();
     let mut mission = Mission::start(scenario, grid, sim, &truth_access, &robots, tasks)?;
-    let end = mission.run_to_end();
+    let end = mission.run_to_end(stop);
     let (mut sim, records, faults) = mission.stop();
     // Stopping moves no clock: this is the instant the mission ended at.
     let duration = sim.time();
+    let Some(end) = end else {
+        return Err(ScenarioError::Stopped { at: duration });
+    };
     drop(programs);
     if exchange_period(scenario).is_some() {
         closing_round(&mut sim, &truth_access, &robots, &records);

@@ -71,6 +71,9 @@ __all__ = [
     "sweep_frame",
 ]
 
+#: The version of mdlsim (the Rust crates' and the package's).
+__version__: str = _native.__version__
+
 #: The TDT engines a log can be (re-)corrected with.
 TDT_NAMES: Tuple[str, ...] = tuple(_native.tdt_names())
 #: Band b1 (and truth) value of a cell believed free.
@@ -112,6 +115,11 @@ class Scenario:
     __slots__ = ("_native",)
 
     def __init__(self, native: "_native.Scenario") -> None:
+        if not isinstance(native, _native.Scenario):
+            raise TypeError(
+                f"Scenario({native!r}): build a scenario with mdlsim.preset(name), "
+                "Scenario.from_toml(text) or Scenario.from_file(path)"
+            )
         self._native = native
 
     @classmethod
@@ -162,7 +170,18 @@ class Scenario:
         return self._native.to_toml()
 
     def copy(self) -> "Scenario":
+        """An independent copy: setting a key or the seed of one leaves the other as it was."""
         return Scenario(self._native.copy())
+
+    def __copy__(self) -> "Scenario":
+        return self.copy()
+
+    def __deepcopy__(self, memo: Dict[int, Any]) -> "Scenario":
+        return self.copy()
+
+    def __reduce__(self) -> Tuple[Any, Tuple[str]]:
+        # Pickled as its scenario file: the format is the scenario's whole state.
+        return (Scenario.from_toml, (self.to_toml(),))
 
     def run(self) -> "Result":
         """Runs the mission to its end (the GIL is released meanwhile)."""

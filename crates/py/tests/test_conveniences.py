@@ -1,0 +1,98 @@
+"""What Python users expect of a scenario: a version, a constructor that refuses the wrong
+argument, copies that do not share state, pickling (so process pools work), and Ctrl-C that
+stops a run promptly and leaves the process usable."""
+
+import copy
+import importlib.metadata
+import pickle
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+
+import pytest
+
+import mdlsim
+
+
+def test_version_is_the_package_s():
+    assert mdlsim.__version__ == importlib.metadata.version("mdlsim")
+    assert mdlsim.__version__.count(".") == 2
+
+
+def test_the_constructor_refuses_anything_but_a_native_scenario():
+    with pytest.raises(TypeError, match=r"Scenario\('x'\): build a scenario with mdlsim.preset"):
+        mdlsim.Scenario("x")
+
+
+@pytest.mark.parametrize("copier", [copy.copy, copy.deepcopy, mdlsim.Scenario.copy])
+def test_copies_do_not_share_state(copier):
+    sc = mdlsim.preset("exp1-potato")
+    sc.seed = 3
+    c = copier(sc)
+    assert c == sc and c is not sc
+    c.seed = 9
+    c.set("errors.movement_error", 0.1)
+    assert sc.seed == 3
+    assert "movement_error = 0.1\n" not in sc.to_toml()
+    assert c != sc
+
+
+def test_a_pickled_scenario_is_the_same_scenario():
+    sc = mdlsim.preset("exp2-2robots-full")
+    sc.seed = 4
+    sc.set("radio.loss", 0.125)
+    back = pickle.loads(pickle.dumps(sc))
+    assert back == sc and back.seed == 4
+    assert back.run().metrics == sc.run().metrics
+
+
+def _coverage(sc: mdlsim.Scenario) -> float:
+    return sc.run().robots[0].metrics["corrected"]["paper_coverage"]
+
+
+def test_scenarios_run_in_a_process_pool():
+    scenarios = []
+    for seed in range(3):
+        sc = mdlsim.preset("exp1-potato")
+        sc.seed = seed
+        scenarios.append(sc)
+    # Spawned workers import mdlsim afresh: the scenarios cross as pickles.
+    with ProcessPoolExecutor(max_workers=2, mp_context=get_context("spawn")) as pool:
+        pooled = list(pool.map(_coverage, scenarios))
+    assert pooled == [_coverage(sc) for sc in scenarios]
+
+
+def test_ctrl_c_stops_a_run_at_once_and_the_process_goes_on(tmp_path):
+    script = tmp_path / "interrupt.py"
+    script.write_text(textwrap.dedent("""
+        import sys, time, mdlsim
+        sc = mdlsim.Scenario.from_file(sys.argv[1])
+        print("running", flush=True)
+        try:
+            sc.run()
+            print("finished", flush=True)
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+        # The process is usable: a short mission runs to its end.
+        print("then", mdlsim.preset("exp1-potato").run().end, flush=True)
+    """))
+    # The stress scenario runs for many seconds on the test build.
+    scenario = __import__("pathlib").Path(__file__).resolve().parents[3] / "scenarios" / "stress-8robots-1000.toml"
+    child = subprocess.Popen([sys.executable, str(script), str(scenario)], stdout=subprocess.PIPE,
+                             text=True)
+    assert child.stdout.readline().strip() == "running"
+    time.sleep(1.0)
+    sent = time.monotonic()
+    child.send_signal(signal.SIGINT)
+    line = child.stdout.readline().strip()
+    answered = time.monotonic() - sent
+    rest, _ = child.communicate(timeout=120)
+    assert line == "interrupted", line
+    # Checked every 20 ms; the bound leaves room for a loaded machine.
+    assert answered < 2.0, answered
+    assert rest.strip() == "then completed"
+    assert child.returncode == 0
