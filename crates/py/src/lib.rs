@@ -602,10 +602,39 @@ struct PyMission {
     /// per-robot metrics, as JSON.
     #[pyo3(get)]
     summary_json: String,
+    /// The scenario's name and the whole result, kept for pickling (`to_json`): the arrays
+    /// above are handed to numpy and cannot be turned back into a result.
+    name: String,
+    source: Arc<MissionResult>,
+}
+
+#[pymethods]
+impl PyMission {
+    /// The whole result as JSON (every float to the same bits): what a pickle holds.
+    fn to_json(&self, py: Python<'_>) -> PyResult<String> {
+        let source = Arc::clone(&self.source);
+        py.detach(move || serde_json::to_string(&*source))
+            .map_err(|e| input_error(format!("result: cannot write it as JSON: {e}")))
+    }
+
+    /// The name of the scenario the mission ran.
+    #[getter]
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    /// A result back from [`PyMission::to_json`].
+    #[staticmethod]
+    fn from_json(py: Python<'_>, name: &str, text: &str) -> PyResult<Self> {
+        let r: MissionResult = serde_json::from_str(text)
+            .map_err(|e| input_error(format!("result of {name}: not a result's JSON: {e}")))?;
+        PyMission::new(py, name, r)
+    }
 }
 
 impl PyMission {
     fn new(py: Python<'_>, name: &str, r: MissionResult) -> PyResult<Self> {
+        let source = Arc::new(r.clone());
         let score = Score::of(&r);
         let summary = serde_json::json!({
             "scenario": name,
@@ -641,6 +670,8 @@ impl PyMission {
                 spec.origin_y,
             ),
             summary_json: json(&summary)?,
+            name: name.to_string(),
+            source,
         })
     }
 }

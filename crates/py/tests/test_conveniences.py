@@ -96,3 +96,23 @@ def test_ctrl_c_stops_a_run_at_once_and_the_process_goes_on(tmp_path):
     assert answered < 2.0, answered
     assert rest.strip() == "then completed"
     assert child.returncode == 0
+
+
+def test_a_pickled_result_holds_everything_of_the_result(team):
+    back = pickle.loads(pickle.dumps(team))
+    assert back.metrics == team.metrics
+    assert (back.end, back.duration, back.grid) == (team.end, team.duration, team.grid)
+    assert (back.truth == team.truth).all()
+    for a, b in zip(team.robots, back.robots):
+        for corrected in (False, True):
+            assert (a.local_map(corrected) == b.local_map(corrected)).all()
+            assert (a.known(corrected) == b.known(corrected)).all()
+        assert (a.global_map().filled(7) == b.global_map().filled(7)).all()
+        assert a.log.tobytes() == b.log.tobytes()
+        assert a.fixes() == b.fixes()
+        # The raw record came along: re-correcting it gives the same maps.
+        for x, y in zip(a.repaint("stepped"), b.repaint("stepped")):
+            assert (x == y).all()
+    # A robot's result pickles with its mission.
+    robot = pickle.loads(pickle.dumps(team.robots[1]))
+    assert robot.index == 1 and robot.metrics == team.robots[1].metrics

@@ -278,13 +278,18 @@ def _log_array(columns: Dict[str, Any]) -> np.ndarray:
 class RobotResult:
     """One robot's share of a mission: its local maps, global map, log and metrics."""
 
-    __slots__ = ("_native", "_summary", "_log", "index")
+    __slots__ = ("_native", "_summary", "_log", "index", "_mission")
 
-    def __init__(self, native: "_native.RobotResult", index: int) -> None:
+    def __init__(self, native: "_native.RobotResult", index: int, mission: "Result") -> None:
         self._native = native
+        self._mission = mission
         self._summary: Dict[str, Any] = json.loads(native.summary_json)
         self._log: Optional[np.ndarray] = None
         self.index = index
+
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, int]]:
+        # A robot's result holds its mission's truth and grid: it pickles with its mission.
+        return (_robot_of, (self._mission, self.index))
 
     def local_map(self, corrected: bool = True) -> np.ndarray:
         """Band b1 of the local map, uint8 (H, W), row 0 at the top: 0 free .. 255 occupied.
@@ -401,15 +406,26 @@ class RobotResult:
         return f"RobotResult(index={self.index}, statements={self._summary['statements']})"
 
 
+def _result_from_json(name: str, text: str) -> "Result":
+    """A :class:`Result` from its pickle (``Result.__reduce__``)."""
+    return Result(_native.MissionResult.from_json(name, text))
+
+
+def _robot_of(result: "Result", index: int) -> "RobotResult":
+    """A :class:`RobotResult` from its pickle: its mission's, and its number."""
+    return result.robots[index]
+
+
 class Result:
-    """What a mission gave: the truth, every robot's maps and log, and the metrics."""
+    """What a mission gave: the truth, every robot's maps and log, and the metrics. Pickles
+    (and so crosses to process pools) with everything in it."""
 
     __slots__ = ("_native", "robots", "metrics", "grid")
 
     def __init__(self, native: "_native.MissionResult") -> None:
         self._native = native
         self.robots: List[RobotResult] = [
-            RobotResult(r, i) for i, r in enumerate(native.robots)
+            RobotResult(r, i, self) for i, r in enumerate(native.robots)
         ]
         summary = json.loads(native.summary_json)
         summary["robots"] = [r.metrics for r in self.robots]
@@ -418,6 +434,10 @@ class Result:
         #: gains, and per robot the raw, corrected and global metrics and the counters.
         self.metrics: Dict[str, Any] = summary
         self.grid = Grid(*native.grid)
+
+    def __reduce__(self) -> Tuple[Any, Tuple[str, str]]:
+        # Pickled as the whole Rust result in JSON, every float to the same bits.
+        return (_result_from_json, (self._native.name, self._native.to_json()))
 
     @property
     def truth(self) -> np.ndarray:

@@ -58,6 +58,10 @@ class MissionResult:
     robots: List[RobotResult]
     grid: Tuple[int, int, float, float, float]
     summary_json: str
+    name: str
+    def to_json(self) -> str: ...
+    @staticmethod
+    def from_json(name: str, text: str) -> MissionResult: ...
 
 __version__: str
 
