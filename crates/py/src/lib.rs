@@ -396,6 +396,8 @@ struct PyRobot {
     log: MdlLog,
     /// Where the robot truly was at each statement.
     true_locations: Vec<[f64; 2]>,
+    /// Its true and believed pose over time (`RobotResult::path`).
+    path: Vec<mdl_agents::PathSample>,
     truth: Arc<TruthGrid>,
     /// Metrics, counters and poses as JSON (the facade parses it once).
     #[pyo3(get)]
@@ -431,6 +433,7 @@ impl PyRobot {
             spec: r.spec,
             log: r.log,
             true_locations: r.true_locations,
+            path: r.path,
             truth: Arc::clone(truth),
             summary_json: json(&summary)?,
         })
@@ -454,6 +457,27 @@ impl PyRobot {
     }
 
     /// Where the robot truly was at each statement: float64 (statements, 2), x then y.
+    /// The robot's poses over time as columns: `time` (s), the true pose `x`, `y`, `heading`
+    /// (radians, unwrapped) and the believed pose `believed_x`, `believed_y`,
+    /// `believed_heading`; one sample whenever either changed.
+    fn path_columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let column = |f: &dyn Fn(&mdl_agents::PathSample) -> f64| -> Vec<f64> {
+            self.path.iter().map(f).collect()
+        };
+        d.set_item("time", f64_column(py, column(&|p| p.time)))?;
+        d.set_item("x", f64_column(py, column(&|p| p.true_pose.x)))?;
+        d.set_item("y", f64_column(py, column(&|p| p.true_pose.y)))?;
+        d.set_item("heading", f64_column(py, column(&|p| p.true_pose.heading)))?;
+        d.set_item("believed_x", f64_column(py, column(&|p| p.believed.x)))?;
+        d.set_item("believed_y", f64_column(py, column(&|p| p.believed.y)))?;
+        d.set_item(
+            "believed_heading",
+            f64_column(py, column(&|p| p.believed.heading)),
+        )?;
+        Ok(d)
+    }
+
     fn true_locations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let flat: Vec<f64> = self.true_locations.iter().flatten().copied().collect();
         flat.into_pyarray(py)

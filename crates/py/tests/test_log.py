@@ -156,3 +156,39 @@ def test_position_error_is_the_distance_from_the_log_to_the_true_locations(potat
         means = [sum(e) / len(errors) for e in zip(*errors)]
         assert result.metrics["pos_err_raw"] == pytest.approx(means[0])
         assert result.metrics["pos_err_corrected"] == pytest.approx(means[1])
+
+
+def test_the_log_as_flat_columns_and_a_pandas_frame(team):
+    robot = team.robots[1]
+    log = robot.log
+    columns = robot.log_columns()
+    ring = log["ranges"].shape[1]
+    assert ring == 8
+    assert [f"range_{k}" for k in range(ring)] == [c for c in columns if c.startswith("range_")]
+    assert all(v.ndim == 1 and len(v) == len(log) for v in columns.values())
+    frame = robot.log_frame()
+    assert frame.shape == (len(log), len(log.dtype.names) - 1 + ring)
+    # A sonar that heard nothing is NaN in both.
+    assert np.array_equal(frame["range_3"].to_numpy(), log["ranges"][:, 3], equal_nan=True)
+    assert frame["kind"].tolist() == log["kind"].tolist()
+
+
+def test_the_path_holds_the_poses_over_time(team):
+    # The team fixture is exp2-2robots-full at seed 5.
+    starts = tomllib.loads(mdlsim.preset("exp2-2robots-full").to_toml())["robots"]
+    for robot, start in zip(team.robots, starts):
+        path = robot.path
+        assert path.dtype.names == ("time", "x", "y", "heading", "believed_x", "believed_y",
+                                    "believed_heading")
+        assert path["time"][0] == 0.0 and (np.diff(path["time"]) >= 0).all()
+        assert len(path) > 10
+        # It starts where the scenario puts the robot, believed and true alike.
+        first = path[0]
+        assert (first["x"], first["y"]) == (start["start"]["x"], start["start"]["y"])
+        assert (first["believed_x"], first["believed_y"]) == (first["x"], first["y"])
+        # It ends where the robot last believed itself.
+        last = path[-1]
+        believed = robot._summary["believed_pose"]
+        assert (last["believed_x"], last["believed_y"]) == (believed["x"], believed["y"])
+        with pytest.raises(ValueError):
+            path["x"][0] = 1.0

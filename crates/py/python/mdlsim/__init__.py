@@ -355,6 +355,39 @@ class RobotResult:
             self._log = _log_array(self._native.log_columns())
         return self._log
 
+    def log_columns(self) -> Dict[str, np.ndarray]:
+        """:attr:`log` as flat 1-D columns, the sonar ring split into ``range_0`` ..
+        ``range_{n-1}``: what ``pandas.DataFrame`` takes as it is."""
+        log = self.log
+        out: Dict[str, np.ndarray] = {}
+        for name in log.dtype.names:
+            column = log[name]
+            if column.ndim == 1:
+                out[name] = column
+            else:
+                for k in range(column.shape[1]):
+                    out[f"range_{k}"] = column[:, k]
+        return out
+
+    def log_frame(self) -> "Any":
+        """:meth:`log_columns` as a pandas DataFrame, one row a statement (needs pandas)."""
+        return _pandas().DataFrame(self.log_columns())
+
+    @property
+    def path(self) -> np.ndarray:
+        """The robot's poses over time, a read-only structured array with one row whenever its
+        true or believed pose had changed when a command ended (so a move the mission's end cut
+        short is not in it): ``time`` (s), the true ``x``, ``y``, ``heading``
+        (radians, unwrapped) and the believed ``believed_x``, ``believed_y``,
+        ``believed_heading`` (corrected by every fix so far)."""
+        columns = self._native.path_columns()
+        dtype = np.dtype([(name, np.float64) for name in columns])
+        out = np.empty(len(columns["time"]), dtype=dtype)
+        for name in columns:
+            out[name] = columns[name]
+        out.flags.writeable = False
+        return out
+
     def statements(self) -> List[Statement]:
         """The statements as Python objects, in time order."""
         raw = json.loads(self._native.statements_json())
@@ -577,6 +610,14 @@ def sweep(
         maps=bool(maps),
     )
     return list(rows)
+
+
+def _pandas() -> Any:
+    try:
+        import pandas as pd
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError("this needs pandas: pip install pandas") from e
+    return pd
 
 
 def sweep_frame(
