@@ -101,7 +101,7 @@ fn to_toml(value: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
         return Ok(Value::Float(value.extract()?));
     }
     if let Ok(s) = value.cast::<PyString>() {
-        return Ok(Value::String(s.to_str()?.to_string()));
+        return Ok(Value::String(s.to_cow()?.into_owned()));
     }
     if let Ok(d) = value.cast::<PyDict>() {
         let mut table = toml::Table::new();
