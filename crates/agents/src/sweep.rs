@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::overrides::{apply, Override, OverrideError};
-use crate::runner::{run, EndReason, MissionResult};
+use crate::runner::{run_until, EndReason, MissionResult};
 use crate::scenario::{Scenario, ScenarioError};
 
 /// Why a sweep or a grid file was refused or failed.
@@ -107,6 +107,56 @@ pub type MissionHook<'a> = &'a (dyn Fn(Job, &MissionResult) -> Result<(), String
 /// A [`MissionHook`] that keeps nothing.
 pub fn keep_nothing(_: Job, _: &MissionResult) -> Result<(), String> {
     Ok(())
+}
+
+/// How a range of sweep jobs is run: on how many threads, who hears of each finished mission,
+/// what is kept of it, and when to stop.
+#[derive(Clone, Copy)]
+pub struct JobRunner<'a> {
+    /// Worker threads (0 counts as 1); the rows do not depend on it.
+    pub threads: usize,
+    pub progress: &'a (dyn Fn(Progress) + Sync),
+    pub keep: MissionHook<'a>,
+    /// Asked before every job and at every instant of every mission (a front end's Ctrl-C); once
+    /// it says so, no job starts and running missions end with [`ScenarioError::Stopped`].
+    pub stop: &'a (dyn Fn() -> bool + Sync),
+}
+
+fn never() -> bool {
+    false
+}
+
+impl JobRunner<'static> {
+    /// `threads` threads, no progress, nothing kept, never stopped.
+    pub fn on(threads: usize) -> Self {
+        JobRunner {
+            threads,
+            progress: &no_progress,
+            keep: &keep_nothing,
+            stop: &never,
+        }
+    }
+}
+
+impl<'a> JobRunner<'a> {
+    pub fn with_progress(self, progress: &'a (dyn Fn(Progress) + Sync)) -> Self {
+        JobRunner { progress, ..self }
+    }
+
+    pub fn keeping(self, keep: MissionHook<'a>) -> Self {
+        JobRunner { keep, ..self }
+    }
+
+    pub fn stopping(self, stop: &'a (dyn Fn() -> bool + Sync)) -> Self {
+        JobRunner { stop, ..self }
+    }
+
+    /// Runs one job's mission, stoppable, and shows it to `keep`.
+    fn mission(&self, job: Job, s: &Scenario) -> Result<MissionResult, SweepError> {
+        let result = run_until(s, self.stop)?;
+        (self.keep)(job, &result).map_err(|why| job.failed(why))?;
+        Ok(result)
+    }
 }
 
 /// Movement error levels of both experiments.
@@ -348,56 +398,51 @@ pub fn run_sweep(
     if seeds == 0 {
         return Ok(Vec::new());
     }
-    run_sweep_jobs(
-        seeds,
-        0..sweep_job_count(seeds),
-        threads,
-        progress,
-        overrides,
-        &keep_nothing,
-    )
+    let runner = JobRunner::on(threads).with_progress(progress);
+    run_sweep_jobs(seeds, 0..sweep_job_count(seeds), &runner, overrides)
 }
 
 /// Runs the jobs `jobs` of the dissertation's sweep over `seeds` seeds (see [`sweep_job_count`])
-/// and returns their rows, in job order: the same rows [`run_sweep`] gives for those jobs. `keep`
-/// sees every mission before its rows are scored.
+/// and returns their rows, in job order: the same rows [`run_sweep`] gives for those jobs. The
+/// runner's `keep` sees every mission before its rows are scored.
 pub fn run_sweep_jobs(
     seeds: u64,
     jobs: Range<usize>,
-    threads: usize,
-    progress: &(dyn Fn(Progress) + Sync),
+    runner: &JobRunner<'_>,
     overrides: &[Override],
-    keep: MissionHook<'_>,
 ) -> Result<Vec<RunRow>, SweepError> {
     let all = paper_jobs(seeds);
     check_range(&jobs, all.len())?;
     check_overrides(overrides)?;
     let numbered: Vec<(usize, (Cell, u64))> = jobs.clone().zip(all[jobs].iter().copied()).collect();
-    let per_job = run_jobs(&numbered, threads, progress, |&(index, (cell, seed))| {
+    let per_job = run_jobs(&numbered, runner, |&(index, (cell, seed))| {
         let s = apply(&cell.scenario(seed), overrides)?;
-        let result = run(&s)?;
-        let job = Job::of(index, seeds);
-        keep(job, &result).map_err(|why| job.failed(why))?;
+        let result = runner.mission(Job::of(index, seeds), &s)?;
         rows_of(&cell, seed, result)
     })?;
     Ok(per_job.into_iter().flatten().collect())
 }
 
-/// Runs `f` on every job on `threads` threads and returns the results in job order (so the output
-/// does not depend on the thread count); the first failing job's error, in job order, is returned.
-pub fn run_jobs<J: Sync, R: Send, E: Send>(
+/// Runs `f` on every job on the runner's threads and returns the results in job order (so the
+/// output does not depend on the thread count); the first failing job's error, in job order, is
+/// returned. Once the runner's `stop` says so no job starts; a job that did not run is then a
+/// [`ScenarioError::Stopped`] at 0 s.
+fn run_jobs<J: Sync, R: Send>(
     jobs: &[J],
-    threads: usize,
-    progress: &(dyn Fn(Progress) + Sync),
-    f: impl Fn(&J) -> Result<R, E> + Sync,
-) -> Result<Vec<R>, E> {
+    runner: &JobRunner<'_>,
+    f: impl Fn(&J) -> Result<R, SweepError> + Sync,
+) -> Result<Vec<R>, SweepError> {
+    let (threads, progress) = (runner.threads, runner.progress);
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<R, E>>>> =
+    let results: Mutex<Vec<Option<Result<R, SweepError>>>> =
         Mutex::new((0..jobs.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
         for _ in 0..threads.max(1) {
             scope.spawn(|| loop {
+                if (runner.stop)() {
+                    break;
+                }
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(job) = jobs.get(k) else {
                     break;
@@ -415,7 +460,11 @@ pub fn run_jobs<J: Sync, R: Send, E: Send>(
         .into_inner()
         .expect("threads are done")
         .into_iter()
-        .map(|r| r.expect("every job ran"))
+        .map(|r| {
+            r.unwrap_or(Err(SweepError::Scenario(ScenarioError::Stopped {
+                at: 0.0,
+            })))
+        })
         .collect()
 }
 
@@ -562,16 +611,8 @@ pub fn run_grid(
         return Ok(Vec::new());
     }
     let jobs = grid.job_count(seeds);
-    run_grid_jobs(
-        grid,
-        base,
-        seeds,
-        0..jobs,
-        threads,
-        progress,
-        set,
-        &keep_nothing,
-    )
+    let runner = JobRunner::on(threads).with_progress(progress);
+    run_grid_jobs(grid, base, seeds, 0..jobs, &runner, set)
 }
 
 impl GridFile {
@@ -601,18 +642,15 @@ impl GridFile {
 
 /// Runs the jobs `jobs` of a grid over `seeds` seeds (see [`GridFile::job_count`]) and returns
 /// their rows in job order: the same rows [`run_grid`] gives for those jobs. Every point is
-/// checked, not only those the range touches, so every range of a bad grid fails alike. `keep`
-/// sees every mission before its rows are scored.
-#[allow(clippy::too_many_arguments)] // the grid, the range, how to run it and what to keep
+/// checked, not only those the range touches, so every range of a bad grid fails alike. The
+/// runner's `keep` sees every mission before its rows are scored.
 pub fn run_grid_jobs(
     grid: &GridFile,
     base: &Scenario,
     seeds: u64,
     jobs: Range<usize>,
-    threads: usize,
-    progress: &(dyn Fn(Progress) + Sync),
+    runner: &JobRunner<'_>,
     set: &[Override],
-    keep: MissionHook<'_>,
 ) -> Result<Vec<GridRow>, SweepError> {
     let points = grid.points();
     check_range(&jobs, points.len() * seeds as usize)?;
@@ -626,12 +664,11 @@ pub fn run_grid_jobs(
             .collect::<Result<_, TdtError>>()?
     };
     let jobs: Vec<Job> = jobs.map(|j| Job::of(j, seeds)).collect();
-    let per_job = run_jobs(&jobs, threads, progress, |&job| -> Result<_, SweepError> {
+    let per_job = run_jobs(&jobs, runner, |&job| -> Result<_, SweepError> {
         let (k, seed) = (job.cell, job.seed);
         let mut s = scenarios[k].clone();
         s.seed = seed;
-        let mut result = run(&s)?;
-        keep(job, &result).map_err(|why| job.failed(why))?;
+        let mut result = runner.mission(job, &s)?;
         let values: Vec<toml::Value> = grid
             .axis
             .iter()

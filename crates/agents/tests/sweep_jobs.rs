@@ -1,7 +1,7 @@
 //! A sweep run a range of jobs at a time — as the Python module's Ray backend runs it — gives the
 //! rows of the whole sweep, and the rows survive JSON bit for bit.
 
-use mdl_agents::sweep::{keep_nothing, no_progress};
+use mdl_agents::sweep::{no_progress, JobRunner};
 use mdl_agents::{
     run_grid, run_grid_jobs, run_sweep, run_sweep_jobs, sweep_job_count, EndReason, GridFile,
     GridRow, RunRow, Scenario, Score, SweepError,
@@ -23,7 +23,7 @@ fn paper_sweep_ranges_concatenate_to_the_whole_sweep() {
     // 28..33 crosses from experiment one's cells (30) into experiment two's.
     let mut parts = Vec::new();
     for range in [0..28, 28..33, 33..40] {
-        parts.extend(run_sweep_jobs(1, range, 1, &no_progress, &[], &keep_nothing).unwrap());
+        parts.extend(run_sweep_jobs(1, range, &JobRunner::on(1), &[]).unwrap());
     }
     assert_eq!(parts, whole);
 }
@@ -36,9 +36,7 @@ fn grid_ranges_concatenate_to_the_whole_grid_and_cut_cells_by_seed() {
     let whole = run_grid(&grid, &base, 3, 2, &no_progress, &[]).unwrap();
     let mut parts = Vec::new();
     for range in [0..1, 1..4, 4..6] {
-        parts.extend(
-            run_grid_jobs(&grid, &base, 3, range, 2, &no_progress, &[], &keep_nothing).unwrap(),
-        );
+        parts.extend(run_grid_jobs(&grid, &base, 3, range, &JobRunner::on(2), &[]).unwrap());
     }
     assert_eq!(parts, whole);
     // Job k is point k / seeds at seed k % seeds, each under both TDTs in the grid's order.
@@ -64,17 +62,7 @@ fn ranges_outside_the_sweep_are_refused_with_the_sweep_s_size() {
     // 3..2 is built from its ends: the reversed range is the input under test.
     let reversed = std::ops::Range { start: 3, end: 2 };
     for range in [0..0, reversed, 0..7, 6..7] {
-        let e = run_grid_jobs(
-            &grid,
-            &base,
-            3,
-            range.clone(),
-            1,
-            &no_progress,
-            &[],
-            &keep_nothing,
-        )
-        .unwrap_err();
+        let e = run_grid_jobs(&grid, &base, 3, range.clone(), &JobRunner::on(1), &[]).unwrap_err();
         assert!(
             matches!(e, SweepError::JobRange { total: 6, .. }),
             "{range:?}: {e}"
@@ -87,7 +75,7 @@ fn ranges_outside_the_sweep_are_refused_with_the_sweep_s_size() {
             )
         );
     }
-    let e = run_sweep_jobs(1, 39..41, 1, &no_progress, &[], &keep_nothing).unwrap_err();
+    let e = run_sweep_jobs(1, 39..41, &JobRunner::on(1), &[]).unwrap_err();
     assert!(
         matches!(
             e,
@@ -178,7 +166,7 @@ fn the_mission_hook_sees_every_job_once_and_its_error_fails_the_job() {
             .push((job.index, job.cell, job.seed, r.seed));
         Ok(())
     };
-    run_grid_jobs(&grid, &base, 3, 1..5, 2, &no_progress, &[], &keep).unwrap();
+    run_grid_jobs(&grid, &base, 3, 1..5, &JobRunner::on(2).keeping(&keep), &[]).unwrap();
     let mut seen = seen.into_inner().unwrap();
     seen.sort();
     // (job, point, seed, the mission's own seed)
@@ -194,8 +182,45 @@ fn the_mission_hook_sees_every_job_once_and_its_error_fails_the_job() {
             Ok(())
         }
     };
-    let e = run_grid_jobs(&grid, &base, 3, 3..6, 1, &no_progress, &[], &refuse).unwrap_err();
+    let e = run_grid_jobs(
+        &grid,
+        &base,
+        3,
+        3..6,
+        &JobRunner::on(1).keeping(&refuse),
+        &[],
+    )
+    .unwrap_err();
     assert_eq!(e.to_string(), "job 4 (cell 1, seed 1): disk full");
-    let e = run_sweep_jobs(1, 3..5, 1, &no_progress, &[], &refuse).unwrap_err();
+    let e = run_sweep_jobs(1, 3..5, &JobRunner::on(1).keeping(&refuse), &[]).unwrap_err();
     assert_eq!(e.to_string(), "job 4 (cell 4, seed 0): disk full");
+}
+
+#[test]
+fn a_stopped_sweep_starts_no_job_and_ends_its_missions() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let grid = GridFile::parse(GRID, "grid.toml").unwrap();
+    let base = Scenario::load("exp1-potato").unwrap();
+    // Stopped from the start: nothing runs.
+    let stopped = JobRunner::on(2).stopping(&|| true);
+    let e = run_grid_jobs(&grid, &base, 3, 0..6, &stopped, &[]).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            SweepError::Scenario(mdl_agents::ScenarioError::Stopped { .. })
+        ),
+        "{e}"
+    );
+    // Stopped after a number of questions: the mission asked is cut short, later jobs never start.
+    let asked = AtomicUsize::new(0);
+    let later = || asked.fetch_add(1, Ordering::Relaxed) > 50;
+    let seen = AtomicUsize::new(0);
+    let keep = |_: mdl_agents::Job, _: &mdl_agents::MissionResult| {
+        seen.fetch_add(1, Ordering::Relaxed);
+        Ok(())
+    };
+    let runner = JobRunner::on(1).stopping(&later).keeping(&keep);
+    let e = run_sweep_jobs(1, 0..40, &runner, &[]).unwrap_err();
+    assert!(e.to_string().contains("stopped at"), "{e}");
+    assert!(seen.load(Ordering::Relaxed) < 40);
 }

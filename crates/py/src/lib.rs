@@ -204,23 +204,19 @@ fn load_scenario(name: &str, dir: Option<&Path>) -> PyResult<Scenario> {
     })
 }
 
-/// Runs `scenario` on a thread of its own while this one, without the GIL, looks every 20 ms
-/// for a signal Python wants handled (Ctrl-C): the handler's exception (KeyboardInterrupt) stops
-/// the mission at its next instant and is returned as the `Err`. `Ok` holds how the run ended.
-fn run_interruptibly(
+/// Runs `work` on a thread of its own while this one, without the GIL, looks every 20 ms for a
+/// signal Python wants handled (Ctrl-C): the handler's exception (KeyboardInterrupt) makes the
+/// `stop` that `work` is given say so, and is returned as the `Err` once `work` has ended.
+fn interruptibly<T: Send>(
     py: Python<'_>,
-    scenario: &Scenario,
-) -> PyResult<Result<MissionResult, mdl_agents::ScenarioError>> {
+    work: impl FnOnce(&(dyn Fn() -> bool + Sync)) -> T + Send,
+) -> PyResult<T> {
     let stop = std::sync::atomic::AtomicBool::new(false);
     let mut signal = None;
     let result = py.detach(|| {
         std::thread::scope(|scope| {
-            let mission = scope.spawn(|| {
-                mdl_agents::run_until(scenario, &|| {
-                    stop.load(std::sync::atomic::Ordering::Relaxed)
-                })
-            });
-            while !mission.is_finished() {
+            let running = scope.spawn(|| work(&|| stop.load(std::sync::atomic::Ordering::Relaxed)));
+            while !running.is_finished() {
                 std::thread::sleep(std::time::Duration::from_millis(20));
                 if signal.is_none() {
                     if let Err(e) = Python::attach(|py| py.check_signals()) {
@@ -229,7 +225,7 @@ fn run_interruptibly(
                     }
                 }
             }
-            mission.join()
+            running.join()
         })
     });
     if let Some(e) = signal {
@@ -341,7 +337,8 @@ impl PyScenario {
     /// that raises) stops it within a few hundredths of a second and raises, leaving the
     /// process as it was.
     fn run(&self, py: Python<'_>) -> PyResult<PyMission> {
-        let result = run_interruptibly(py, &self.inner)?
+        let scenario = &self.inner;
+        let result = interruptibly(py, |stop| mdl_agents::run_until(scenario, stop))?
             .map_err(|e| input_error(format!("scenario {}: {}", self.inner.name, chain(&e))))?;
         PyMission::new(py, &self.inner.name, result)
     }

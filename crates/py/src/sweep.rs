@@ -10,7 +10,8 @@ use std::path::PathBuf;
 
 use mdl_agents::overrides::OverrideError;
 use mdl_agents::sweep::{
-    keep_nothing, GridFile, GridRow, Job, MissionHook, Progress, RunRow, Score, SweepError,
+    keep_nothing, GridFile, GridRow, Job, JobRunner, MissionHook, Progress, RunRow, Score,
+    SweepError,
 };
 use mdl_agents::Scenario;
 use pyo3::prelude::*;
@@ -117,24 +118,18 @@ impl Plan {
         }
     }
 
-    fn run(
-        &self,
-        jobs: Range<usize>,
-        threads: usize,
-        progress: &(dyn Fn(Progress) + Sync),
-        keep: MissionHook<'_>,
-    ) -> Result<Rows, SweepError> {
+    fn run(&self, jobs: Range<usize>, runner: &JobRunner<'_>) -> Result<Rows, SweepError> {
         Ok(match self {
-            Plan::Paper { seeds, set } => Rows::Paper(mdl_agents::run_sweep_jobs(
-                *seeds, jobs, threads, progress, set, keep,
-            )?),
+            Plan::Paper { seeds, set } => {
+                Rows::Paper(mdl_agents::run_sweep_jobs(*seeds, jobs, runner, set)?)
+            }
             Plan::Grid {
                 grid,
                 base,
                 seeds,
                 set,
             } => Rows::Grid(mdl_agents::run_grid_jobs(
-                grid, base, *seeds, jobs, threads, progress, set, keep,
+                grid, base, *seeds, jobs, runner, set,
             )?),
         })
     }
@@ -248,9 +243,14 @@ pub fn sweep_jobs(
     } else {
         &keep_nothing
     };
-    let rows = py
-        .detach(|| plan.run(start..end, threads, &report, keep))
-        .map_err(sweep_error)?;
+    let rows = crate::interruptibly(py, |stop| {
+        let runner = JobRunner::on(threads)
+            .with_progress(&report)
+            .keeping(keep)
+            .stopping(stop);
+        plan.run(start..end, &runner)
+    })?
+    .map_err(sweep_error)?;
     rows.json()
         .map_err(|e| input_error(format!("rows of jobs {start}..{end}: {e}")))
 }

@@ -66,6 +66,39 @@ def test_scenarios_run_in_a_process_pool():
     assert pooled == [_coverage(sc) for sc in scenarios]
 
 
+def interrupt_child(tmp_path, body: str):
+    """Runs `body` in a child (it prints "running" first), sends SIGINT a second later and
+    returns (the next line, seconds until it came, the rest of the output)."""
+    script = tmp_path / "interrupt.py"
+    script.write_text(textwrap.dedent(body))
+    child = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "running"
+    time.sleep(1.0)
+    sent = time.monotonic()
+    child.send_signal(signal.SIGINT)
+    line = child.stdout.readline().strip()
+    answered = time.monotonic() - sent
+    rest, _ = child.communicate(timeout=120)
+    assert child.returncode == 0
+    return line, answered, rest
+
+
+def test_ctrl_c_stops_a_local_sweep_at_once_and_the_process_goes_on(tmp_path):
+    line, answered, rest = interrupt_child(tmp_path, """
+        import mdlsim
+        print("running", flush=True)
+        try:
+            mdlsim.sweep(seeds=200, threads=2, progress=False)   # 8,000 missions
+            print("finished", flush=True)
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+        print("then", len(mdlsim.sweep({"base": "exp1-potato", "seeds": 2})), flush=True)
+    """)
+    assert line == "interrupted", line
+    assert answered < 2.0, answered
+    assert rest.strip() == "then 2"
+
+
 def test_ctrl_c_stops_a_run_at_once_and_the_process_goes_on(tmp_path):
     script = tmp_path / "interrupt.py"
     script.write_text(textwrap.dedent("""
