@@ -362,35 +362,10 @@ fn print_run_summary(
     real_time_factor: f64,
     json: bool,
 ) -> Result<()> {
-    let robots: Vec<serde_json::Value> = r
-        .robots
-        .iter()
-        .enumerate()
-        .map(|(i, x)| {
-            serde_json::json!({
-                "robot": i,
-                "raw": x.metrics_raw,
-                "corrected": x.metrics_corrected,
-                "global": x.metrics_global,
-                "coverage_gain": x.coverage_gain(),
-                "position_error_raw": x.position_error_raw,
-                "position_error_corrected": x.position_error_corrected,
-                "counters": x.counters,
-            })
-        })
-        .collect();
     if json {
-        let summary = serde_json::json!({
-            "scenario": s.name,
-            "seed": r.seed,
-            "tdt": r.tdt,
-            "end": r.end,
-            "duration_s": r.duration,
-            "wall_s": wall,
-            "real_time_factor": real_time_factor,
-            "radio": r.radio,
-            "robots": robots,
-        });
+        let mut summary = mdl_report::summary::mission_summary(&s.name, r);
+        summary["wall_s"] = wall.into();
+        summary["real_time_factor"] = real_time_factor.into();
         outln!("{summary}")?;
     } else {
         outln!(

@@ -13,10 +13,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use mdl_agents::overrides::{self, Override, OverrideError};
-use mdl_agents::sweep::{value_text, Score};
+use mdl_agents::sweep::value_text;
 use mdl_agents::{MissionResult, RobotResult, Scenario};
 use mdl_core::log::MdlLog;
-use mdl_core::metrics::{coverage_gain_pct, position_error, MapMetrics};
+use mdl_core::metrics::{position_error, MapMetrics};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::TdtKind;
 use mdl_core::{ActionReaction, GridSpec, LocalMap, RobotSpec, TruthGrid};
@@ -403,20 +403,7 @@ struct PyRobot {
 
 impl PyRobot {
     fn new(py: Python<'_>, index: usize, r: RobotResult, truth: &Arc<TruthGrid>) -> PyResult<Self> {
-        let summary = serde_json::json!({
-            "robot": index,
-            "raw": r.metrics_raw,
-            "corrected": r.metrics_corrected,
-            "global": r.metrics_global,
-            "coverage_gain": r.coverage_gain(),
-            "position_error_raw": r.position_error_raw,
-            "position_error_corrected": r.position_error_corrected,
-            "counters": r.counters,
-            "finished": r.finished,
-            "true_pose": r.true_pose,
-            "believed_pose": r.believed_pose,
-            "statements": r.log.len(),
-        });
+        let summary = mdl_report::summary::robot_summary(index, &r);
         let spec = *r.raw.spec();
         let coverage = truth.coverage_cells(r.global.view());
         Ok(PyRobot {
@@ -656,22 +643,12 @@ impl PyMission {
 impl PyMission {
     fn new(py: Python<'_>, name: &str, r: MissionResult) -> PyResult<Self> {
         let source = Arc::new(r.clone());
-        let score = Score::of(&r);
-        let summary = serde_json::json!({
-            "scenario": name,
-            "seed": r.seed,
-            "tdt": r.tdt,
-            "end": r.end,
-            "duration": r.duration,
-            "radio": r.radio,
-            "cov_raw": score.cov_raw,
-            "cov_corrected": score.cov_corrected,
-            "gain_abs": score.gain_abs,
-            // Undefined (not 0, as in a sweep row) when the raw coverage is 0.
-            "gain_pct": coverage_gain_pct(score.cov_raw, score.cov_corrected).ok(),
-            "pos_err_raw": score.pos_err_raw,
-            "pos_err_corrected": score.pos_err_corrected,
-        });
+        let mut summary = mdl_report::summary::mission_summary(name, &r);
+        // The facade puts the robots' own summaries (each parsed once) here.
+        summary
+            .as_object_mut()
+            .expect("a summary is an object")
+            .remove("robots");
         let truth = Arc::new(r.truth.clone());
         let spec = r.truth.spec;
         let robots = r

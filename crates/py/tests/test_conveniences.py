@@ -149,3 +149,13 @@ def test_a_pickled_result_holds_everything_of_the_result(team):
     # A robot's result pickles with its mission.
     robot = pickle.loads(pickle.dumps(team.robots[1]))
     assert robot.index == 1 and robot.metrics == team.robots[1].metrics
+
+
+def test_result_metrics_are_the_cli_s_run_json(mdlsim_bin):
+    sc = mdlsim.preset("exp2-2robots-full")
+    sc.seed = 6
+    out = subprocess.run([mdlsim_bin, "run", "exp2-2robots-full", "--set", "seed=6", "--json"],
+                         check=True, capture_output=True, text=True).stdout
+    cli = __import__("json").loads(out)
+    assert cli.pop("wall_s") > 0 and cli.pop("real_time_factor") > 0
+    assert sc.run().metrics == cli

@@ -1,6 +1,6 @@
 //! What a finished sweep becomes: the tables printed beside the dissertation's, the result files
-//! (`runs.csv`, `runs.json`, `tables.txt`), the SVG figures, and missions' maps as ROS map_server
-//! maps ([`ros_map`]).
+//! (`runs.csv`, `runs.json`, `tables.txt`), the SVG figures, missions' maps as ROS map_server
+//! maps ([`ros_map`]) and a mission's JSON summary ([`summary`]).
 //!
 //! It owns the formats of those files, so that every front end that runs a sweep — the `mdlsim`
 //! CLI, the Python module's local and Ray backends — writes them byte for byte alike from the same
@@ -10,6 +10,7 @@
 mod files;
 mod plots;
 pub mod ros_map;
+pub mod summary;
 mod tables;
 
 use std::path::Path;
