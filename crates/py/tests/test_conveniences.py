@@ -12,6 +12,7 @@ import textwrap
 import time
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
+from pathlib import Path
 
 import pytest
 
@@ -100,10 +101,11 @@ def test_ctrl_c_stops_a_local_sweep_at_once_and_the_process_goes_on(tmp_path):
 
 
 def test_ctrl_c_stops_a_run_at_once_and_the_process_goes_on(tmp_path):
-    script = tmp_path / "interrupt.py"
-    script.write_text(textwrap.dedent("""
-        import sys, time, mdlsim
-        sc = mdlsim.Scenario.from_file(sys.argv[1])
+    # The stress scenario runs for many seconds on the test build.
+    scenario = Path(__file__).resolve().parents[3] / "scenarios" / "stress-8robots-1000.toml"
+    line, answered, rest = interrupt_child(tmp_path, f"""
+        import mdlsim
+        sc = mdlsim.Scenario.from_file({str(scenario)!r})
         print("running", flush=True)
         try:
             sc.run()
@@ -112,23 +114,11 @@ def test_ctrl_c_stops_a_run_at_once_and_the_process_goes_on(tmp_path):
             print("interrupted", flush=True)
         # The process is usable: a short mission runs to its end.
         print("then", mdlsim.preset("exp1-potato").run().end, flush=True)
-    """))
-    # The stress scenario runs for many seconds on the test build.
-    scenario = __import__("pathlib").Path(__file__).resolve().parents[3] / "scenarios" / "stress-8robots-1000.toml"
-    child = subprocess.Popen([sys.executable, str(script), str(scenario)], stdout=subprocess.PIPE,
-                             text=True)
-    assert child.stdout.readline().strip() == "running"
-    time.sleep(1.0)
-    sent = time.monotonic()
-    child.send_signal(signal.SIGINT)
-    line = child.stdout.readline().strip()
-    answered = time.monotonic() - sent
-    rest, _ = child.communicate(timeout=120)
+    """)
     assert line == "interrupted", line
     # Checked every 20 ms; the bound leaves room for a loaded machine.
     assert answered < 2.0, answered
     assert rest.strip() == "then completed"
-    assert child.returncode == 0
 
 
 def test_a_pickled_result_holds_everything_of_the_result(team):

@@ -21,19 +21,11 @@ import ray
 import mdlsim
 from mdlsim import _native, _sweep
 
-GRID = """\
-base = "exp2-2robots-full"
-seeds = 4
-tdts = ["linear", "scaled-stepped"]
+from test_sweep import GRID as THREE_SEEDS
 
-[[axis]]
-key = "errors.movement_error"
-values = [0.15, 0.25]
-
-[[axis]]
-key = "radio.loss"
-values = [0.0, 0.2]
-"""
+#: test_sweep's grid (2 × 2 points of experiment two, two TDTs) over 4 seeds.
+GRID = THREE_SEEDS.replace("seeds = 3", "seeds = 4")
+assert "seeds = 4" in GRID
 
 #: Two points whose tasks of 24 missions each last about a second on the dev build: long enough
 #: to be caught running.
