@@ -70,9 +70,12 @@ impl Scenario {
         if path.exists() {
             return Scenario::from_file(path);
         }
+        let hint = crate::scenario::nearest(name_or_path, preset_names())
+            .map_or(String::new(), |p| format!("; did you mean `{p}`?"));
         Err(ScenarioError::NotFound {
             name: name_or_path.to_string(),
             presets: preset_names().join(", "),
+            hint,
         })
     }
 }
@@ -103,5 +106,11 @@ mod tests {
             "{err}"
         );
         assert!(err.ends_with("nor a scenario file"), "{err}");
+        // A near miss names the preset it probably meant.
+        let err = Scenario::load("exp2-2robts-full").unwrap_err().to_string();
+        assert!(
+            err.ends_with("nor a scenario file; did you mean `exp2-2robots-full`?"),
+            "{err}"
+        );
     }
 }

@@ -42,8 +42,13 @@ pub enum ScenarioError {
     #[error("cannot read scenario file {path}: {why}")]
     Read { path: String, why: String },
     /// [`Scenario::load`] found neither a preset nor a file of that name.
-    #[error("`{name}` is neither a preset ({presets}) nor a scenario file")]
-    NotFound { name: String, presets: String },
+    #[error("`{name}` is neither a preset ({presets}) nor a scenario file{hint}")]
+    NotFound {
+        name: String,
+        presets: String,
+        /// "; did you mean `…`?" naming the nearest preset, when one is close; else empty.
+        hint: String,
+    },
     /// [`crate::runner::run_until`] was told to stop before the mission ended.
     #[error("the mission was stopped at {at} s of simulated time, before its end")]
     Stopped { at: f64 },
@@ -246,7 +251,10 @@ fn default_tdt() -> String {
 
 /// The candidate closest to `bad` by edit distance, if it is close enough to be a likely typo. On a
 /// tie a candidate that `bad` is missing letters of wins (`sped` → `speed`, not `spec`).
-fn nearest<'a>(bad: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+pub(crate) fn nearest<'a>(
+    bad: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
     let not_a_shortening = |c: &str| {
         let mut rest = c.chars();
         !bad.chars().all(|b| rest.any(|x| x == b))

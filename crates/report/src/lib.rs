@@ -7,6 +7,8 @@
 //! rows. It depends on `mdl-agents` for the rows (and nothing above it); it never runs a mission,
 //! draws a progress bar or parses arguments: the rows come in finished and in job order.
 
+#![warn(missing_docs)]
+
 mod files;
 mod plots;
 pub mod ros_map;

@@ -358,3 +358,23 @@ fn a_file_that_is_neither_scenario_nor_recording_is_refused_with_a_reason() {
     let err = mdl_viewer::recording::read("x.mcap", b"not mcap").unwrap_err();
     assert!(err.contains("x.mcap"), "{err}");
 }
+
+#[test]
+fn a_misspelt_preset_is_named_and_a_preset_typed_as_a_path_opens() {
+    let ui = |ui: &mut egui::Ui, app: &mut ViewerApp| app.ui(ui);
+    let mut h = Harness::builder()
+        .with_size([1600.0, 1000.0])
+        .build_ui_state(ui, ViewerApp::from_arg(Some("exp2-2robts-full")));
+    h.run();
+    assert!(h
+        .query_by_label_contains("did you mean `exp2-2robots-full`?")
+        .is_some());
+    // The path field takes a preset's name too.
+    let mut h = Harness::builder()
+        .with_size([1600.0, 1000.0])
+        .with_max_steps(64)
+        .build_ui_state(ui, ViewerApp::from_arg(None).with_foreground_loads());
+    h.state_mut().open_path("exp1-potato");
+    settle(&mut h);
+    assert!(h.state().mission().is_some());
+}

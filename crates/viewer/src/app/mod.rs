@@ -147,12 +147,16 @@ impl ViewerApp {
                 app.preset = name.to_string();
                 app.request_preset();
             }
-            Some(path) => {
-                app.path = path.to_string();
-                app.request_path();
-            }
+            Some(path) => app.open_path(path),
         }
         app
+    }
+
+    /// Opens `path` as the path field does (natively): a scenario file, a recording, or a
+    /// preset's name.
+    pub fn open_path(&mut self, path: &str) {
+        self.path = path.to_string();
+        self.request_path();
     }
 
     /// Loads on the UI thread (for tests: no worker thread to wait for).
@@ -249,6 +253,17 @@ impl ViewerApp {
                     Ok(r) => self.request(r),
                     Err(e) => self.status = Err(e),
                 },
+                // Not a file: a preset's name typed in, or a misspelt one, which the
+                // scenario loader names the nearest preset for.
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                    match mdl_agents::Scenario::load(&path) {
+                        Ok(scenario) => self.request(LoadRequest::Scenario {
+                            source: path,
+                            scenario: Box::new(scenario),
+                        }),
+                        Err(e) => self.status = Err(e.to_string()),
+                    }
+                }
                 Err(e) => self.status = Err(format!("cannot read {path}: {e}")),
             }
         }

@@ -35,6 +35,11 @@ const NS_PER_MICROSECOND: u64 = 1_000;
 
 /// Reads a whole recording. `source` names it in messages.
 pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
+    if bytes.is_empty() {
+        return Err(format!(
+            "{source}: the file is empty (0 bytes), not a recording"
+        ));
+    }
     check_framing(bytes).map_err(|e| format!("{source}: damaged recording: {e}"))?;
     let Channels {
         scenario,

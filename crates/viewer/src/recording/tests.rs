@@ -507,3 +507,13 @@ fn record_lengths_past_their_chunk_or_file_are_errors() {
     let err = patch(mcap::MAGIC.len(), u64::MAX);
     assert!(err.contains("runs past the file's end"), "{err}");
 }
+
+#[test]
+fn an_empty_file_is_called_empty_not_damaged() {
+    assert_eq!(
+        refused("nothing.mcap", &[]),
+        "nothing.mcap: the file is empty (0 bytes), not a recording"
+    );
+    // One byte is a damaged recording.
+    assert!(refused("one.mcap", &[0x89]).contains("damaged recording"));
+}
