@@ -57,106 +57,136 @@ fn pos_rot_name(pos_rot: f64) -> &'static str {
 }
 
 fn figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
-    let series = |exp: u8,
-                  shape: &str,
-                  pos_rot: f64,
-                  tdt: &str,
-                  pct: bool,
-                  table: u8,
-                  label: String|
-     -> Series {
-        let mut ours = Vec::new();
-        let mut paper = Vec::new();
-        for m in MOVEMENT_LEVELS {
-            let v: Vec<f64> = cell_rows(rows, exp, shape, pos_rot, m, tdt)
-                .into_iter()
-                .map(|r| {
-                    if pct {
-                        r.score.gain_pct
-                    } else {
-                        r.score.gain_abs
-                    }
-                })
-                .collect();
-            if !v.is_empty() {
-                let (mean, ci) = mean_ci(&v);
-                ours.push((m, mean, ci));
-            }
-            if let Some(p) = paper_value(table, shape, pos_rot, m, tdt) {
-                paper.push((m, p));
-            }
+    let mut figs = experiment_one_figures(rows, seeds);
+    figs.extend(experiment_two_figures(rows, seeds));
+    figs
+}
+
+/// The sweep cells one series runs through, one per movement error.
+struct Cells<'a> {
+    experiment: u8,
+    shape: &'a str,
+    pos_rot: f64,
+    tdt: &'a str,
+}
+
+/// One series: our mean gain (`pct`: in % of the raw coverage, else absolute) ± 95 % CI per
+/// movement error, beside the dissertation's values from `table`.
+fn gain_series(rows: &[RunRow], cells: Cells<'_>, pct: bool, table: u8, label: String) -> Series {
+    let Cells {
+        experiment,
+        shape,
+        pos_rot,
+        tdt,
+    } = cells;
+    let mut ours = Vec::new();
+    let mut paper = Vec::new();
+    for m in MOVEMENT_LEVELS {
+        let v: Vec<f64> = cell_rows(rows, experiment, shape, pos_rot, m, tdt)
+            .into_iter()
+            .map(|r| {
+                if pct {
+                    r.score.gain_pct
+                } else {
+                    r.score.gain_abs
+                }
+            })
+            .collect();
+        if !v.is_empty() {
+            let (mean, ci) = mean_ci(&v);
+            ours.push((m, mean, ci));
         }
-        Series { label, ours, paper }
-    };
-    let mut figs = Vec::new();
-    for (file, table, shape, fig) in [
+        if let Some(p) = paper_value(table, shape, pos_rot, m, tdt) {
+            paper.push((m, p));
+        }
+    }
+    Series { label, ours, paper }
+}
+
+/// Figures 37–39: experiment one's % improvement by shape, both error settings.
+fn experiment_one_figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
+    [
         ("fig37-rectangle.svg", 9u8, "rectangle", 37),
         ("fig38-ellipse.svg", 10, "ellipse", 38),
         ("fig39-triangle.svg", 11, "triangle", 39),
-    ] {
-        figs.push(Figure {
-            file,
+    ]
+    .into_iter()
+    .map(|(file, table, shape, fig)| Figure {
+        file,
+        title: format!("Fig. {fig}: experiment one, {shape}, linear TDT ({seeds} seeds, 95 % CI)"),
+        y_desc: "mean % improvement of coverage",
+        y_decimals: 0,
+        series: [0.0, 2.0]
+            .into_iter()
+            .map(|pos_rot| {
+                let cells = Cells {
+                    experiment: 1,
+                    shape,
+                    pos_rot,
+                    tdt: "linear",
+                };
+                let label = format!("pos/rot {}", pos_rot_name(pos_rot));
+                gain_series(rows, cells, true, table, label)
+            })
+            .collect(),
+    })
+    .collect()
+}
+
+/// Figures 52–53 (experiment two's absolute gain by error set and by TDT) and the position-error
+/// figure beside Fig. 53.
+fn experiment_two_figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
+    let team = |pos_rot: f64, tdt: &'static str| Cells {
+        experiment: 2,
+        shape: "three-objects",
+        pos_rot,
+        tdt,
+    };
+    vec![
+        Figure {
+            file: "fig52-exp2-error-sets.svg",
             title: format!(
-                "Fig. {fig}: experiment one, {shape}, linear TDT ({seeds} seeds, 95 % CI)"
+                "Fig. 52: experiment two, 2 robots, linear TDT ({seeds} seeds, 95 % CI)"
             ),
-            y_desc: "mean % improvement of coverage",
+            y_desc: "mean absolute coverage gain per local map",
             y_decimals: 0,
-            series: [0.0, 2.0]
+            series: [(0.0, "traction"), (2.0, "full set")]
                 .into_iter()
-                .map(|pr| {
-                    series(
-                        1,
-                        shape,
-                        pr,
-                        "linear",
-                        true,
-                        table,
-                        format!("pos/rot {}", pos_rot_name(pr)),
-                    )
+                .map(|(pr, name)| gain_series(rows, team(pr, "linear"), false, 12, name.into()))
+                .collect(),
+        },
+        Figure {
+            file: "fig53-exp2-tdts.svg",
+            title: format!(
+                "Fig. 53: experiment two, 2 robots, full error set, by TDT ({seeds} seeds)"
+            ),
+            y_desc: "mean absolute coverage gain per local map",
+            y_decimals: 0,
+            series: ["linear", "stepped", "scaled-stepped"]
+                .into_iter()
+                .map(|tdt| {
+                    let table = if tdt == "linear" { 12 } else { 13 };
+                    gain_series(rows, team(2.0, tdt), false, table, tdt.into())
                 })
                 .collect(),
-        });
-    }
-    figs.push(Figure {
-        file: "fig52-exp2-error-sets.svg",
-        title: format!("Fig. 52: experiment two, 2 robots, linear TDT ({seeds} seeds, 95 % CI)"),
-        y_desc: "mean absolute coverage gain per local map",
-        y_decimals: 0,
-        series: [(0.0, "traction"), (2.0, "full set")]
-            .into_iter()
-            .map(|(pr, name)| series(2, "three-objects", pr, "linear", false, 12, name.into()))
-            .collect(),
-    });
-    figs.push(Figure {
-        file: "fig53-exp2-tdts.svg",
-        title: format!("Fig. 53: experiment two, 2 robots, full error set, by TDT ({seeds} seeds)"),
-        y_desc: "mean absolute coverage gain per local map",
-        y_decimals: 0,
-        series: ["linear", "stepped", "scaled-stepped"]
-            .into_iter()
-            .map(|tdt| {
-                let table = if tdt == "linear" { 12 } else { 13 };
-                series(2, "three-objects", 2.0, tdt, false, table, tdt.into())
-            })
-            .collect(),
-    });
-    figs.push(Figure {
-        file: "fig53-exp2-tdts-position.svg",
-        title: format!(
-            "Beside Fig. 53: position error, nearer than linear, paired by seed ({seeds} seeds, 95 % CI)"
-        ),
-        y_desc: "statements nearer the true path than linear (world units)",
-        y_decimals: 3,
-        series: ["linear", "stepped", "scaled-stepped"]
-            .into_iter()
-            .map(|tdt| Series {
-                label: tdt.into(),
-                ours: nearer_than(rows, "linear", tdt),
-                paper: Vec::new(),
-            })
-            .collect(),
-    });
-    figs
+        },
+        Figure {
+            file: "fig53-exp2-tdts-position.svg",
+            title: format!(
+                "Beside Fig. 53: position error, nearer than linear, paired by seed ({seeds} seeds, 95 % CI)"
+            ),
+            y_desc: "statements nearer the true path than linear (world units)",
+            y_decimals: 3,
+            series: ["linear", "stepped", "scaled-stepped"]
+                .into_iter()
+                .map(|tdt| Series {
+                    label: tdt.into(),
+                    ours: nearer_than(rows, "linear", tdt),
+                    paper: Vec::new(),
+                })
+                .collect(),
+        },
+    ]
 }
 
 /// The y range covering every mean ± CI and every paper value, with a margin.

@@ -53,6 +53,15 @@ pub(crate) fn cell_rows<'a>(
 /// The tables, ours beside the dissertation's.
 pub fn report(rows: &[RunRow], seeds: u64) -> String {
     let mut out = String::new();
+    experiment_one_tables(&mut out, rows, seeds);
+    table_12(&mut out, rows, seeds);
+    table_13(&mut out, rows, seeds);
+    table_13_position_error(&mut out, rows);
+    out
+}
+
+/// Tables 9–11: experiment one's % improvement of coverage with the linear TDT, per shape.
+fn experiment_one_tables(out: &mut String, rows: &[RunRow], seeds: u64) {
     let pick = |exp: u8, shape: &str, pos_rot: f64, movement: f64, tdt: &str| {
         cell_rows(rows, exp, shape, pos_rot, movement, tdt)
     };
@@ -88,6 +97,13 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
         }
         out.push('\n');
     }
+}
+
+/// Table 12: experiment two's absolute gain, traction against the full error set.
+fn table_12(out: &mut String, rows: &[RunRow], seeds: u64) {
+    let pick = |exp: u8, shape: &str, pos_rot: f64, movement: f64, tdt: &str| {
+        cell_rows(rows, exp, shape, pos_rot, movement, tdt)
+    };
     let _ = writeln!(
         out,
         "Table 12 — experiment two, 2 robots: mean absolute coverage gain per local map, linear TDT ({seeds} seeds)"
@@ -112,6 +128,13 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
         let _ = writeln!(out, "{line}");
     }
     out.push('\n');
+}
+
+/// Table 13: experiment two's absolute gain under the full error set, by TDT.
+fn table_13(out: &mut String, rows: &[RunRow], seeds: u64) {
+    let pick = |exp: u8, shape: &str, pos_rot: f64, movement: f64, tdt: &str| {
+        cell_rows(rows, exp, shape, pos_rot, movement, tdt)
+    };
     let _ = writeln!(
         out,
         "Table 13 — experiment two, 2 robots, full error set: mean absolute gain by TDT ({seeds} seeds; paper in brackets)"
@@ -137,6 +160,13 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
         let _ = writeln!(out, "{line}");
     }
     out.push('\n');
+}
+
+/// Table 13 on the position error: raw and linear, then the engines paired by seed.
+fn table_13_position_error(out: &mut String, rows: &[RunRow]) {
+    let pick = |exp: u8, shape: &str, pos_rot: f64, movement: f64, tdt: &str| {
+        cell_rows(rows, exp, shape, pos_rot, movement, tdt)
+    };
     // Cov counts cells, so the TDTs' small differences in where they put the statements barely
     // move it; the position error measures the correction itself. The engines re-correct the
     // same raw record, so their difference is taken seed by seed (paired), which is far tighter
@@ -168,7 +198,6 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
         }
         let _ = writeln!(out, "{line}");
     }
-    out
 }
 
 /// Per movement error of experiment two's full-set cells: how much nearer the true path `tdt`

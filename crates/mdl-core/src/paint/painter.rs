@@ -10,7 +10,7 @@ use crate::grid::{LocalMap, FREE, OCCUPIED};
 use crate::log::MdlLog;
 use crate::math;
 use crate::spec::{RobotSpec, SpecError};
-use crate::statement::{ActionReaction, BrushKind, Mds, PoseCorrection};
+use crate::statement::{ActionReaction, BrushKind, Mds, PoseCorrection, ReactionCorrection};
 
 /// Whether painting applies the correction factors.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -187,69 +187,29 @@ impl Painter {
             return;
         };
         let c = correction.unwrap_or(PoseCorrection::ZERO);
-        let pos = (loc.x + c.dx, loc.y + c.dy);
         let (sin, cos) = math::sin_cos(rot + c.dtheta);
-        let u = (cos, sin);
-        let label = m.brush.label.map(|l| l.0);
         // Reaction and brush corrections only apply when painting corrected.
-        let reaction = correction.and(m.corfac.reaction);
-        let cutoff = correction
-            .and(m.corfac.brush)
-            .and_then(|b| b.max_range)
-            .unwrap_or(f64::INFINITY);
-        let fix_range = |r: f64| reaction.map_or(r, |k| r * k.scale + k.offset);
-        let min_w = 0.71 * canvas.res; // every cell an arc point falls in has its centre this close
-
-        match (m.brush.kind, ar) {
+        let stroke = Stroke {
+            pos: (loc.x + c.dx, loc.y + c.dy),
+            u: (cos, sin),
+            label: m.brush.label.map(|l| l.0),
+            reaction: correction.and(m.corfac.reaction),
+            cutoff: correction
+                .and(m.corfac.brush)
+                .and_then(|b| b.max_range)
+                .unwrap_or(f64::INFINITY),
+        };
+        let painted = match (m.brush.kind, ar) {
             (BrushKind::SonarArc, ActionReaction::SonarRing { ranges }) => {
-                let beams = cfg.sonars.iter().zip(ranges.iter());
-                for (mnt, range) in beams.clone() {
-                    let (p, dir) = mount_pose(pos, u, mnt);
-                    let max = mnt.max_range.min(cutoff);
-                    let r = range.map(fix_range).filter(|&r| r > 0.0 && r <= max);
-                    canvas.cone(
-                        p,
-                        dir,
-                        (mnt.cos_half, mnt.sin_half),
-                        r.unwrap_or(max),
-                        label,
-                    );
-                }
-                let w = cfg.echo_half_thickness.max(min_w);
-                for (mnt, range) in beams {
-                    let max = mnt.max_range.min(cutoff);
-                    if let Some(r) = range.map(fix_range).filter(|&r| r > 0.0 && r <= max) {
-                        let (p, dir) = mount_pose(pos, u, mnt);
-                        canvas.arc(p, dir, (mnt.cos_half, mnt.sin_half), r, w, label);
-                    }
-                }
+                stroke.sonar_ring(cfg, ranges, canvas);
+                true
             }
             (BrushKind::Laser, ActionReaction::Laser { mount, range }) => {
-                let Some(mnt) = cfg.lasers.get(*mount as usize) else {
-                    stats.skipped += 1;
-                    return;
-                };
-                let (p, dir) = mount_pose(pos, u, mnt);
-                let max = mnt.max_range.min(cutoff);
-                match range.map(fix_range).filter(|&r| r > 0.0 && r <= max) {
-                    Some(r) => canvas.ray(p, dir, r, true, label),
-                    None => canvas.ray(p, dir, max, false, label),
-                }
+                stroke.laser(cfg, *mount, *range, canvas)
             }
             (BrushKind::Contact, ActionReaction::Contact { hit }) => {
-                if let (true, Some((width, depth))) = (*hit, cfg.contact) {
-                    let (t_lo, t_hi, half_w) = (cfg.radius, cfg.radius + depth, width / 2.0);
-                    let ys = [t_lo, t_hi].map(|t| {
-                        let a = pos.1 + u.1 * t + u.0 * half_w;
-                        let b = pos.1 + u.1 * t - u.0 * half_w;
-                        (a.min(b), a.max(b))
-                    });
-                    let y_range = (ys[0].0.min(ys[1].0), ys[0].1.max(ys[1].1));
-                    let edges = band_edges(u, t_lo, t_hi, half_w);
-                    canvas.shape(pos.0, pos.1, y_range, OCCUPIED, label, |dy| {
-                        [band_row(dy, &edges), NONE]
-                    });
-                }
+                stroke.contact(cfg, *hit, canvas);
+                true
             }
             (
                 BrushKind::Footprint,
@@ -259,27 +219,124 @@ impl Painter {
                 },
             ) => {
                 // Signed: a negative move backs up.
-                let d = reported.unwrap_or(*commanded);
-                let rho = cfg.radius;
-                let end = (u.0 * d, u.1 * d); // relative to pos
-                let (t_lo, t_hi) = (d.min(0.0), d.max(0.0));
-                let y_range = (pos.1 + end.1.min(0.0) - rho, pos.1 + end.1.max(0.0) + rho);
-                let (r2, edges) = (rho * rho, band_edges(u, t_lo, t_hi, rho));
-                canvas.shape(pos.0, pos.1, y_range, FREE, label, |dy| {
-                    let a = disc_row(dy, r2);
-                    let b = disc_row(dy - end.1, r2);
-                    let b = (b.0 + end.0, b.1 + end.0);
-                    let band = band_row(dy, &edges);
-                    [union(union(a, b), band), NONE]
-                });
+                stroke.footprint(cfg, reported.unwrap_or(*commanded), canvas);
+                true
             }
             // A brush that does not fit its reaction cannot be interpreted.
-            _ => {
-                stats.skipped += 1;
-                return;
-            }
+            _ => false,
+        };
+        if !painted {
+            stats.skipped += 1;
+            return;
         }
         stats.painted += 1;
+    }
+}
+
+/// Where and how one statement paints: the (corrected) pose, its label, and the corrections of
+/// its reaction and brush (only when painting corrected).
+struct Stroke {
+    pos: (f64, f64),
+    /// The heading as a unit vector.
+    u: (f64, f64),
+    label: Option<u8>,
+    reaction: Option<ReactionCorrection>,
+    /// The brush's corrected maximum range, or infinity.
+    cutoff: f64,
+}
+
+impl Stroke {
+    fn fix_range(&self, r: f64) -> f64 {
+        self.reaction.map_or(r, |k| r * k.scale + k.offset)
+    }
+
+    /// A ring of sonar cones, free out to the echo, then every echo's arc.
+    fn sonar_ring(&self, cfg: &PreparedConfig, ranges: &[Option<f64>], canvas: &mut Canvas<'_>) {
+        let min_w = 0.71 * canvas.res; // every cell an arc point falls in has its centre this close
+        let beams = cfg.sonars.iter().zip(ranges.iter());
+        for (mnt, range) in beams.clone() {
+            let (p, dir) = mount_pose(self.pos, self.u, mnt);
+            let max = mnt.max_range.min(self.cutoff);
+            let r = range
+                .map(|r| self.fix_range(r))
+                .filter(|&r| r > 0.0 && r <= max);
+            canvas.cone(
+                p,
+                dir,
+                (mnt.cos_half, mnt.sin_half),
+                r.unwrap_or(max),
+                self.label,
+            );
+        }
+        let w = cfg.echo_half_thickness.max(min_w);
+        for (mnt, range) in beams {
+            let max = mnt.max_range.min(self.cutoff);
+            if let Some(r) = range
+                .map(|r| self.fix_range(r))
+                .filter(|&r| r > 0.0 && r <= max)
+            {
+                let (p, dir) = mount_pose(self.pos, self.u, mnt);
+                canvas.arc(p, dir, (mnt.cos_half, mnt.sin_half), r, w, self.label);
+            }
+        }
+    }
+
+    /// One laser ray; false when the robot has no such laser.
+    fn laser(
+        &self,
+        cfg: &PreparedConfig,
+        mount: u8,
+        range: Option<f64>,
+        canvas: &mut Canvas<'_>,
+    ) -> bool {
+        let Some(mnt) = cfg.lasers.get(mount as usize) else {
+            return false;
+        };
+        let (p, dir) = mount_pose(self.pos, self.u, mnt);
+        let max = mnt.max_range.min(self.cutoff);
+        match range
+            .map(|r| self.fix_range(r))
+            .filter(|&r| r > 0.0 && r <= max)
+        {
+            Some(r) => canvas.ray(p, dir, r, true, self.label),
+            None => canvas.ray(p, dir, max, false, self.label),
+        }
+        true
+    }
+
+    /// A bumper hit: the contact band ahead of the body, occupied.
+    fn contact(&self, cfg: &PreparedConfig, hit: bool, canvas: &mut Canvas<'_>) {
+        let (pos, u) = (self.pos, self.u);
+        if let (true, Some((width, depth))) = (hit, cfg.contact) {
+            let (t_lo, t_hi, half_w) = (cfg.radius, cfg.radius + depth, width / 2.0);
+            let ys = [t_lo, t_hi].map(|t| {
+                let a = pos.1 + u.1 * t + u.0 * half_w;
+                let b = pos.1 + u.1 * t - u.0 * half_w;
+                (a.min(b), a.max(b))
+            });
+            let y_range = (ys[0].0.min(ys[1].0), ys[0].1.max(ys[1].1));
+            let edges = band_edges(u, t_lo, t_hi, half_w);
+            canvas.shape(pos.0, pos.1, y_range, OCCUPIED, self.label, |dy| {
+                [band_row(dy, &edges), NONE]
+            });
+        }
+    }
+
+    /// The body's sweep over a move of `d` (signed), free.
+    fn footprint(&self, cfg: &PreparedConfig, d: f64, canvas: &mut Canvas<'_>) {
+        let (pos, u) = (self.pos, self.u);
+        let rho = cfg.radius;
+        let end = (u.0 * d, u.1 * d); // relative to pos
+        let (t_lo, t_hi) = (d.min(0.0), d.max(0.0));
+        let y_range = (pos.1 + end.1.min(0.0) - rho, pos.1 + end.1.max(0.0) + rho);
+        let (r2, edges) = (rho * rho, band_edges(u, t_lo, t_hi, rho));
+        canvas.shape(pos.0, pos.1, y_range, FREE, self.label, |dy| {
+            let a = disc_row(dy, r2);
+            let b = disc_row(dy - end.1, r2);
+            let b = (b.0 + end.0, b.1 + end.0);
+            let band = band_row(dy, &edges);
+            [union(union(a, b), band), NONE]
+        });
     }
 }
 
