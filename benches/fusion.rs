@@ -8,7 +8,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use mdl_core::fusion::{AgentId, Fusion};
+use mdl_core::fusion::Fusion;
+use mdl_core::robot_id::RobotId;
 use mdl_core::{GlobalMap, GridSpec, LocalMap};
 
 const SIDE: u32 = 1000;
@@ -73,10 +74,10 @@ fn bench_fusion(c: &mut Criterion) {
     group.warm_up_time(Duration::from_secs(1));
     group.measurement_time(Duration::from_secs(3));
     for n in [2usize, 8, 32] {
-        let maps: Vec<(AgentId, &LocalMap)> = all[..n]
+        let maps: Vec<(RobotId, &LocalMap)> = all[..n]
             .iter()
             .enumerate()
-            .map(|(i, m)| (AgentId(i as u32), m))
+            .map(|(i, m)| (RobotId(i as u32), m))
             .collect();
         let bufs: Vec<&[u8]> = maps
             .iter()

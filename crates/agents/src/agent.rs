@@ -9,10 +9,11 @@
 
 use std::collections::BTreeMap;
 
-use mdl_core::fusion::{AgentId, Fusion};
+use mdl_core::fusion::Fusion;
 use mdl_core::log::{AppliedFix, FixedPose, LogError, MdlLog};
 use mdl_core::message::{decode, encode, MapHeader, DEFAULT_TILE_SIZE};
 use mdl_core::paint::{PaintMode, Painter};
+use mdl_core::robot_id::RobotId;
 use mdl_core::tdt::TdtKind;
 use mdl_core::{
     ActionReaction, GlobalMap, GridSpec, LocalMap, Mds, Position, RobotSpec, SpecError, Time,
@@ -233,12 +234,12 @@ impl MappingAgent {
 
     /// Fuses the own corrected local map with every received one into the global map (Γ).
     pub fn fuse(&mut self) {
-        let mut maps: Vec<(AgentId, &LocalMap)> = vec![(AgentId(self.id), &self.corrected)];
+        let mut maps: Vec<(RobotId, &LocalMap)> = vec![(RobotId(self.id), &self.corrected)];
         maps.extend(
             self.team
                 .received
                 .iter()
-                .map(|(&r, (_, m))| (AgentId(r), m)),
+                .map(|(&r, (_, m))| (RobotId(r), m)),
         );
         self.team
             .fusion
@@ -252,7 +253,7 @@ impl MappingAgent {
     /// Stops using robot `robot`'s data (a robot declared defective); takes effect at the next
     /// fusion.
     pub fn exclude(&mut self, robot: u32) {
-        self.team.fusion = std::mem::take(&mut self.team.fusion).exclude(AgentId(robot));
+        self.team.fusion = std::mem::take(&mut self.team.fusion).exclude(RobotId(robot));
     }
 
     pub fn spec(&self) -> &RobotSpec {

@@ -4,8 +4,9 @@
 use mdl_agents::programs::{ProgramName, ProgramSpec};
 use mdl_agents::scenario::{Fault, RobotEntry};
 use mdl_agents::{run, EndReason, Scenario};
-use mdl_core::fusion::{AgentId, Fusion};
+use mdl_core::fusion::Fusion;
 use mdl_core::paint::{PaintMode, Painter};
+use mdl_core::robot_id::RobotId;
 use mdl_core::LocalMap;
 use mdl_sim::world::{PaperShape, WorldSpec};
 
@@ -39,11 +40,11 @@ fn without_loss_every_robot_ends_with_the_same_global_map() {
         );
     }
     // The global map is exactly Γ of the three final local maps.
-    let maps: Vec<(AgentId, &LocalMap)> = r
+    let maps: Vec<(RobotId, &LocalMap)> = r
         .robots
         .iter()
         .enumerate()
-        .map(|(i, x)| (AgentId(i as u32), &x.corrected))
+        .map(|(i, x)| (RobotId(i as u32), &x.corrected))
         .collect();
     let fused = Fusion::new()
         .fuse(*r.robots[0].corrected.spec(), &maps)
@@ -97,9 +98,9 @@ fn an_excluded_robot_leaves_every_global_map() {
     }];
     let r = run(&s).unwrap();
     let spec = *r.robots[0].corrected.spec();
-    let others: Vec<(AgentId, &LocalMap)> = [0usize, 2]
+    let others: Vec<(RobotId, &LocalMap)> = [0usize, 2]
         .iter()
-        .map(|&i| (AgentId(i as u32), &r.robots[i].corrected))
+        .map(|&i| (RobotId(i as u32), &r.robots[i].corrected))
         .collect();
     let without = Fusion::new().fuse(spec, &others).unwrap();
     for i in [0, 2] {

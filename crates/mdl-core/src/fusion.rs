@@ -22,34 +22,21 @@
 //! does not depend on the order of the maps and fusing n copies of a map returns that map exactly.
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::fmt;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::grid::{GlobalMap, GridError, GridSpec, LocalMap};
-
-/// Identifies the robot a local map comes from.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
-)]
-#[serde(transparent)]
-pub struct AgentId(pub u32);
-
-impl fmt::Display for AgentId {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "agent {}", self.0)
-    }
-}
+use crate::robot_id::RobotId;
 
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum FusionError {
     #[error("weight {weight} for {agent} is not a finite number >= 0")]
-    BadWeight { agent: AgentId, weight: f32 },
+    BadWeight { agent: RobotId, weight: f32 },
     #[error("the local map of {agent} is on a different grid than the global map: {detail}")]
-    SpecMismatch { agent: AgentId, detail: String },
+    SpecMismatch { agent: RobotId, detail: String },
     #[error("{0} contributes more than one local map to one fusion")]
-    DuplicateAgent(AgentId),
+    DuplicateAgent(RobotId),
     #[error("the global map's band {band} has {len} cells, its grid has {cells}")]
     OutputShape {
         band: &'static str,
@@ -77,17 +64,17 @@ const MAX_MAPS: usize = (u32::MAX / 255) as usize;
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "FusionRepr")]
 pub struct Fusion {
-    excluded: BTreeSet<AgentId>,
-    weights: BTreeMap<AgentId, f32>,
+    excluded: BTreeSet<RobotId>,
+    weights: BTreeMap<RobotId, f32>,
 }
 
 /// What a `Fusion` deserialises from before its weights are checked.
 #[derive(Deserialize)]
 struct FusionRepr {
     #[serde(default)]
-    excluded: BTreeSet<AgentId>,
+    excluded: BTreeSet<RobotId>,
     #[serde(default)]
-    weights: BTreeMap<AgentId, f32>,
+    weights: BTreeMap<RobotId, f32>,
 }
 
 impl TryFrom<FusionRepr> for Fusion {
@@ -110,20 +97,20 @@ impl Fusion {
     }
 
     /// Leaves `id`'s map out of every later fusion, as if it had never been received.
-    pub fn exclude(mut self, id: AgentId) -> Self {
+    pub fn exclude(mut self, id: RobotId) -> Self {
         self.excluded.insert(id);
         self
     }
 
     /// Lets `id` take part again.
-    pub fn include(mut self, id: AgentId) -> Self {
+    pub fn include(mut self, id: RobotId) -> Self {
         self.excluded.remove(&id);
         self
     }
 
     /// Sets `id`'s weight (default 1). Weight 0 is the same as exclusion. Only relative weights
     /// matter: when all contributing agents share one weight the result is the unweighted Γ.
-    pub fn weight(mut self, id: AgentId, w: f32) -> Result<Self, FusionError> {
+    pub fn weight(mut self, id: RobotId, w: f32) -> Result<Self, FusionError> {
         if !(w.is_finite() && w >= 0.0) {
             return Err(FusionError::BadWeight {
                 agent: id,
@@ -134,12 +121,12 @@ impl Fusion {
         Ok(self)
     }
 
-    pub fn is_excluded(&self, id: AgentId) -> bool {
+    pub fn is_excluded(&self, id: RobotId) -> bool {
         self.excluded.contains(&id)
     }
 
     /// The weight `id` would contribute with: 0 when excluded, else its weight (default 1).
-    pub fn effective_weight(&self, id: AgentId) -> f32 {
+    pub fn effective_weight(&self, id: RobotId) -> f32 {
         if self.is_excluded(id) {
             0.0
         } else {
@@ -151,7 +138,7 @@ impl Fusion {
     pub fn fuse(
         &self,
         spec: GridSpec,
-        maps: &[(AgentId, &LocalMap)],
+        maps: &[(RobotId, &LocalMap)],
     ) -> Result<GlobalMap, FusionError> {
         let mut out = GlobalMap::new(spec)?;
         self.fuse_into(maps, &mut out)?;
@@ -164,7 +151,7 @@ impl Fusion {
     /// contributing leaves `out` all unknown.
     pub fn fuse_into(
         &self,
-        maps: &[(AgentId, &LocalMap)],
+        maps: &[(RobotId, &LocalMap)],
         out: &mut GlobalMap,
     ) -> Result<(), FusionError> {
         let cells = out.spec.cells();
@@ -184,7 +171,7 @@ impl Fusion {
 
         // The one allocation of a call: the contributors, sorted by agent so duplicates are found
         // and the floating-point weighted sums run in a fixed order.
-        let mut contributing: Vec<(AgentId, &LocalMap, f32)> = Vec::with_capacity(maps.len());
+        let mut contributing: Vec<(RobotId, &LocalMap, f32)> = Vec::with_capacity(maps.len());
         contributing.extend(
             maps.iter()
                 .map(|&(id, m)| (id, m, self.effective_weight(id))),
@@ -318,7 +305,7 @@ fn floor_f64(y: f64) -> u8 {
 }
 
 /// Equal-weight Γ with numerator type `N`; the caller picks one wide enough for the number of maps.
-fn fuse_equal<N: Numerator>(maps: &[(AgentId, &LocalMap, f32)], out: &mut GlobalMap) {
+fn fuse_equal<N: Numerator>(maps: &[(RobotId, &LocalMap, f32)], out: &mut GlobalMap) {
     // The first map initialises the sums, which saves clearing them.
     let Some(((_, first, _), rest)) = maps.split_first() else {
         out.occupancy.fill(0);
@@ -359,7 +346,7 @@ fn fuse_equal<N: Numerator>(maps: &[(AgentId, &LocalMap, f32)], out: &mut Global
 /// Weighted Γ. Weights are divided by the largest one and summed in f64, so no weight ratio a
 /// finite f32 can express underflows or overflows, and a cell any contributor knows has a positive
 /// denominator. `maps` is sorted by agent, which fixes the order of the floating-point sums.
-fn fuse_weighted(maps: &[(AgentId, &LocalMap, f32)], out: &mut GlobalMap) {
+fn fuse_weighted(maps: &[(RobotId, &LocalMap, f32)], out: &mut GlobalMap) {
     let max_w = maps.iter().map(|&(_, _, w)| w as f64).fold(0.0, f64::max);
     let mut num = [0.0f64; WEIGHTED_BLOCK];
     let mut den = [0.0f64; WEIGHTED_BLOCK];
@@ -430,7 +417,7 @@ mod tests {
         #[test]
         fn fusing_copies_of_one_map_returns_it(m in arb_map()) {
             for n in [1u32, 2, 3, 7] {
-                let maps: Vec<_> = (0..n).map(|i| (AgentId(i), &m)).collect();
+                let maps: Vec<_> = (0..n).map(|i| (RobotId(i), &m)).collect();
                 let g = Fusion::new().fuse(*m.spec(), &maps).unwrap();
                 prop_assert_eq!(&g.occupancy[..], m.occupancy());
                 prop_assert_eq!(&g.known[..], m.known());
@@ -460,9 +447,9 @@ mod tests {
                     map_of(s, &cells)
                 })
                 .collect();
-            let mut maps: Vec<(AgentId, &LocalMap)> = vec![(AgentId(9), &a)];
-            maps.extend(others.iter().enumerate().map(|(i, m)| (AgentId(i as u32), m)));
-            for fusion in [Fusion::new(), Fusion::new().weight(AgentId(9), wa).unwrap()] {
+            let mut maps: Vec<(RobotId, &LocalMap)> = vec![(RobotId(9), &a)];
+            maps.extend(others.iter().enumerate().map(|(i, m)| (RobotId(i as u32), m)));
+            for fusion in [Fusion::new(), Fusion::new().weight(RobotId(9), wa).unwrap()] {
                 let forward = fusion.fuse(s, &maps).unwrap();
                 let mut reversed = maps.clone();
                 reversed.reverse();
@@ -542,7 +529,7 @@ mod tests {
         let a = map_of(s, &[Some(0), Some(0), Some(255), None, None]);
         let b = map_of(s, &[Some(0), Some(255), None, Some(0), None]);
         let g = Fusion::new()
-            .fuse(s, &[(AgentId(1), &a), (AgentId(2), &b)])
+            .fuse(s, &[(RobotId(1), &a), (RobotId(2), &b)])
             .unwrap();
         // (0 + 255) / 2 = 127.5, rounded to nearest with halves up: 128.
         assert_eq!(
@@ -564,7 +551,7 @@ mod tests {
         let b = map_of(s, &[Some(255), Some(0), Some(0), Some(0), Some(0), Some(0)]);
         let c = map_of(s, &[Some(0), Some(0), None, None, Some(0), Some(0)]);
         let g = Fusion::new()
-            .fuse(s, &[(AgentId(0), &a), (AgentId(1), &b), (AgentId(2), &c)])
+            .fuse(s, &[(RobotId(0), &a), (RobotId(1), &b), (RobotId(2), &c)])
             .unwrap();
         assert_eq!(g.occupancy, vec![170, 85, 100, 101, 0, 1]);
         assert_eq!(g.known, vec![1; 6]);
@@ -576,7 +563,7 @@ mod tests {
         let a = map_of(s, &[None; 9]);
         let b = map_of(s, &[None; 9]);
         let g = Fusion::new()
-            .fuse(s, &[(AgentId(0), &a), (AgentId(1), &b)])
+            .fuse(s, &[(RobotId(0), &a), (RobotId(1), &b)])
             .unwrap();
         assert_eq!(g.known, vec![0; 9]);
         assert_eq!(g.occupancy, vec![0; 9]);
@@ -592,7 +579,7 @@ mod tests {
         out.occupancy = vec![7, 9];
         out.known = vec![1, 1];
         Fusion::new()
-            .fuse_into(&[(AgentId(0), &a)], &mut out)
+            .fuse_into(&[(RobotId(0), &a)], &mut out)
             .unwrap();
         assert_eq!(cells_of(&out), vec![Some(255), None]);
     }
@@ -602,19 +589,19 @@ mod tests {
         let s = spec(4, 1);
         let a = map_of(s, &[Some(0), Some(255), None, None]);
         let b = map_of(s, &[Some(255), Some(255), Some(255), None]);
-        let maps = [(AgentId(1), &a), (AgentId(2), &b)];
-        let without_b = Fusion::new().exclude(AgentId(2)).fuse(s, &maps).unwrap();
-        let a_alone = Fusion::new().fuse(s, &[(AgentId(1), &a)]).unwrap();
+        let maps = [(RobotId(1), &a), (RobotId(2), &b)];
+        let without_b = Fusion::new().exclude(RobotId(2)).fuse(s, &maps).unwrap();
+        let a_alone = Fusion::new().fuse(s, &[(RobotId(1), &a)]).unwrap();
         assert_eq!(without_b, a_alone);
         assert_eq!(cells_of(&without_b), vec![Some(0), Some(255), None, None]);
         // Including it again restores the full fusion; weight 0 is the same as exclusion.
         let back = Fusion::new()
-            .exclude(AgentId(2))
-            .include(AgentId(2))
+            .exclude(RobotId(2))
+            .include(RobotId(2))
             .fuse(s, &maps)
             .unwrap();
         assert_eq!(cells_of(&back), vec![Some(128), Some(255), Some(255), None]);
-        let zero = Fusion::new().weight(AgentId(2), 0.0).unwrap();
+        let zero = Fusion::new().weight(RobotId(2), 0.0).unwrap();
         assert_eq!(zero.fuse(s, &maps).unwrap(), a_alone);
     }
 
@@ -623,28 +610,28 @@ mod tests {
         let s = spec(3, 1);
         let a = map_of(s, &[Some(0), Some(0), None]);
         let b = map_of(s, &[Some(255), None, Some(255)]);
-        let f = Fusion::new().weight(AgentId(0), 3.0).unwrap();
-        let g = f.fuse(s, &[(AgentId(0), &a), (AgentId(1), &b)]).unwrap();
+        let f = Fusion::new().weight(RobotId(0), 3.0).unwrap();
+        let g = f.fuse(s, &[(RobotId(0), &a), (RobotId(1), &b)]).unwrap();
         // (3·0 + 1·255) / (3 + 1) = 63.75 -> 64; a cell only one agent knows keeps its value.
         assert_eq!(cells_of(&g), vec![Some(64), Some(0), Some(255)]);
         // Equal non-unit weights are the unweighted Γ.
         let same = Fusion::new()
-            .weight(AgentId(0), 0.25)
+            .weight(RobotId(0), 0.25)
             .unwrap()
-            .weight(AgentId(1), 0.25)
+            .weight(RobotId(1), 0.25)
             .unwrap();
         assert_eq!(
-            cells_of(&same.fuse(s, &[(AgentId(0), &a), (AgentId(1), &b)]).unwrap()),
+            cells_of(&same.fuse(s, &[(RobotId(0), &a), (RobotId(1), &b)]).unwrap()),
             vec![Some(128), Some(0), Some(255)]
         );
         // Extreme ratios neither overflow nor lose the lightly weighted agent's cells.
         let extreme = Fusion::new()
-            .weight(AgentId(0), f32::MAX)
+            .weight(RobotId(0), f32::MAX)
             .unwrap()
-            .weight(AgentId(1), f32::MIN_POSITIVE)
+            .weight(RobotId(1), f32::MIN_POSITIVE)
             .unwrap();
         let g = extreme
-            .fuse(s, &[(AgentId(0), &a), (AgentId(1), &b)])
+            .fuse(s, &[(RobotId(0), &a), (RobotId(1), &b)])
             .unwrap();
         assert_eq!(cells_of(&g), vec![Some(0), Some(0), Some(255)]);
     }
@@ -655,8 +642,8 @@ mod tests {
         let occ = map_of(s, &[Some(255), Some(255), None]);
         let free = map_of(s, &[Some(0), None, None]);
         // 200 occupied and 100 free votes: 200·255/300 = 170.
-        let mut maps: Vec<(AgentId, &LocalMap)> = (0..200).map(|i| (AgentId(i), &occ)).collect();
-        maps.extend((200..300).map(|i| (AgentId(i), &free)));
+        let mut maps: Vec<(RobotId, &LocalMap)> = (0..200).map(|i| (RobotId(i), &occ)).collect();
+        maps.extend((200..300).map(|i| (RobotId(i), &free)));
         let g = Fusion::new().fuse(s, &maps).unwrap();
         assert_eq!(cells_of(&g), vec![Some(170), Some(255), None]);
     }
@@ -671,7 +658,7 @@ mod tests {
             .collect();
         let b_cells: Vec<Option<u8>> = (0..n).map(|i| (i % 5 != 0).then_some(255)).collect();
         let (a, b) = (map_of(s, &a_cells), map_of(s, &b_cells));
-        let maps = [(AgentId(0), &a), (AgentId(1), &b)];
+        let maps = [(RobotId(0), &a), (RobotId(1), &b)];
         let expect = |wa: u32, wb: u32| -> Vec<Option<u8>> {
             a_cells
                 .iter()
@@ -691,7 +678,7 @@ mod tests {
         };
         let g = Fusion::new().fuse(s, &maps).unwrap();
         assert_eq!(cells_of(&g), expect(1, 1));
-        let f = Fusion::new().weight(AgentId(1), 4.0).unwrap();
+        let f = Fusion::new().weight(RobotId(1), 4.0).unwrap();
         // (0 + 4·255) / 5 = 204 exactly, the only mixed case: no ties, so f64 agrees exactly.
         assert_eq!(cells_of(&f.fuse(s, &maps).unwrap()), expect(1, 4));
     }
@@ -703,25 +690,25 @@ mod tests {
         let a = map_of(s, &[None; 4]);
         let b = map_of(other, &[None; 4]);
         let err = Fusion::new()
-            .fuse(s, &[(AgentId(0), &a), (AgentId(5), &b)])
+            .fuse(s, &[(RobotId(0), &a), (RobotId(5), &b)])
             .unwrap_err();
         assert!(
             matches!(
                 err,
                 FusionError::SpecMismatch {
-                    agent: AgentId(5),
+                    agent: RobotId(5),
                     ..
                 }
             ),
             "{err:?}"
         );
-        assert!(err.to_string().contains("agent 5"), "{err}");
+        assert!(err.to_string().contains("robot 5"), "{err}");
 
         for w in [f32::NAN, -1.0, f32::INFINITY, -0.5] {
-            let err = Fusion::new().weight(AgentId(3), w).unwrap_err();
+            let err = Fusion::new().weight(RobotId(3), w).unwrap_err();
             match err {
                 FusionError::BadWeight { agent, weight } => {
-                    assert_eq!(agent, AgentId(3));
+                    assert_eq!(agent, RobotId(3));
                     assert!(weight.to_bits() == w.to_bits());
                 }
                 e => panic!("unexpected {e:?}"),
@@ -729,14 +716,14 @@ mod tests {
         }
 
         let dup = Fusion::new()
-            .fuse(s, &[(AgentId(1), &a), (AgentId(1), &a)])
+            .fuse(s, &[(RobotId(1), &a), (RobotId(1), &a)])
             .unwrap_err();
-        assert_eq!(dup, FusionError::DuplicateAgent(AgentId(1)));
+        assert_eq!(dup, FusionError::DuplicateAgent(RobotId(1)));
 
         let mut out = GlobalMap::new(s).unwrap();
         out.known.pop();
         let err = Fusion::new()
-            .fuse_into(&[(AgentId(0), &a)], &mut out)
+            .fuse_into(&[(RobotId(0), &a)], &mut out)
             .unwrap_err();
         assert_eq!(
             err,
@@ -749,16 +736,16 @@ mod tests {
     }
 
     #[test]
-    fn agent_id_serialises_as_a_number() {
-        assert_eq!(serde_json::to_string(&AgentId(7)).unwrap(), "7");
+    fn robot_id_serialises_as_a_number() {
+        assert_eq!(serde_json::to_string(&RobotId(7)).unwrap(), "7");
         let f = Fusion::new()
-            .exclude(AgentId(2))
-            .weight(AgentId(1), 2.0)
+            .exclude(RobotId(2))
+            .weight(RobotId(1), 2.0)
             .unwrap();
         let json = serde_json::to_string(&f).unwrap();
         let back: Fusion = serde_json::from_str(&json).unwrap();
         assert_eq!(back, f);
         let bad = serde_json::from_str::<Fusion>(r#"{"weights": {"4": -2.0}}"#).unwrap_err();
-        assert!(bad.to_string().contains("agent 4"), "{bad}");
+        assert!(bad.to_string().contains("robot 4"), "{bad}");
     }
 }

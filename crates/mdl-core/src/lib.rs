@@ -20,6 +20,7 @@ pub mod message;
 pub mod metrics;
 pub mod paint;
 pub mod palette;
+pub mod robot_id;
 pub mod spec;
 pub mod splitmix;
 pub mod statement;

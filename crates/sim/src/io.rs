@@ -15,9 +15,8 @@ use serde::{Deserialize, Serialize};
 use crate::radio::{Destination, Payload};
 use crate::sim::{Sim, TruePose, TruthAccess};
 
-/// Index of a robot in its simulation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-pub struct RobotId(pub u32);
+/// A robot's index in its simulation: the one robot identity of the crates.
+pub use mdl_core::robot_id::RobotId;
 
 /// One thing a robot can be told to do; each takes time ([`Sim::command_duration`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -6,7 +6,8 @@
 //! pictures (through [`crate::pictures`]) and where the pointer meets a cell.
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, TextureHandle, TextureOptions, Vec2};
-use mdl_core::fusion::{AgentId, Fusion};
+use mdl_core::fusion::Fusion;
+use mdl_core::robot_id::RobotId;
 use mdl_core::{GlobalMap, LocalMap};
 
 use super::loaded::PanelKind;
@@ -210,12 +211,12 @@ impl ViewerApp {
                     let global = match &mission.robots[robot].global_at_end {
                         Some(g) if time >= mission.duration => g.clone(),
                         _ => {
-                            let maps: Vec<(AgentId, &LocalMap)> = heard
+                            let maps: Vec<(RobotId, &LocalMap)> = heard
                                 .iter()
                                 .take(mission.robots.len())
                                 .enumerate()
                                 .filter(|(_, v)| **v != 0)
-                                .map(|(j, _)| (AgentId(j as u32), l.maps[j].map()))
+                                .map(|(j, _)| (RobotId(j as u32), l.maps[j].map()))
                                 .collect();
                             // The maps share the mission's grid, so fusing them cannot fail on a
                             // mission that opened; if it did, show nothing rather than panic.
