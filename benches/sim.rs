@@ -7,7 +7,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use mdl_core::RobotSpec;
-use mdl_sim::errors::ErrorModel;
+use mdl_sim::noise::ErrorModel;
 use mdl_sim::world::WorldSpec;
 use mdl_sim::{clock, Command, RobotDef, RobotId, Sim, SimConfig, StartPose};
 

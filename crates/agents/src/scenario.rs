@@ -8,7 +8,7 @@ use thiserror::Error;
 use mdl_core::bounds::{Bound, MAX_SENSORS, MIN_COMMAND_SECONDS};
 use mdl_core::tdt::{TdtError, TdtKind};
 use mdl_core::{GridSpec, RobotSpec};
-use mdl_sim::errors::ErrorModel;
+use mdl_sim::noise::ErrorModel;
 use mdl_sim::radio::RadioConfig;
 use mdl_sim::world::{PaperShape, WorldSpec};
 use mdl_sim::{CommandTimes, RobotDef, SimConfig, StartPose, WaypointConfig};

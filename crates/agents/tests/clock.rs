@@ -8,7 +8,7 @@ use mdl_agents::programs::{ProgramName, ProgramSpec};
 use mdl_agents::runner::{EndReason, RobotResult};
 use mdl_agents::scenario::{Completion, RobotEntry, Scenario, TeamConfig};
 use mdl_core::math;
-use mdl_sim::errors::ErrorModel;
+use mdl_sim::noise::ErrorModel;
 use mdl_sim::radio::{RadioEvent, RadioEventKind};
 use mdl_sim::world::WorldSpec;
 

@@ -12,9 +12,9 @@
 //! ```
 
 pub mod clock;
-pub mod errors;
 pub mod geometry;
 pub mod io;
+pub mod noise;
 mod physics;
 pub mod radio;
 mod raster;

@@ -5,8 +5,8 @@
 use mdl_core::math;
 use mdl_core::{ConfigSpec, RobotSpec, SonarMount};
 use mdl_sim::clock::micros;
-use mdl_sim::errors::ErrorModel;
 use mdl_sim::io::{Command, Reading, RobotId};
+use mdl_sim::noise::ErrorModel;
 use mdl_sim::sim::{RobotDef, Sim, SimConfig, StartPose};
 use mdl_sim::world::{ObstacleSpec, Shape, TerrainPatch, WorldSpec};
 

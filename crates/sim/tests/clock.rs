@@ -7,8 +7,8 @@ use std::f64::consts::FRAC_PI_2;
 use mdl_core::math;
 use mdl_core::RobotSpec;
 use mdl_sim::clock::micros;
-use mdl_sim::errors::ErrorModel;
 use mdl_sim::io::{Command, Reading, RobotId};
+use mdl_sim::noise::ErrorModel;
 use mdl_sim::sim::{RobotDef, Sim, SimConfig, StartPose, TruthAccess};
 use mdl_sim::world::WorldSpec;
 

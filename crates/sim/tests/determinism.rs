@@ -2,8 +2,8 @@
 //! simulation.
 
 use mdl_core::RobotSpec;
-use mdl_sim::errors::ErrorModel;
 use mdl_sim::io::{Command, Reading, RobotId};
+use mdl_sim::noise::ErrorModel;
 use mdl_sim::sim::{RobotDef, Sim, SimConfig, StartPose, WaypointConfig};
 use mdl_sim::world::WorldSpec;
 

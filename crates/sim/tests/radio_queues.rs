@@ -3,8 +3,8 @@
 //! it, and the closing exchange can hand over what is still in the air without moving the clock.
 
 use mdl_core::RobotSpec;
-use mdl_sim::errors::ErrorModel;
 use mdl_sim::io::RobotId;
+use mdl_sim::noise::ErrorModel;
 use mdl_sim::radio::{Destination, RadioConfig, RadioEventKind, MAX_BANDWIDTH};
 use mdl_sim::sim::{RobotDef, Sim, SimConfig, StartPose};
 use mdl_sim::world::WorldSpec;

@@ -6,7 +6,7 @@ use mdl_core::{GridError, RobotSpec, SpecError};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::errors::{ErrorModel, ErrorModelError};
+use crate::noise::{ErrorModel, ErrorModelError};
 use crate::radio::{RadioConfig, RadioError};
 use crate::world::{WorldError, WorldSpec};
 

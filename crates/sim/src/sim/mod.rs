@@ -38,8 +38,8 @@ use mdl_core::{ConfigId, GridSpec, TruthGrid, WaypointAnswer};
 use serde::{Deserialize, Serialize};
 
 use crate::clock::{duration_micros, seconds};
-use crate::errors::ErrorModel;
 use crate::io::{Command, Message, Reading, RobotId, RobotIo};
+use crate::noise::ErrorModel;
 use crate::physics::{Hits, Physics};
 use crate::radio::{Delivery, Destination, Radio, RadioCounters, RadioEvent};
 use crate::rng::{Stream, StreamRng};

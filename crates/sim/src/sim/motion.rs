@@ -5,8 +5,8 @@
 
 use super::{Activity, Motion, Sim, Work, SKIN};
 use crate::clock::{seconds, MICROS_PER_SECOND};
-use crate::errors::moved_distance;
 use crate::io::Reading;
+use crate::noise::moved_distance;
 use mdl_core::math;
 
 impl Motion {
