@@ -15,11 +15,10 @@ use std::sync::Arc;
 use mdl_agents::overrides::{self, Override, OverrideError};
 use mdl_agents::sweep::value_text;
 use mdl_agents::{MissionResult, RobotResult, Scenario};
-use mdl_core::log::MdlLog;
 use mdl_core::metrics::{position_error, MapMetrics};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::TdtKind;
-use mdl_core::{ActionReaction, GridSpec, LocalMap, RobotSpec, TruthGrid};
+use mdl_core::{ActionReaction, GridSpec, LocalMap};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -389,38 +388,37 @@ struct PyRobot {
     /// The global map against the truth, as `mdlsim export --map coverage` writes it.
     #[pyo3(get)]
     coverage: Band,
-    spec: RobotSpec,
-    log: MdlLog,
-    /// Where the robot truly was at each statement.
-    true_locations: Vec<[f64; 2]>,
-    /// Its true and believed pose over time (`RobotResult::path`).
-    path: Vec<mdl_agents::PathSample>,
-    truth: Arc<TruthGrid>,
+    /// The mission this robot's result is part of (its log, true locations, path, the truth),
+    /// shared with the `PyMission` and its other robots.
+    mission: Arc<MissionResult>,
+    index: usize,
     /// Metrics, counters and poses as JSON (the facade parses it once).
     #[pyo3(get)]
     summary_json: String,
 }
 
 impl PyRobot {
-    fn new(py: Python<'_>, index: usize, r: RobotResult, truth: &Arc<TruthGrid>) -> PyResult<Self> {
-        let summary = mdl_report::summary::robot_summary(index, &r);
+    fn new(py: Python<'_>, mission: &Arc<MissionResult>, index: usize) -> PyResult<Self> {
+        let r = &mission.robots[index];
+        let summary = mdl_report::summary::robot_summary(index, r);
         let spec = *r.raw.spec();
-        let coverage = truth.coverage_cells(r.global.view());
+        let coverage = mission.truth.coverage_cells(r.global.view());
         Ok(PyRobot {
             raw_occupancy: grid_array(py, &spec, r.raw.occupancy().to_vec())?,
             raw_known: grid_array(py, &spec, r.raw.known().to_vec())?,
             corrected_occupancy: grid_array(py, &spec, r.corrected.occupancy().to_vec())?,
             corrected_known: grid_array(py, &spec, r.corrected.known().to_vec())?,
             coverage: grid_array(py, &spec, coverage)?,
-            global_occupancy: grid_array(py, &r.global.spec, r.global.occupancy)?,
-            global_known: grid_array(py, &r.global.spec, r.global.known)?,
-            spec: r.spec,
-            log: r.log,
-            true_locations: r.true_locations,
-            path: r.path,
-            truth: Arc::clone(truth),
+            global_occupancy: grid_array(py, &r.global.spec, r.global.occupancy.clone())?,
+            global_known: grid_array(py, &r.global.spec, r.global.known.clone())?,
+            mission: Arc::clone(mission),
+            index,
             summary_json: json(&summary)?,
         })
+    }
+
+    fn result(&self) -> &RobotResult {
+        &self.mission.robots[self.index]
     }
 }
 
@@ -432,22 +430,21 @@ fn f64_column(py: Python<'_>, v: Vec<f64>) -> Py<PyAny> {
 impl PyRobot {
     /// The statements as JSON, one object per statement in the layout of `mdl_core::Mds`.
     fn statements_json(&self) -> PyResult<String> {
-        json(self.log.statements())
+        json(self.result().log.statements())
     }
 
     /// The fixes applied to the log as JSON (`mdl_core::log::AppliedFix`).
     fn fixes_json(&self) -> PyResult<String> {
-        json(self.log.applied_fixes())
+        json(self.result().log.applied_fixes())
     }
 
-    /// Where the robot truly was at each statement: float64 (statements, 2), x then y.
     /// The robot's poses over time as columns: `time` (s), the true pose `x`, `y`, `heading`
     /// (radians, unwrapped) and the believed pose `believed_x`, `believed_y`,
     /// `believed_heading`; one sample whenever either changed.
     fn path_columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let column = |f: &dyn Fn(&mdl_agents::PathSample) -> f64| -> Vec<f64> {
-            self.path.iter().map(f).collect()
+            self.result().path.iter().map(f).collect()
         };
         d.set_item("time", f64_column(py, column(&|p| p.time)))?;
         d.set_item("x", f64_column(py, column(&|p| p.true_pose.x)))?;
@@ -462,17 +459,18 @@ impl PyRobot {
         Ok(d)
     }
 
+    /// Where the robot truly was at each statement: float64 (statements, 2), x then y.
     fn true_locations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let flat: Vec<f64> = self.true_locations.iter().flatten().copied().collect();
-        flat.into_pyarray(py)
-            .reshape([self.true_locations.len(), 2])
+        let true_locations = &self.result().true_locations;
+        let flat: Vec<f64> = true_locations.iter().flatten().copied().collect();
+        flat.into_pyarray(py).reshape([true_locations.len(), 2])
     }
 
     /// The log as columns (a dict of equally long numpy arrays and lists; see docs/python.md).
     fn log_columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let n = self.log.len();
-        let ring = self
-            .log
+        let log = &self.result().log;
+        let n = log.len();
+        let ring = log
             .statements()
             .iter()
             .filter_map(|m| match &m.action_reaction {
@@ -492,7 +490,7 @@ impl PyRobot {
         let mut ranges = vec![f64::NAN; n * ring];
         let (mut dx, mut dy, mut dtheta) = (Vec::new(), Vec::new(), Vec::new());
         let mut own = Vec::with_capacity(n);
-        for (i, (m, c)) in self.log.corrected(0..n).enumerate() {
+        for (i, (m, c)) in log.corrected(0..n).enumerate() {
             time.push(m.time.0);
             let loc = m.position.location;
             x.push(loc.map_or(f64::NAN, |l| l.x));
@@ -568,18 +566,17 @@ impl PyRobot {
     /// not change.
     fn repaint<'py>(&self, py: Python<'py>, tdt: &str) -> PyResult<(Band, Band, String)> {
         let engine = tdt_by_name(tdt)?;
-        let mut log = self.log.clone();
-        let spec = self.spec.clone();
-        let truth = Arc::clone(&self.truth);
-        let true_locations = &self.true_locations;
+        let r = self.result();
+        let mut log = r.log.clone();
+        let (spec, truth, true_locations) = (&r.spec, &self.mission.truth, &r.true_locations);
         let grid = truth.spec;
         type Repainted = (LocalMap, MapMetrics, Option<f64>);
         let painted = py.detach(move || -> Result<Repainted, String> {
             log.reapply(&engine).map_err(|e| chain(&e))?;
-            let painter = Painter::new(&spec).map_err(|e| chain(&e))?;
+            let painter = Painter::new(spec).map_err(|e| chain(&e))?;
             let mut map = LocalMap::new(grid).map_err(|e| chain(&e))?;
             painter.paint_log(&log, PaintMode::Corrected, &mut map);
-            let metrics = MapMetrics::compute(map.view(), &truth).map_err(|e| chain(&e))?;
+            let metrics = MapMetrics::compute(map.view(), truth).map_err(|e| chain(&e))?;
             let error = position_error(&log, true_locations, PaintMode::Corrected)
                 .map_err(|e| chain(&e))?;
             Ok((map, metrics, error))
@@ -642,23 +639,15 @@ impl PyMission {
 
 impl PyMission {
     fn new(py: Python<'_>, name: &str, r: MissionResult) -> PyResult<Self> {
-        let source = Arc::new(r.clone());
-        let mut summary = mdl_report::summary::mission_summary(name, &r);
-        // The facade puts the robots' own summaries (each parsed once) here.
-        summary
-            .as_object_mut()
-            .expect("a summary is an object")
-            .remove("robots");
-        let truth = Arc::new(r.truth.clone());
+        // The facade adds the robots' own summaries (each parsed once) as `robots`.
+        let summary = mdl_report::summary::team_summary(name, &r);
         let spec = r.truth.spec;
-        let robots = r
-            .robots
-            .into_iter()
-            .enumerate()
-            .map(|(i, x)| Py::new(py, PyRobot::new(py, i, x, &truth)?))
+        let source = Arc::new(r);
+        let robots = (0..source.robots.len())
+            .map(|i| Py::new(py, PyRobot::new(py, &source, i)?))
             .collect::<PyResult<Vec<_>>>()?;
         Ok(PyMission {
-            truth: grid_array(py, &spec, r.truth.occupied)?,
+            truth: grid_array(py, &spec, source.truth.occupied.clone())?,
             robots,
             grid: (
                 spec.width,

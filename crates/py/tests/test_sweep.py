@@ -4,7 +4,6 @@ import csv
 import json
 import subprocess
 
-import pytest
 
 import mdlsim
 

@@ -26,10 +26,22 @@ pub fn robot_summary(index: usize, r: &RobotResult) -> Value {
     })
 }
 
-/// The mission's summary: the scenario's name, seed, TDT, what ended it, its simulated duration
-/// in seconds, the radio's counters, the team's mean coverage and position error as a sweep row
-/// has them, and every robot's [`robot_summary`].
+/// The mission's summary: [`team_summary`] and every robot's [`robot_summary`] as `robots`.
 pub fn mission_summary(scenario: &str, r: &MissionResult) -> Value {
+    let mut summary = team_summary(scenario, r);
+    summary["robots"] = r
+        .robots
+        .iter()
+        .enumerate()
+        .map(|(i, x)| robot_summary(i, x))
+        .collect();
+    summary
+}
+
+/// The mission's summary without its robots: the scenario's name, seed, TDT, what ended it, its
+/// simulated duration in seconds, the radio's counters, and the team's mean coverage and
+/// position error as a sweep row has them.
+pub fn team_summary(scenario: &str, r: &MissionResult) -> Value {
     let score = Score::of(r);
     json!({
         "scenario": scenario,
@@ -45,6 +57,5 @@ pub fn mission_summary(scenario: &str, r: &MissionResult) -> Value {
         "gain_pct": coverage_gain_pct(score.cov_raw, score.cov_corrected).ok(),
         "pos_err_raw": score.pos_err_raw,
         "pos_err_corrected": score.pos_err_corrected,
-        "robots": r.robots.iter().enumerate().map(|(i, x)| robot_summary(i, x)).collect::<Vec<_>>(),
     })
 }

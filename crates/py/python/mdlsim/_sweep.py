@@ -18,7 +18,7 @@ import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from . import _native
 from ._native import InputError
@@ -175,7 +175,6 @@ def run_ray(
     retries: int,
     progress: bool,
     maps: Optional[str],
-    finish: Callable[[List[Chunk], bool], List[Dict[str, Any]]],
 ) -> List[Chunk]:
     """Runs the sweep as Ray tasks and returns every task's chunk.
 
@@ -217,15 +216,10 @@ def run_ray(
                     try:
                         chunks.append((start, end, ray.get(ref)))
                         bar.advance(end - start)
-                    except ray.exceptions.RayTaskError as e:
+                    except ray.exceptions.RayError as e:
+                        # A task's InputError arrives as a RayTaskError that is one too.
                         if isinstance(e, InputError):
                             raise e.as_instanceof_cause() from None
-                        if attempt > retries:
-                            failed.append((start, end, _reason(e)))
-                        else:
-                            _warn_retry(start, end, attempt, e)
-                            submit(start, end, attempt + 1)
-                    except ray.exceptions.RayError as e:
                         if attempt > retries:
                             failed.append((start, end, _reason(e)))
                         else:
@@ -238,7 +232,7 @@ def run_ray(
             # cluster the tasks end with their range (ray.shutdown() or the driver's exit
             # stops them).
             missing = sorted((s, e) for s, e, _ in pending.values())
-            raise SweepInterrupted(finish(chunks, True), missing) from None
+            raise SweepInterrupted(partial_rows(spec, chunks), missing) from None
         finally:
             bar.close()
         if failed:
@@ -247,13 +241,18 @@ def run_ray(
             raise SweepTaskError(
                 f"mdlsim.sweep: {len(failed)} of {len(ranges)} tasks failed on all "
                 f"{retries + 1} attempts: {what}",
-                finish(chunks, True),
+                partial_rows(spec, chunks),
                 failed,
             )
         return chunks
     finally:
         if started_here:
             ray.shutdown()
+
+
+def partial_rows(spec: SweepSpec, chunks: Sequence[Chunk]) -> List[Dict[str, Any]]:
+    """The rows of the chunks there are, in job order (an interrupted or failed sweep's)."""
+    return _native.sweep_finish(*spec.args(), list(chunks), None, True)[0]
 
 
 def _warn_retry(start: int, end: int, attempt: int, e: BaseException) -> None:
@@ -301,12 +300,6 @@ def run(
         check_out(out)
     maps_root = os.path.abspath(os.path.join(out, "maps")) if maps and out is not None else None
 
-    def finish(chunks: Sequence[Chunk], partial: bool) -> Any:
-        rows, tables = _native.sweep_finish(
-            *spec.args(), list(chunks), None if partial else (os.fspath(out) if out else None), partial
-        )
-        return rows if partial else (rows, tables)
-
     if backend == "local":
         chunks = run_local(spec, jobs, threads or os.cpu_count() or 1, progress, maps_root)
     else:
@@ -320,6 +313,5 @@ def run(
             retries=retries,
             progress=progress,
             maps=maps_root,
-            finish=finish,
         )
-    return finish(chunks, False)
+    return _native.sweep_finish(*spec.args(), chunks, None if out is None else os.fspath(out))
