@@ -113,6 +113,12 @@ impl Robot {
         self.run(Command::Idle).await;
     }
 
+    /// Waits at this instant, recording nothing, until the mission's pause hook has run
+    /// ([`RobotShell::hold`]): how a stepping front end gets to decide the next command.
+    pub async fn hold(&self) {
+        self.shell.hold().await;
+    }
+
     /// Waits `seconds`, recording nothing.
     pub async fn wait(&self, seconds: f64) {
         self.run(Command::Wait { seconds }).await;

@@ -27,6 +27,8 @@ pub struct RobotShell {
     reading: RefCell<Option<Reading>>,
     /// Commands given so far.
     issued: Cell<u64>,
+    /// The program waits, at this instant, for the mission's pause hook ([`RobotShell::hold`]).
+    held: Cell<bool>,
 }
 
 impl RobotShell {
@@ -50,6 +52,26 @@ impl RobotShell {
             shell: self,
             command: Some(command),
         }
+    }
+
+    /// Waits, without a command and without moving the clock, until the runner has called its
+    /// pause hook at this instant (a front end stepping the mission decides what comes next) and
+    /// released the program.
+    pub fn hold(&self) -> Hold<'_> {
+        Hold {
+            shell: self,
+            asked: false,
+        }
+    }
+
+    /// The runner's side: whether the program waits for the pause hook.
+    pub fn is_held(&self) -> bool {
+        self.held.get()
+    }
+
+    /// The runner's side: the pause hook has run; a held program may go on.
+    pub fn release(&self) {
+        self.held.set(false);
     }
 
     /// The runner's side: the command the program waits on, taken once.
@@ -94,6 +116,30 @@ impl Future for Execute<'_> {
     }
 }
 
+/// The future of [`RobotShell::hold`]: pending until the runner releases the program.
+#[must_use = "a program holds only when the future is awaited"]
+pub struct Hold<'a> {
+    shell: &'a RobotShell,
+    asked: bool,
+}
+
+impl Future for Hold<'_> {
+    type Output = ();
+
+    fn poll(mut self: Pin<&mut Self>, _: &mut Context<'_>) -> Poll<()> {
+        if !self.asked {
+            self.asked = true;
+            self.shell.held.set(true);
+            return Poll::Pending;
+        }
+        if self.shell.held.get() {
+            Poll::Pending
+        } else {
+            Poll::Ready(())
+        }
+    }
+}
+
 /// Polls a program's future once, with a waker that does nothing: the runner knows when a
 /// program can go on (its command completed) and polls it then.
 pub fn poll_once<F: Future + ?Sized>(future: Pin<&mut F>) -> Poll<F::Output> {
@@ -128,5 +174,23 @@ mod tests {
             Poll::Ready((Reading::Idle, Reading::Contact { hit: true }))
         );
         assert_eq!(shell.issued(), 2);
+    }
+
+    #[test]
+    fn a_hold_gives_no_command_and_waits_for_the_release() {
+        let shell = RobotShell::new();
+        let mut program = Box::pin(async {
+            shell.hold().await;
+            shell.execute(Command::Sonar).await
+        });
+        assert!(poll_once(program.as_mut()).is_pending());
+        assert!(shell.is_held());
+        assert_eq!(shell.take_command(), None);
+        assert!(poll_once(program.as_mut()).is_pending());
+        assert_eq!(shell.take_command(), None);
+        shell.release();
+        assert!(poll_once(program.as_mut()).is_pending());
+        assert_eq!(shell.take_command(), Some(Command::Sonar));
+        assert_eq!(shell.issued(), 1);
     }
 }

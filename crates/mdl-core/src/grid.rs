@@ -175,6 +175,17 @@ pub struct MapView<'a> {
     pub known: &'a [u8],
 }
 
+impl MapView<'_> {
+    /// Known cells mapped as free (b1 below [`OCCUPIED_THRESHOLD`]).
+    pub fn known_free_cells(&self) -> usize {
+        self.known
+            .iter()
+            .zip(self.occupancy)
+            .filter(|&(&k, &b1)| k != 0 && b1 < OCCUPIED_THRESHOLD)
+            .count()
+    }
+}
+
 /// A robot's own map: b1 occupancy, b2 known, b3 label (§3.2.4). It is only ever painted from the
 /// robot's own statement log, never from received or global data (Fig. 24).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -404,5 +415,12 @@ mod tests {
         assert_eq!(truth.coverage_cells(map), [205, 254, 0, 0]);
         assert!(cell_agrees(OCCUPIED_THRESHOLD, OCCUPIED));
         assert!(!cell_agrees(FREE, OCCUPIED));
+        // Known and below the threshold: cells 1 and 2; cell 0 is unknown however free its b1.
+        let free_unknown = [FREE, 0, OCCUPIED_THRESHOLD - 1, OCCUPIED_THRESHOLD];
+        let view = MapView {
+            occupancy: &free_unknown,
+            ..map
+        };
+        assert_eq!(view.known_free_cells(), 2);
     }
 }

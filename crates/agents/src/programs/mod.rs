@@ -5,6 +5,7 @@
 //! in simulated time (see [`crate::shell`]), so robots act at the same time while each program
 //! reads as a plain sequence of commands.
 
+pub mod external;
 pub mod spacefill;
 pub mod trace;
 pub mod wander;

@@ -9,6 +9,7 @@ use std::task::Poll;
 use mdl_core::{GridSpec, TruthGrid};
 use mdl_sim::clock::{duration_micros, micros};
 use mdl_sim::{RobotId, Sim, TruthAccess};
+use serde::{Deserialize, Serialize};
 
 use super::result::{free_known_fraction, EndReason, FaultKind, FaultReport, PathSample};
 use crate::robot::Robot;
@@ -17,6 +18,9 @@ use crate::shell::poll_once;
 
 /// A robot's program driven to its end, as the future the event loop polls.
 pub(super) type Task<'a> = Pin<Box<dyn Future<Output = ()> + 'a>>;
+
+/// A pause hook stopped the mission.
+pub(super) struct Stopped;
 
 pub(super) fn id(i: usize) -> RobotId {
     RobotId(i as u32)
@@ -60,7 +64,38 @@ pub(super) struct Mission<'a> {
     static_truth: TruthGrid,
     /// Who resumes at the current instant: every program starts at 0.
     resume: Vec<usize>,
+    /// Whose programs hold at the current instant, waiting for the pause hook.
+    held: Vec<usize>,
 }
+
+/// Where a robot is when the pause hook runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RobotStatus {
+    /// Its program holds at this instant: the hook decides what it does next.
+    Held,
+    /// A command is under way.
+    Busy,
+    /// Its program has finished.
+    Finished,
+    /// It died.
+    Dead,
+}
+
+/// The mission as a pause hook sees it: the instant, every robot (agent and port, never ground
+/// truth) and where each one is. A hook runs at every instant at which some program holds
+/// ([`Robot::hold`]), after the programs whose commands completed then have been resumed and
+/// before the exchange.
+pub struct Pause<'p> {
+    /// The mission clock, seconds.
+    pub time: f64,
+    pub robots: &'p [Robot],
+    /// By robot index.
+    pub status: &'p [RobotStatus],
+}
+
+/// A pause hook: true to go on, false to stop the mission there (as `stop` would).
+pub type PauseHook<'h> = dyn FnMut(&Pause<'_>) -> bool + 'h;
 
 impl<'a> Mission<'a> {
     /// Set-up: the fault schedule, the clock's stops and every robot's first path sample.
@@ -113,6 +148,7 @@ impl<'a> Mission<'a> {
             next_exchange: period.unwrap_or(u64::MAX),
             static_truth,
             resume: (0..n).collect(),
+            held: Vec::new(),
         };
         for i in 0..n {
             mission.sample(i);
@@ -124,39 +160,46 @@ impl<'a> Mission<'a> {
     /// completed, then the exchange when it is due; then the clock runs on to the next instant at
     /// which something happens.
     /// Runs the mission to its end, or until `stop` says so (asked once per instant the clock
-    /// stops at): `None` then.
-    pub(super) fn run_to_end(&mut self, stop: &dyn Fn() -> bool) -> Option<EndReason> {
+    /// stops at) or the pause hook does: `None` then.
+    pub(super) fn run_to_end(
+        &mut self,
+        stop: &dyn Fn() -> bool,
+        pause: &mut PauseHook<'_>,
+    ) -> Option<EndReason> {
         loop {
             if stop() {
                 return None;
             }
-            if let Some(end) = self.step() {
-                return Some(end);
+            match self.step(pause) {
+                Ok(Some(end)) => return Some(end),
+                Ok(None) => {}
+                Err(Stopped) => return None,
             }
         }
     }
 
     /// What happens at one instant, then the clock's move to the next; the end, if it came.
-    fn step(&mut self) -> Option<EndReason> {
-        {
+    fn step(&mut self, pause: &mut PauseHook<'_>) -> Result<Option<EndReason>, Stopped> {
+        Ok({
             let now = self.sim.now();
             let time = self.sim.time();
             self.apply_faults(now, time);
             if self.records.iter().all(|r| r.dead) {
-                return Some(EndReason::AllRobotsDead);
+                return Ok(Some(EndReason::AllRobotsDead));
             }
             self.resume_programs(time);
+            self.pause_while_held(time, pause)?;
             if now >= self.next_exchange {
                 self.exchange(now);
                 if self.coverage_reached() {
-                    return Some(EndReason::CoverageReached);
+                    return Ok(Some(EndReason::CoverageReached));
                 }
             }
             if self.records.iter().all(|r| r.dead || r.finished) {
-                return Some(EndReason::Completed);
+                return Ok(Some(EndReason::Completed));
             }
             if now >= self.limit {
-                return Some(EndReason::TimeLimit);
+                return Ok(Some(EndReason::TimeLimit));
             }
             let fault_at = self
                 .schedule
@@ -164,8 +207,48 @@ impl<'a> Mission<'a> {
                 .map_or(u64::MAX, |&(at, _)| at);
             self.sim
                 .advance(self.limit.min(self.next_exchange).min(fault_at));
+            None
+        })
+    }
+
+    /// While programs hold at this instant: the pause hook, then every held program resumed
+    /// in robot id order (it may give a command, finish, or hold again for another round).
+    fn pause_while_held(&mut self, time: f64, pause: &mut PauseHook<'_>) -> Result<(), Stopped> {
+        while !self.held.is_empty() {
+            let status: Vec<RobotStatus> = (0..self.robots.len())
+                .map(|i| {
+                    let r = &self.records[i];
+                    if r.dead {
+                        RobotStatus::Dead
+                    } else if r.finished {
+                        RobotStatus::Finished
+                    } else if self.robots[i].shell().is_held() {
+                        RobotStatus::Held
+                    } else {
+                        RobotStatus::Busy
+                    }
+                })
+                .collect();
+            let go_on = pause(&Pause {
+                time,
+                robots: self.robots,
+                status: &status,
+            });
+            if !go_on {
+                return Err(Stopped);
+            }
+            let mut held = std::mem::take(&mut self.held);
+            for &i in &held {
+                self.robots[i].shell().release();
+            }
+            for i in held.drain(..) {
+                self.resume_program(i);
+            }
+            if self.held.is_empty() {
+                self.held = held;
+            }
         }
-        None
+        Ok(())
     }
 
     /// Notes robot `i`'s true and believed pose, when either changed since its last sample.
@@ -262,7 +345,13 @@ impl<'a> Mission<'a> {
         };
         let command = match poll_once(task.as_mut()) {
             Poll::Ready(()) => None,
-            // A program suspends only on its commands; one that gave none is over.
+            Poll::Pending if self.robots[i].shell().is_held() => {
+                self.held.push(i);
+                self.sample(i);
+                return;
+            }
+            // A program suspends only on its commands and its holds; one that gave neither is
+            // over.
             Poll::Pending => self.robots[i].shell().take_command(),
         };
         match command {

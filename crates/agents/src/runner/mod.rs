@@ -34,6 +34,7 @@ use crate::programs::{Program, ProgramStatus};
 use crate::robot::Robot;
 use crate::scenario::{Scenario, ScenarioError};
 use mission::{closing_round, exchange_period, id, Mission, RobotRecord, Task};
+pub use mission::{Pause, PauseHook, RobotStatus};
 
 /// Drives a program: one iteration after another until it is done. An iteration that gave no
 /// command is followed by the robot's idle wait, so a program always moves the clock on.
@@ -62,13 +63,76 @@ pub fn run_until(
     scenario: &Scenario,
     stop: &dyn Fn() -> bool,
 ) -> Result<MissionResult, ScenarioError> {
+    run_with(
+        scenario,
+        MissionHooks {
+            stop,
+            ..MissionHooks::default()
+        },
+    )
+}
+
+/// What a front end brings to a mission besides its scenario: programs of its own for some
+/// robots (a Python callable, a stepping environment's agents), a pause hook, and a stop flag.
+pub struct MissionHooks<'h> {
+    /// A program in place of the scenario's, by robot index (`None`, or past the end: the
+    /// scenario's own). Such a program is a mapping agent's like any other: each command is a
+    /// statement, and it sees its robot, never ground truth.
+    pub programs: Vec<Option<Box<dyn Program>>>,
+    /// Runs at every instant at which a program holds ([`Pause`]); without one, holds are
+    /// released at once.
+    pub pause: Option<Box<PauseHook<'h>>>,
+    /// As [`run_until`]'s.
+    pub stop: &'h dyn Fn() -> bool,
+}
+
+impl Default for MissionHooks<'_> {
+    fn default() -> Self {
+        MissionHooks {
+            programs: Vec::new(),
+            pause: None,
+            stop: &|| false,
+        }
+    }
+}
+
+/// Runs a scenario with a front end's [`MissionHooks`]. With the defaults it is [`run`], bit for
+/// bit; a program given for a robot the scenario does not have is an error naming `programs`.
+pub fn run_with(
+    scenario: &Scenario,
+    hooks: MissionHooks<'_>,
+) -> Result<MissionResult, ScenarioError> {
     scenario.validate()?;
     let tdt = scenario.tdt_kind()?;
     let grid = scenario.grid()?;
+    let MissionHooks {
+        programs: mut own,
+        pause,
+        stop,
+    } = hooks;
+    if let Some(extra) = own
+        .iter()
+        .enumerate()
+        .skip(scenario.robots.len())
+        .find(|(_, p)| p.is_some())
+    {
+        return Err(ScenarioError::Invalid {
+            field: "programs".into(),
+            value: format!("a program for robot {}", extra.0),
+            why: format!(
+                "the scenario has robots 0 to {}",
+                scenario.robots.len().saturating_sub(1)
+            ),
+        });
+    }
     let (sim, truth_access) = Sim::new(scenario.sim_config())?;
     let robots = build_robots(scenario, grid, &tdt);
-    let mut programs: Vec<Box<dyn Program>> = (0..robots.len())
-        .map(|i| scenario.program.build(scenario.seed, i as u32))
+    own.resize_with(robots.len().max(own.len()), || None);
+    let mut programs: Vec<Box<dyn Program>> = own
+        .into_iter()
+        .take(robots.len())
+        .enumerate()
+        .map(|(i, p)| p.unwrap_or_else(|| scenario.program.build(scenario.seed, i as u32)))
         .collect();
     let tasks = programs
         .iter_mut()
@@ -76,7 +140,11 @@ pub fn run_until(
         .map(|(p, r)| Some(Box::pin(drive(p.as_mut(), r)) as Task<'_>))
         .collect();
     let mut mission = Mission::start(scenario, grid, sim, &truth_access, &robots, tasks)?;
-    let end = mission.run_to_end(stop);
+    let mut release_at_once = |_: &Pause<'_>| true;
+    let end = match pause {
+        Some(mut hook) => mission.run_to_end(stop, hook.as_mut()),
+        None => mission.run_to_end(stop, &mut release_at_once),
+    };
     let (mut sim, records, faults) = mission.stop();
     // Stopping moves no clock: this is the instant the mission ended at.
     let duration = sim.time();
