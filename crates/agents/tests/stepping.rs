@@ -170,7 +170,10 @@ fn a_stepped_mission_pauses_at_its_slice_boundaries_with_every_driven_robot_held
     assert!(reported > 0.0);
     // The move is one more statement; the sonar given while it was busy never happened.
     assert_eq!(obs[0].statements, statements_0 + 1);
-    let moved = (obs[0].pose.x - first[0].pose.x).hypot(obs[0].pose.y - first[0].pose.y);
+    let moved = mdl_core::math::hypot(
+        obs[0].pose.x - first[0].pose.x,
+        obs[0].pose.y - first[0].pose.y,
+    );
     assert!((moved - reported).abs() < 1e-9, "{moved} vs {reported}");
 }
 
@@ -181,7 +184,7 @@ fn script(step: usize) -> Vec<Option<Action>> {
         2 => Action::Fix,
         _ => Action::Rotate { angle: 0.7 },
     };
-    vec![Some(a), (step % 3 != 0).then_some(Action::Sonar)]
+    vec![Some(a), (!step.is_multiple_of(3)).then_some(Action::Sonar)]
 }
 
 fn run_script(seed: u64, steps: usize) -> Vec<Vec<Observation>> {
