@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the Python module `mdlsim` into a fresh virtual environment and runs its pytest suite.
-# Everything a fresh machine needs is done here: the venv, maturin/numpy/pytest/Ray/pandas from PyPI,
+# Everything a fresh machine needs is done here: the venv, maturin/numpy/pytest/Ray/pandas/PettingZoo/gymnasium from PyPI,
 # the module (maturin develop), the CLI binary the sweep-equality tests compare against. The Ray
 # tests start their own local Ray instance on loopback.
 #
@@ -23,11 +23,14 @@ PYTEST="pytest==8.3.5"
 RAY="ray==2.61.0"
 # mdlsim.sweep_frame's optional dependency, tested rather than skipped.
 PANDAS="pandas==2.2.3"
+# mdlsim.env's PettingZoo environment, tested with PettingZoo's own parallel_api_test.
+PETTINGZOO="pettingzoo==1.28.0"
+GYMNASIUM="gymnasium==1.4.0"
 
 started=$SECONDS
 rm -rf "$venv"
 "$python" -m venv "$venv"
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "$MATURIN" "$NUMPY" "$PYTEST" "$RAY" "$PANDAS"
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "$MATURIN" "$NUMPY" "$PYTEST" "$RAY" "$PANDAS" "$PETTINGZOO" "$GYMNASIUM"
 
 # The dev profile optimises dependencies at opt-level 3 and the workspace at 1: fast enough for
 # the statistical tests, and it shares the artefacts of `cargo test`.

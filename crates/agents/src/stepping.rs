@@ -19,8 +19,11 @@
 
 use std::cell::RefCell;
 use std::rc::Rc;
-use std::sync::mpsc::{channel, Receiver, Sender};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{channel, Receiver, RecvTimeoutError, Sender};
+use std::sync::Arc;
 use std::thread::JoinHandle;
+use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
 
@@ -114,7 +117,11 @@ impl Controller for SliceController {
     fn decide(&mut self, robot: &Robot, last: &Outcome) -> Action {
         let mut slots = self.slots.borrow_mut();
         let k = self.k;
-        slots.last[k] = last.clone();
+        if slots.waiting_for[k].is_none() {
+            // The waits to a boundary are the stepper's own: what the robot last perceived is
+            // what the command before them did.
+            slots.last[k] = last.clone();
+        }
         let now = micros(robot.clock());
         let on_grid = now.is_multiple_of(self.slice_us);
         let waited = slots.waiting_for[k].is_some_and(|b| now >= b);
@@ -150,6 +157,7 @@ pub struct Stepper {
     thread: Option<JoinHandle<()>>,
     driven: usize,
     ended: bool,
+    interrupted: Arc<AtomicBool>,
 }
 
 impl Stepper {
@@ -189,9 +197,11 @@ impl Stepper {
         let (orders, take_orders) = channel();
         let (send_report, reports) = channel();
         let driven = config.driven.len();
+        let interrupted = Arc::new(AtomicBool::new(false));
+        let stop = Arc::clone(&interrupted);
         let thread = std::thread::Builder::new()
             .name("mdlsim-stepper".into())
-            .spawn(move || mission_thread(scenario, config, take_orders, send_report))
+            .spawn(move || mission_thread(scenario, config, take_orders, send_report, stop))
             .map_err(|e| ScenarioError::Invalid {
                 field: "stepper".into(),
                 value: "a thread".into(),
@@ -203,6 +213,7 @@ impl Stepper {
             thread: Some(thread),
             driven,
             ended: false,
+            interrupted,
         };
         let first = stepper.next_report();
         Ok((stepper, first))
@@ -212,6 +223,13 @@ impl Stepper {
     /// wait for the next boundary) and runs to the next pause or the end. After the end, the
     /// end is all there is: `Ended` with [`ScenarioError::Stopped`].
     pub fn step(&mut self, actions: Vec<Option<Action>>) -> Result<Stepped, ScenarioError> {
+        self.send(actions)?;
+        Ok(self.next_report())
+    }
+
+    /// [`Stepper::step`] in two halves, for a front end that must stay responsive while the
+    /// mission runs: this one hands over the actions ...
+    pub fn send(&mut self, actions: Vec<Option<Action>>) -> Result<(), ScenarioError> {
         if actions.len() != self.driven {
             return Err(ScenarioError::Invalid {
                 field: "actions".into(),
@@ -222,22 +240,46 @@ impl Stepper {
                 ),
             });
         }
-        if self.ended || self.orders.send(Order::Step(actions)).is_err() {
-            return Ok(self.ended_already());
+        if !self.ended && self.orders.send(Order::Step(actions)).is_err() {
+            self.ended = true;
         }
-        Ok(self.next_report())
+        Ok(())
+    }
+
+    /// ... and this one waits up to `timeout` for the pause or the end it leads to (`None`: not
+    /// yet; ask again).
+    pub fn report_within(&mut self, timeout: Duration) -> Option<Stepped> {
+        if self.ended {
+            return Some(self.ended_already());
+        }
+        match self.reports.recv_timeout(timeout) {
+            Ok(report) => Some(self.note(report)),
+            Err(RecvTimeoutError::Timeout) => None,
+            Err(RecvTimeoutError::Disconnected) => Some(self.ended_already()),
+        }
+    }
+
+    /// Stops the mission at the next instant its clock stops at: the report then is `Ended`
+    /// with [`ScenarioError::Stopped`] (a front end's Ctrl-C).
+    pub fn interrupt(&self) {
+        self.interrupted.store(true, Ordering::Relaxed);
     }
 
     fn next_report(&mut self) -> Stepped {
+        if self.ended {
+            return self.ended_already();
+        }
         match self.reports.recv() {
-            Ok(report) => {
-                if matches!(report, Stepped::Ended(_)) {
-                    self.ended = true;
-                }
-                report
-            }
+            Ok(report) => self.note(report),
             Err(_) => self.ended_already(),
         }
+    }
+
+    fn note(&mut self, report: Stepped) -> Stepped {
+        if matches!(report, Stepped::Ended(_)) {
+            self.ended = true;
+        }
+        report
     }
 
     fn ended_already(&mut self) -> Stepped {
@@ -249,6 +291,7 @@ impl Stepper {
 impl Drop for Stepper {
     /// Stops the mission where it is and waits for its thread.
     fn drop(&mut self) {
+        self.interrupt();
         let _ = self.orders.send(Order::Stop);
         if let Some(thread) = self.thread.take() {
             let _ = thread.join();
@@ -261,6 +304,7 @@ fn mission_thread(
     config: StepperConfig,
     orders: Receiver<Order>,
     reports: Sender<Stepped>,
+    interrupted: Arc<AtomicBool>,
 ) {
     let slice_us = duration_micros(config.slice).max(1);
     let driven = config.driven.clone();
@@ -306,7 +350,7 @@ fn mission_thread(
         MissionHooks {
             programs,
             pause: Some(Box::new(hook)),
-            ..MissionHooks::default()
+            stop: &|| interrupted.load(Ordering::Relaxed),
         },
     );
     let _ = reports.send(Stepped::Ended(Box::new(result)));

@@ -140,7 +140,11 @@ fn a_stepped_mission_pauses_at_its_slice_boundaries_with_every_driven_robot_held
     assert_eq!(obs[0].time, 0.5);
     assert_eq!(obs[0].status, RobotStatus::Busy);
     assert_eq!(obs[1].status, RobotStatus::Held);
-    assert!(matches!(obs[1].last, Outcome::Sonar { .. }));
+    assert!(
+        matches!(obs[1].last, Outcome::Sonar { .. }),
+        "{:?}",
+        obs[1].last
+    );
     let statements_0 = obs[0].statements;
     // Robot 0's action is ignored while it drives; robot 1 turns each slice until robot 0 is in.
     let mut pauses = 1;
@@ -154,6 +158,12 @@ fn a_stepped_mission_pauses_at_its_slice_boundaries_with_every_driven_robot_held
                 .unwrap(),
         );
         pauses += 1;
+        // The wait to the boundary is not an outcome: robot 1 last turned.
+        assert!(
+            matches!(obs[1].last, Outcome::Rotated { .. }),
+            "{:?}",
+            obs[1].last
+        );
         let t = obs[0].time * 2.0;
         assert_eq!(
             t,
@@ -277,4 +287,26 @@ fn bad_stepper_settings_are_refused_by_name() {
     let (mut stepper, _) = start(two_robots(1), vec![0], 1.0);
     let err = stepper.step(vec![None, None]).err().unwrap();
     assert!(err.to_string().contains("actions"), "{err}");
+}
+
+#[test]
+fn an_interrupted_stepper_ends_stopped_at_the_next_instant() {
+    let mut scenario = two_robots(5);
+    scenario.time_limit = 1e5;
+    // One slice as long as the mission: only the interrupt ends this step early.
+    let (mut stepper, _) = start(scenario, vec![0], 86_400.0);
+    stepper.send(vec![Some(Action::Sonar)]).unwrap();
+    stepper.interrupt();
+    let report = loop {
+        if let Some(r) = stepper.report_within(std::time::Duration::from_millis(10)) {
+            break r;
+        }
+    };
+    let Stepped::Ended(result) = report else {
+        panic!("paused")
+    };
+    let Err(ScenarioError::Stopped { at }) = *result else {
+        panic!("not stopped")
+    };
+    assert!(at < 86_400.0, "{at}");
 }

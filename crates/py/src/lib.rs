@@ -6,6 +6,7 @@
 //! binding over `mdl-agents` and `mdl-core` and must never be a dependency of them; bad input from
 //! Python becomes `mdlsim.InputError` (a `ValueError`), never a panic.
 
+mod stepping;
 mod sweep;
 
 use std::error::Error as StdError;
@@ -334,8 +335,14 @@ impl PyScenario {
 
     /// Runs the mission to its end with the GIL released. Ctrl-C (any pending signal handler
     /// that raises) stops it within a few hundredths of a second and raises, leaving the
-    /// process as it was.
-    fn run(&self, py: Python<'_>) -> PyResult<PyMission> {
+    /// process as it was. `programs` maps robot indices to Python callables that drive those
+    /// robots (see `stepping`); the callable's exception ends the mission and is raised.
+    #[pyo3(signature = (programs=None))]
+    fn run(&self, py: Python<'_>, programs: Option<&Bound<'_, PyDict>>) -> PyResult<PyMission> {
+        if let Some(programs) = programs {
+            let programs = stepping::programs_of(&self.inner, programs)?;
+            return stepping::run_with_programs(py, &self.inner, programs);
+        }
         let scenario = &self.inner;
         let result = interruptibly(py, |stop| mdl_agents::run_until(scenario, stop))?
             .map_err(|e| input_error(format!("scenario {}: {}", self.inner.name, chain(&e))))?;
@@ -695,6 +702,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
     m.add_class::<PyMission>()?;
     m.add_class::<PyRobot>()?;
+    m.add_class::<stepping::PyStepper>()?;
+    m.add_function(wrap_pyfunction!(stepping::command_names, m)?)?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
     m.add_function(wrap_pyfunction!(tdt_names, m)?)?;
     m.add_function(wrap_pyfunction!(toml_text, m)?)?;

@@ -41,7 +41,7 @@ import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Tuple, Union
+from typing import Any, Callable, Dict, List, Mapping, NamedTuple, Optional, Tuple, Union
 
 import numpy as np
 
@@ -49,7 +49,14 @@ from . import _native, _sweep
 from ._native import InputError
 from ._sweep import SweepInterrupted, SweepTaskError, TaskRetryWarning
 
+#: A robot program written in Python: observation dict in, action out (see :meth:`Scenario.run`).
+Program = Callable[[Dict[str, Any]], Any]
+
+#: The commands an action can name, in the order ``mdlsim.env``'s ``Discrete`` space numbers them.
+COMMANDS: Tuple[str, ...] = tuple(_native.command_names())
+
 __all__ = [
+    "COMMANDS",
     "COVERAGE_AGREE",
     "COVERAGE_DISAGREE",
     "COVERAGE_UNKNOWN",
@@ -58,6 +65,7 @@ __all__ = [
     "TDT_NAMES",
     "Grid",
     "InputError",
+    "Program",
     "Result",
     "RobotResult",
     "Scenario",
@@ -183,9 +191,24 @@ class Scenario:
         # Pickled as its scenario file: the format is the scenario's whole state.
         return (Scenario.from_toml, (self.to_toml(),))
 
-    def run(self) -> "Result":
-        """Runs the mission to its end (the GIL is released meanwhile)."""
-        return Result(self._native.run())
+    def run(self, programs: Optional[Mapping[int, "Program"]] = None) -> "Result":
+        """Runs the mission to its end (the GIL is released meanwhile).
+
+        ``programs`` maps robot indices to Python callables that drive those robots in place of
+        the scenario's program (the others run it as usual). Each time its robot is ready for a
+        command, a callable is called with the robot's observation (a dict: ``robot``, ``time``,
+        ``pose`` ``{x, y, heading}``, ``last`` — what its last command perceived, ``known_free_local``,
+        ``known_free_global``, ``statements``, ``fixes``, ``sonar_mounts``; see docs/python.md) and
+        returns an action: ``"sonar"``, ``"contact"``, ``"query"``, ``"fix"`` (query, and take an
+        answer as a fix), ``"deploy"``, ``"idle"``, ``"finish"``, ``("move", distance)``,
+        ``("rotate", radians)``, ``("wait", seconds)``, or ``None`` (idle). Every command becomes
+        a statement of the robot's log and the robot exchanges maps like the others; nothing of
+        ground truth reaches the callable. An exception it raises ends the mission and is
+        raised here.
+        """
+        if programs is None:
+            return Result(self._native.run())
+        return Result(self._native.run(dict(programs)))
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Scenario) and self._native == other._native
