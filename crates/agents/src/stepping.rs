@@ -70,6 +70,10 @@ pub struct Observation {
     /// Statements in its log and fixes applied so far.
     pub statements: u64,
     pub fixes: u64,
+    /// Maps it has received from teammates and broadcast so far (the team's exchange: messages
+    /// are the runner's, at the scenario's period, not a controller's).
+    pub maps_received: u64,
+    pub maps_sent: u64,
     /// With [`StepperConfig::maps`]: the corrected local map's and the global map's b1 and b2
     /// bands, row-major as the grid stores them.
     pub maps: Option<ObservedMaps>,
@@ -400,6 +404,8 @@ pub fn observation(
         known_free_global: agent.global_map().view().known_free_cells() as u64,
         statements: agent.log().len() as u64,
         fixes: agent.counters().fixes,
+        maps_received: agent.counters().maps_received,
+        maps_sent: agent.counters().maps_sent,
         maps: maps.then(|| ObservedMaps {
             local_occupancy: agent.corrected_map().occupancy().to_vec(),
             local_known: agent.corrected_map().known().to_vec(),

@@ -173,11 +173,13 @@ def test_a_python_program_is_a_mapping_agent_like_the_others():
     # Nothing of ground truth: the observation is the robot's own belief and counts.
     assert set(seen[0]) == {
         "robot", "status", "time", "pose", "last", "sonar_mounts", "known_free_local",
-        "known_free_global", "statements", "fixes", "maps",
+        "known_free_global", "statements", "fixes", "maps_received", "maps_sent", "maps",
     }
-    # Robot 0 ran the scenario's program as usual and the two exchanged maps.
+    # Robot 0 ran the scenario's program as usual and the two exchanged maps, which the
+    # program saw arrive.
     assert res.robots[0].metrics["counters"]["maps_received"] > 0
     assert robot.metrics["counters"]["maps_received"] > 0
+    assert seen[-1]["maps_received"] > seen[0]["maps_received"] == 0
 
 
 def test_a_python_programs_exception_ends_the_mission_and_is_raised():

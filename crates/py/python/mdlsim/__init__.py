@@ -198,7 +198,8 @@ class Scenario:
         the scenario's program (the others run it as usual). Each time its robot is ready for a
         command, a callable is called with the robot's observation (a dict: ``robot``, ``time``,
         ``pose`` ``{x, y, heading}``, ``last`` — what its last command perceived, ``known_free_local``,
-        ``known_free_global``, ``statements``, ``fixes``, ``sonar_mounts``; see docs/python.md) and
+        ``known_free_global``, ``statements``, ``fixes``, ``maps_received``, ``maps_sent``,
+        ``sonar_mounts``; see docs/python.md) and
         returns an action: ``"sonar"``, ``"contact"``, ``"query"``, ``"fix"`` (query, and take an
         answer as a fix), ``"deploy"``, ``"idle"``, ``"finish"``, ``("move", distance)``,
         ``("rotate", radians)``, ``("wait", seconds)``, or ``None`` (idle). Every command becomes
