@@ -26,15 +26,27 @@ pub enum Command {
     Idle,
     /// Wait `seconds` (at least 1 ms, at most 10⁶ s; anything else, NaN included, waits the
     /// nearer of the two).
-    Wait { seconds: f64 },
+    Wait {
+        /// How long to wait, seconds.
+        seconds: f64,
+    },
     /// Drive straight ahead (negative: back up), world units.
-    Move { distance: f64 },
+    Move {
+        /// How far to drive, world units; negative backs up.
+        distance: f64,
+    },
     /// Turn in place, radians, counter-clockwise positive.
-    Rotate { angle: f64 },
+    Rotate {
+        /// How far to turn, radians, counter-clockwise positive.
+        angle: f64,
+    },
     /// Fire the whole sonar ring of the current configuration.
     Sonar,
     /// Fire one laser of the current configuration.
-    Laser { mount: u8 },
+    Laser {
+        /// Index of the laser in the current configuration's list of lasers.
+        mount: u8,
+    },
     /// Read the contact sensor.
     Contact,
     /// Ask for the nearest locked waypoint in range and line of sight.
@@ -42,7 +54,10 @@ pub enum Command {
     /// Drop a waypoint here.
     DeployWaypoint,
     /// Change configuration (P_C): radius and sensor mounts change with it.
-    SetConfig { config: ConfigId },
+    SetConfig {
+        /// The configuration to change to, an index into the robot spec's configurations.
+        config: ConfigId,
+    },
 }
 
 /// Why a command was not carried out.
@@ -65,40 +80,63 @@ pub enum Refusal {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "reading", rename_all = "snake_case")]
 pub enum Reading {
+    /// An [`Command::Idle`] or a [`Command::Wait`] is over.
     Idle,
     /// `reported` is what the encoders counted; `bumped` is the contact sensor firing because the
     /// body ran into something before the move was complete.
     Moved {
+        /// The distance commanded, world units (negative: backwards).
         commanded: f64,
+        /// The distance the encoders counted, world units: the commanded distance, or after a bump
+        /// the part of it the wheels had turned when the body stopped (in proportion to how far
+        /// the body got). Traction loss is never counted.
         reported: f64,
+        /// Whether the body ran into something and stopped short.
         bumped: bool,
     },
+    /// A rotation is over.
     Rotated {
+        /// The angle commanded, radians, counter-clockwise positive.
         commanded: f64,
+        /// The angle the encoders counted, radians: the commanded one, as the rotation error is
+        /// not counted.
         reported: f64,
     },
     /// One range per sonar mount; `None` is no echo within the maximum range.
     Sonar {
+        /// Noisy ranges in world units, in the order of the configuration's sonar mounts.
         ranges: Vec<Option<f64>>,
     },
+    /// One laser reading.
     Laser {
+        /// The laser mount that was fired (as commanded).
         mount: u8,
+        /// Noisy range in world units; `None` is no hit within the laser's maximum range.
         range: Option<f64>,
     },
+    /// The contact sensor's answer.
     Contact {
+        /// Whether the body, moved straight ahead by the sensor's depth, would touch something.
         hit: bool,
     },
+    /// A waypoint query's answer.
     Waypoint {
+        /// The nearest locked waypoint in range and line of sight; `None` when there is none.
         answer: Option<WaypointAnswer>,
     },
     /// The id of the waypoint dropped.
     Deployed {
+        /// The new waypoint's id, as later waypoint answers name it.
         waypoint: u32,
     },
+    /// The configuration changed.
     Configured {
+        /// The configuration now in force.
         config: ConfigId,
     },
+    /// The command was not carried out; it still took its time.
     Refused {
+        /// Why not.
         why: Refusal,
     },
 }
@@ -106,6 +144,7 @@ pub enum Reading {
 /// A radio message as the receiver sees it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Message {
+    /// The sender's robot id.
     pub from: u32,
     /// When it was sent, seconds on the mission clock.
     pub sent_at: f64,
@@ -121,6 +160,7 @@ pub struct RobotIo<'a> {
 }
 
 impl RobotIo<'_> {
+    /// The robot this handle drives.
     pub fn id(&self) -> RobotId {
         self.robot
     }
@@ -136,6 +176,8 @@ impl RobotIo<'_> {
         self.sim.begin(self.robot, command)
     }
 
+    /// Sends `payload` to `to` over the radio now; whether and when each copy arrives is up to
+    /// the radio ([`crate::radio`]). A dead robot sends nothing.
     pub fn send(&mut self, to: Destination, payload: Vec<u8>) {
         self.sim.send(self.robot, to, payload);
     }

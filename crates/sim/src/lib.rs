@@ -11,6 +11,8 @@
 //! let forged = mdl_sim::TruthAccess(());
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod clock;
 pub mod geometry;
 pub mod io;

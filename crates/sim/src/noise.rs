@@ -44,13 +44,21 @@ pub enum BaseDistribution {
     /// result is the normal distribution conditioned on `[0, 1]` (nothing piles up at the ends).
     /// The paper's is mean 0.5, sd 0.2 (§5.2.1).
     Gaussian {
+        /// Mean of the gaussian before it is kept in `[0, 1]`, strictly between 0 and 1; 0.5 by
+        /// default.
         #[serde(default = "default_mean")]
         mean: f64,
+        /// Standard deviation of the gaussian before it is kept in `[0, 1]`, in (0, 1]; 0.2 by
+        /// default.
         #[serde(default = "default_sd")]
         sd: f64,
     },
     /// An exponential of the given rate conditioned on `[0, 1]`.
-    Exponential { rate: f64 },
+    Exponential {
+        /// The rate λ of the exponential before it is conditioned, finite and > 0: the larger, the
+        /// more the samples crowd towards 0.
+        rate: f64,
+    },
 }
 
 fn default_mean() -> f64 {
@@ -178,10 +186,14 @@ impl Default for ErrorModel {
 /// A field of an [`ErrorModel`] that cannot be used.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ErrorModelError {
+    /// A field's value is outside what it accepts.
     #[error("{field} is {}: {why}", mdl_core::bounds::show(*value))]
     Invalid {
+        /// The field's name within the error model, e.g. `movement_error` or `base.sd`.
         field: &'static str,
+        /// The value it was given.
         value: f64,
+        /// What the field accepts.
         why: String,
     },
 }

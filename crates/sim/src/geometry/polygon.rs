@@ -57,7 +57,9 @@ pub fn transform_all(poly: &[Point], angle: f64, dx: f64, dy: f64) -> Vec<Point>
 /// An axis-aligned bounding box.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BBox {
+    /// The lower-left corner: the smallest x and the smallest y.
     pub min: Point,
+    /// The upper-right corner: the largest x and the largest y.
     pub max: Point,
 }
 
@@ -108,16 +110,21 @@ pub fn point_in_polygon(poly: &[Point], x: f64, y: f64) -> bool {
 /// edge loop runs, which makes single-point queries (starts, waypoints) cheap.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PreparedPolygon {
+    /// The vertices, as given to [`PreparedPolygon::new`].
     pub points: Vec<Point>,
+    /// The bounding box of `points`.
     pub bbox: BBox,
 }
 
 impl PreparedPolygon {
+    /// Prepares the polygon with vertices `points`: computes its bounding box once.
     pub fn new(points: Vec<Point>) -> Self {
         let bbox = BBox::of(&points);
         PreparedPolygon { points, bbox }
     }
 
+    /// Whether (x, y) is inside: the answer of [`point_in_polygon`], with points outside the
+    /// bounding box rejected before the edge loop.
     #[inline]
     pub fn contains(&self, x: f64, y: f64) -> bool {
         self.bbox.contains(x, y) && point_in_polygon(&self.points, x, y)

@@ -55,10 +55,14 @@ impl Default for RadioConfig {
 /// A [`RadioConfig`] field that cannot be used.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum RadioError {
+    /// A field's value is outside what it accepts.
     #[error("radio.{field} is {value}: {why}")]
     Invalid {
+        /// The field's name within the radio configuration, e.g. `loss`.
         field: &'static str,
+        /// The value it was given, as printed in the message.
         value: String,
+        /// What the field accepts.
         why: &'static str,
     },
 }

@@ -13,10 +13,16 @@ use super::message::Destination;
 /// [`Radio::in_flight`]: crate::radio::Radio::in_flight
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RadioCounters {
+    /// Messages sent: one per send call, however many recipients it has.
     pub sent: u64,
+    /// Copies handed to their recipient.
     pub delivered: u64,
+    /// Copies dropped: by the loss draw, for want of a live recipient when sent, or because the
+    /// recipient died before receiving them.
     pub lost: u64,
+    /// Delivered copies whose bytes the radio altered (also counted in `delivered`).
     pub corrupted: u64,
+    /// Copies not sent because the recipient was beyond the radio's range.
     pub out_of_range: u64,
 }
 
@@ -27,14 +33,30 @@ pub struct RadioCounters {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum RadioEventKind {
     /// A send call: one message of `bytes` bytes to `to`.
-    Sent { to: Destination, bytes: usize },
+    Sent {
+        /// Where the message was addressed.
+        to: Destination,
+        /// The payload's length, bytes.
+        bytes: usize,
+    },
     /// A copy for `to` that the radio dropped: the loss draw, no such live robot when it was sent
     /// (at the send's instant), or `to` died before it was received (at the instant of the death).
-    Lost { to: u32 },
+    Lost {
+        /// The robot id the copy was for.
+        to: u32,
+    },
     /// A copy for `to` beyond the radio's range.
-    OutOfRange { to: u32 },
+    OutOfRange {
+        /// The robot id the copy was for.
+        to: u32,
+    },
     /// A copy handed to `to` (at the event's instant).
-    Delivered { to: u32, corrupted: bool },
+    Delivered {
+        /// The robot id that received the copy.
+        to: u32,
+        /// Ground truth: whether the radio altered the copy's bytes.
+        corrupted: bool,
+    },
 }
 
 /// One radio event on the mission clock.
@@ -46,5 +68,6 @@ pub struct RadioEvent {
     pub from: u32,
     /// The message's send sequence number.
     pub seq: u64,
+    /// What happened.
     pub kind: RadioEventKind,
 }

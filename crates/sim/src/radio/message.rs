@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 pub struct Payload(Arc<Vec<u8>>);
 
 impl Payload {
+    /// The bytes.
     pub fn as_slice(&self) -> &[u8] {
         &self.0
     }
@@ -87,7 +88,9 @@ pub enum Destination {
 /// A message as a recipient gets it.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Delivery {
+    /// The sender's robot id.
     pub from: u32,
+    /// The recipient's robot id.
     pub to: u32,
     /// When the message was sent, microseconds.
     pub sent_at_us: u64,

@@ -47,6 +47,7 @@ impl Radio {
         })
     }
 
+    /// The channel's properties, as validated by [`Radio::new`].
     pub fn config(&self) -> &RadioConfig {
         &self.config
     }
@@ -232,6 +233,7 @@ impl Radio {
         self.queues.values().map(|q| q.len() as u64).sum()
     }
 
+    /// What the radio has done so far, summed over the mission.
     pub fn counters(&self) -> RadioCounters {
         self.counters
     }
@@ -242,10 +244,6 @@ impl Radio {
     }
 }
 
-/// Alters `min(count, len)` distinct bytes of a non-empty `payload`, each XORed with a non-zero
-/// mask. The positions and masks come from a splitmix64 sequence seeded by one draw of the sender's
-/// stream, so the main stream's consumption stays fixed however many bytes are altered. Positions
-/// are chosen by Floyd's algorithm (one draw per position, no rejection).
 /// Who a message to `to` from `from` may reach, in ascending id, so the draws do not depend on the
 /// order `positions` lists the robots in.
 fn recipients(from: u32, to: Destination, positions: &[(u32, f64, f64)]) -> Vec<u32> {
@@ -262,6 +260,10 @@ fn recipients(from: u32, to: Destination, positions: &[(u32, f64, f64)]) -> Vec<
     candidates
 }
 
+/// Alters `min(count, len)` distinct bytes of a non-empty `payload`, each XORed with a non-zero
+/// mask. The positions and masks come from a splitmix64 sequence seeded by one draw of the sender's
+/// stream, so the main stream's consumption stays fixed however many bytes are altered. Positions
+/// are chosen by Floyd's algorithm (one draw per position, no rejection).
 fn corrupt(payload: &mut [u8], count: u32, seed: u64) {
     let n = payload.len() as u64;
     let k = u64::from(count).min(n);

@@ -14,8 +14,11 @@ use crate::world::{WorldError, WorldSpec};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StartPose {
+    /// x of the body's centre, world units.
     pub x: f64,
+    /// y of the body's centre, world units.
     pub y: f64,
+    /// Heading, degrees counter-clockwise from the +x axis; 0 by default.
     #[serde(default)]
     pub heading_deg: f64,
 }
@@ -24,7 +27,9 @@ pub struct StartPose {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotDef {
+    /// The body and sensors of each configuration; the robot starts in configuration 0.
     pub spec: RobotSpec,
+    /// Where the robot is at the mission's start.
     pub start: StartPose,
     /// How fast the robot drives, world units per second.
     #[serde(default = "default_speed")]
@@ -158,14 +163,20 @@ impl Default for WaypointConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimConfig {
+    /// The world the robots move in.
     pub world: WorldSpec,
+    /// The robots, at least one; `robots[i]` is robot `i`.
     pub robots: Vec<RobotDef>,
+    /// The error model of every robot that has none of its own; no error by default.
     #[serde(default)]
     pub errors: ErrorModel,
+    /// The robots' radio; a perfect one by default.
     #[serde(default)]
     pub radio: RadioConfig,
+    /// Waypoint range, ranging error and the waypoints locked before the mission.
     #[serde(default)]
     pub waypoints: WaypointConfig,
+    /// The mission seed every random stream is derived from ([`crate::rng`]); 0 by default.
     #[serde(default)]
     pub seed: u64,
     /// Seconds between the sub-steps of moves that may meet something that moves (see the module
@@ -203,38 +214,77 @@ pub const MAX_SUBSTEP: f64 = 10.0;
 /// not also report it as its `source`, or an error chain would print it twice.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SimError {
+    /// The world description is invalid.
     #[error("world.{0}")]
     World(WorldError),
+    /// A robot's spec is invalid.
     #[error("robots[{robot}].spec: {error}")]
-    Spec { robot: usize, error: SpecError },
+    Spec {
+        /// The robot's index in [`SimConfig::robots`].
+        robot: usize,
+        /// What is wrong with its spec.
+        error: SpecError,
+    },
+    /// An error model is invalid: the mission's or a robot's own.
     #[error("{field}.{error}")]
     Errors {
+        /// Where the error model sits: `errors` or `robots[i].errors`.
         field: String,
+        /// What is wrong with it.
         error: ErrorModelError,
     },
+    /// The radio configuration is invalid.
     #[error(transparent)]
     Radio(#[from] RadioError),
+    /// Some other field is out of its bounds, or a waypoint is not in free space.
     #[error("{field} is {value}: {why}")]
     Invalid {
+        /// Path of the field in the configuration, e.g. `robots[0].speed`.
         field: String,
+        /// The value it was given, as printed in the message.
         value: String,
+        /// What the field accepts.
         why: String,
     },
+    /// Two robots' bodies (in configuration 0) overlap where they start.
     #[error("robots[{a}] and robots[{b}] overlap at their start poses")]
-    RobotsOverlap { a: usize, b: usize },
+    RobotsOverlap {
+        /// The lower of the two robots' indices.
+        a: usize,
+        /// The higher of the two robots' indices.
+        b: usize,
+    },
+    /// A robot's body (in configuration 0) overlaps a wall or obstacle where it starts, or starts
+    /// inside one.
     #[error("robots[{robot}].start: the robot at ({x}, {y}) with radius {radius} overlaps a wall or obstacle")]
     RobotInObstacle {
+        /// The robot's index in [`SimConfig::robots`].
         robot: usize,
+        /// x of its start, world units.
         x: f64,
+        /// y of its start, world units.
         y: f64,
+        /// Its body radius in configuration 0, world units.
         radius: f64,
     },
+    /// [`SimConfig::robots`] is empty.
     #[error("the mission has no robots")]
     NoRobots,
+    /// [`Sim::run_together`](crate::Sim::run_together) was not given one command per robot.
     #[error("{given} commands for {robots} robots: give exactly one per robot (Idle for none)")]
-    CommandCount { given: usize, robots: usize },
+    CommandCount {
+        /// How many commands were given.
+        given: usize,
+        /// How many robots the simulation has.
+        robots: usize,
+    },
+    /// A robot was given a command while it was still carrying out another.
     #[error("robot {robot} is still carrying out a command: wait for it to complete")]
-    Busy { robot: u32 },
+    Busy {
+        /// The busy robot's id.
+        robot: u32,
+    },
+    /// The grid asked of [`Sim::truth_grid`](crate::Sim::truth_grid) cannot be rasterised.
     #[error(transparent)]
     Grid(#[from] GridError),
 }

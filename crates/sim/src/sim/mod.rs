@@ -56,19 +56,27 @@ pub struct TruthAccess(());
 /// A robot's true pose: for the runner and the metrics only.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TruePose {
+    /// x of the body's centre, world units.
     pub x: f64,
+    /// y of the body's centre, world units.
     pub y: f64,
     /// Radians, not wrapped: the sum of every true rotation since the start.
     pub heading: f64,
+    /// The configuration the robot is in.
     pub config: ConfigId,
+    /// False once the robot has been killed ([`Sim::kill`]).
     pub alive: bool,
 }
 
 /// A waypoint's true state: for the runner and the metrics only.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WaypointState {
+    /// The waypoint's id: its index in [`Sim::waypoints`], the origin (if any) first, then the
+    /// surveyed waypoints, then those dropped, in the order they were dropped.
     pub id: u32,
+    /// x of where it really stands, world units.
     pub x: f64,
+    /// y of where it really stands, world units.
     pub y: f64,
     /// The position it believes and announces, once it has ranged a locked waypoint.
     pub locked: Option<[f64; 2]>,
@@ -134,6 +142,9 @@ enum Work {
     Move(Motion),
 }
 
+/// One mission's simulation: the world, every robot's true state and pending command, the
+/// waypoints, the radio and the clock. Built by [`Sim::new`]; robot programs drive it through
+/// [`Sim::io`].
 pub struct Sim {
     config: SimConfig,
     physics: Physics,
@@ -365,6 +376,7 @@ impl Sim {
         Ok((sim, TruthAccess(())))
     }
 
+    /// The configuration the simulation was built from.
     pub fn config(&self) -> &SimConfig {
         &self.config
     }
@@ -379,6 +391,7 @@ impl Sim {
         seconds(self.now)
     }
 
+    /// How many robots the mission has, dead ones included.
     pub fn robot_count(&self) -> usize {
         self.robots.len()
     }
@@ -410,6 +423,7 @@ impl Sim {
         Ok(self.config.world.truth(spec, self.time())?)
     }
 
+    /// What the radio has done so far, summed over the mission.
     pub fn radio_counters(&self) -> RadioCounters {
         self.radio.counters()
     }

@@ -10,13 +10,18 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PaperShape {
+    /// A rectangle 40 × 24 world units.
     Rectangle,
+    /// An ellipse of semi-axes 20 and 13 world units.
     Ellipse,
+    /// A triangle 35 world units wide, its acute corner pointing along +x.
     Triangle,
+    /// The dissertation's potato: radius 18 world units, the default dent.
     Potato,
 }
 
 impl PaperShape {
+    /// Every object, in declaration order.
     pub const ALL: [PaperShape; 4] = [
         PaperShape::Rectangle,
         PaperShape::Ellipse,

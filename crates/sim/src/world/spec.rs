@@ -23,16 +23,22 @@ pub const MAX_POTATO_DENT: f64 = 0.6;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WorldSpec {
+    /// Extent along x, world units: the world is `[0, width]`.
     pub width: f64,
+    /// Extent along y, world units: the world is `[0, height]`.
     pub height: f64,
     /// Thickness of the bounding wall, which fills the band of this thickness just inside the
     /// bounds; 0 means no wall (the outside of the bounds is still occupied).
     #[serde(default = "default_wall_thickness")]
     pub wall_thickness: f64,
+    /// The static obstacles; none by default.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub obstacles: Vec<ObstacleSpec>,
+    /// The terrain patches, a later one painting over an earlier one where they overlap; none by
+    /// default.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub terrain: Vec<TerrainPatch>,
+    /// The moving obstacles; none by default.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub moving: Vec<MovingObstacle>,
 }
@@ -50,10 +56,14 @@ fn default_wall_thickness() -> f64 {
 /// what it does not know.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObstacleSpec {
+    /// The outline in local coordinates.
     #[serde(flatten)]
     pub shape: Shape,
+    /// x the local origin is moved to, world units.
     pub x: f64,
+    /// y the local origin is moved to, world units.
     pub y: f64,
+    /// Rotation about the local origin, degrees counter-clockwise; 0 by default.
     #[serde(default)]
     pub rotation_deg: f64,
 }
@@ -63,22 +73,40 @@ pub struct ObstacleSpec {
 #[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Shape {
     /// Centred on the local origin.
-    Rectangle { width: f64, height: f64 },
+    Rectangle {
+        /// Extent along local x, world units, > 0.
+        width: f64,
+        /// Extent along local y, world units, > 0.
+        height: f64,
+    },
     /// Three corners in local coordinates, either orientation.
-    Triangle { points: [[f64; 2]; 3] },
+    Triangle {
+        /// The corners, world units; they must not be collinear.
+        points: [[f64; 2]; 3],
+    },
     /// Centred on the local origin, semi-axes along local x and y.
-    Ellipse { rx: f64, ry: f64 },
+    Ellipse {
+        /// Semi-axis along local x, world units, > 0.
+        rx: f64,
+        /// Semi-axis along local y, world units, > 0.
+        ry: f64,
+    },
     /// The dissertation's potato (§5.2.1): an elongated ellipsoid with one concave side. `radius`
     /// is the long semi-axis (local x), the short one is [`POTATO_ASPECT`] × `radius`, and the +y
     /// side carries a smooth dent `dent × radius` deep and `2 × POTATO_DENT_HALF_WIDTH × radius`
     /// wide. `dent` is in `[0, MAX_POTATO_DENT)`; 0 gives a plain ellipse.
     Potato {
+        /// The long semi-axis, world units, > 0.
         radius: f64,
+        /// Depth of the dent as a fraction of `radius`; [`DEFAULT_POTATO_DENT`] by default.
         #[serde(default = "default_dent")]
         dent: f64,
     },
     /// At least three points in local coordinates, either orientation, forming a simple polygon.
-    Polygon { points: Vec<[f64; 2]> },
+    Polygon {
+        /// The vertices in order round the outline, world units; the last joins the first.
+        points: Vec<[f64; 2]>,
+    },
 }
 
 fn default_dent() -> f64 {
@@ -143,14 +171,20 @@ fn potato_y(s: f64, c: f64, dent: f64) -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TerrainPatch {
+    /// Left edge (included), world units.
     pub x0: f64,
+    /// Bottom edge (included), world units.
     pub y0: f64,
+    /// Right edge (excluded), world units, greater than `x0`.
     pub x1: f64,
+    /// Top edge (excluded), world units, greater than `y0`.
     pub y1: f64,
+    /// The factor on the distance-proportional traction loss of moves started on the patch, ≥ 0.
     pub traction: f64,
 }
 
 impl TerrainPatch {
+    /// Whether (x, y) lies in the half-open rectangle `[x0, x1) × [y0, y1)`.
     pub fn contains(&self, x: f64, y: f64) -> bool {
         x >= self.x0 && x < self.x1 && y >= self.y0 && y < self.y1
     }
@@ -167,7 +201,9 @@ pub struct MovingObstacle {
     /// Flattened like [`ObstacleSpec::shape`]; unknown keys are rejected by [`Shape`].
     #[serde(flatten)]
     pub shape: Shape,
+    /// The timed poses, at least one (two if `looped`), times strictly increasing.
     pub path: Vec<PathPoint>,
+    /// Whether the path repeats for ever instead of holding its end poses; false by default.
     #[serde(default)]
     pub looped: bool,
 }
@@ -178,8 +214,11 @@ pub struct MovingObstacle {
 pub struct PathPoint {
     /// Seconds of the mission clock; strictly increasing along a path.
     pub t: f64,
+    /// x of the shape's local origin at `t`, world units.
     pub x: f64,
+    /// y of the shape's local origin at `t`, world units.
     pub y: f64,
+    /// Rotation about the local origin at `t`, degrees counter-clockwise; 0 by default.
     #[serde(default)]
     pub rotation_deg: f64,
 }

@@ -16,6 +16,7 @@ pub struct WorldError {
     /// Path of the offending field as written in a world file, e.g. `obstacles[2].x`, or the TOML
     /// line and column of a parse error.
     pub field: String,
+    /// What is wrong with it, in words.
     pub why: String,
 }
 
