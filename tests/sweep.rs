@@ -38,10 +38,10 @@ fn sweep_outputs_do_not_depend_on_the_thread_count() {
         );
         let csv = std::fs::read(dir.join("runs.csv")).unwrap();
         let json = std::fs::read(dir.join("runs.json")).unwrap();
-        // 40 cells × 2 seeds × 3 TDTs, plus the header.
+        // 60 cells × 2 seeds × 3 TDTs, plus the header.
         assert_eq!(
             String::from_utf8_lossy(&csv).lines().count(),
-            1 + 40 * 2 * 3
+            1 + 60 * 2 * 3
         );
         outputs.push((csv, json));
     }
@@ -105,7 +105,7 @@ fn series_polylines(svg: &str) -> (usize, usize) {
 }
 
 #[test]
-fn sweep_writes_the_six_svg_plots() {
+fn sweep_writes_the_svg_plots() {
     let dir = std::env::temp_dir().join(format!("mdlsim-plots-{}", std::process::id()));
     let out = mdlsim(&[
         "sweep",
@@ -120,34 +120,50 @@ fn sweep_writes_the_six_svg_plots() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    // Ours and the dissertation's per series, each drawn once and once in the legend.
-    for (file, series) in [
-        ("fig37-rectangle.svg", 2),
-        ("fig38-ellipse.svg", 2),
-        ("fig39-triangle.svg", 2),
-        ("fig52-exp2-error-sets.svg", 2),
-        ("fig53-exp2-tdts.svg", 3),
+    let svgs = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "svg"))
+        })
+        .count();
+    assert_eq!(svgs, 17);
+    // (file, our series, of which the dissertation has values for): each series is drawn once
+    // and once in the legend, ours solid and the dissertation's dashed.
+    for (file, series, paper) in [
+        ("fig37-rectangle.svg", 2, 2),
+        ("fig38-potato.svg", 2, 2),
+        ("fig39-triangle.svg", 2, 2),
+        ("beside-fig38-ellipse.svg", 2, 0),
+        ("fig40-potato-absolute.svg", 2, 0),
+        ("fig41-triangle-absolute.svg", 2, 0),
+        ("fig42-rectangle-absolute.svg", 2, 0),
+        ("fig43-rectangle-normalised.svg", 2, 0),
+        ("fig44-potato-normalised.svg", 2, 0),
+        ("fig45-triangle-normalised.svg", 2, 0),
+        // 2 and 3 robots, each traction and full set; the dissertation's tables are of 2.
+        ("fig52-exp2-error-sets.svg", 4, 2),
+        ("fig54-exp2-normalised.svg", 4, 0),
+        ("fig55-exp2-ngotlf.svg", 4, 0),
+        ("fig53-exp2-tdts.svg", 3, 3),
+        ("fig53-exp2-tdts-3robots.svg", 3, 0),
+        ("fig53-exp2-tdts-position.svg", 3, 0),
+        ("fig53-exp2-tdts-position-3robots.svg", 3, 0),
     ] {
         let svg = std::fs::read_to_string(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(svg.trim_start().starts_with("<svg"), "{file}");
         assert!(svg.trim_end().ends_with("</svg>"), "{file}");
         assert_eq!(svg.matches('<').count(), svg.matches('>').count(), "{file}");
         let (lines, dashed) = series_polylines(&svg);
-        assert_eq!(lines, series * 2 * 2, "{file}");
-        assert_eq!(dashed, series * 2, "{file}");
+        assert_eq!((lines, dashed), ((series + paper) * 2, paper * 2), "{file}");
         // Error bars (95 % CI over 2 seeds) are drawn.
         assert!(svg.matches("<line").count() > 10, "{file}");
-        assert!(svg.contains("dissertation"), "{file}");
+        assert_eq!(svg.contains("dissertation"), paper > 0, "{file}");
     }
-    // The position-error figure has no dissertation series: ours per TDT, once and in the legend.
-    let file = "fig53-exp2-tdts-position.svg";
-    let svg = std::fs::read_to_string(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
-    assert!(svg.trim_end().ends_with("</svg>"), "{file}");
-    assert_eq!(series_polylines(&svg), (3 * 2, 0), "{file}");
+    let svg = std::fs::read_to_string(dir.join("fig53-exp2-tdts-position.svg")).unwrap();
     for tdt in ["linear", "stepped", "scaled-stepped"] {
-        assert!(svg.contains(&format!("\n{tdt}: ours\n")), "{file}: {tdt}");
+        assert!(svg.contains(&format!("\n{tdt}: ours\n")), "{tdt}");
     }
-    assert!(!svg.contains("dissertation"), "{file}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

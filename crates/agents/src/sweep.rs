@@ -162,6 +162,14 @@ impl<'a> JobRunner<'a> {
 /// Movement error levels of both experiments.
 pub const MOVEMENT_LEVELS: [f64; 5] = [0.150, 0.175, 0.200, 0.225, 0.250];
 
+/// The cells of the dissertation's maps, both experiments' (100 × 100): the `p` of Eq. 43.
+pub fn paper_map_cells() -> usize {
+    Scenario::paper_experiment_one(PaperShape::Rectangle, 0.0, 0.15, "linear", 0)
+        .grid()
+        .expect("the paper scenario's grid is valid")
+        .cells()
+}
+
 /// One cell of the sweep: an experiment at one error setting.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Cell {
@@ -279,12 +287,17 @@ pub struct RunRow {
     pub score: Score,
 }
 
+/// The sweep's cells: experiment one on each shape of §5.2.1 (rectangle, potato — Table 10's
+/// "Ellipsoid" — and triangle) and on the ellipse, an extra shape of this project's; experiment
+/// two with 2 and 3 robots (the dissertation tabulates 2 and reports that 3 made no difference).
+/// Each at both error sets and every movement error level.
 fn cells() -> Vec<Cell> {
     let mut v = Vec::new();
     for shape in [
         PaperShape::Rectangle,
-        PaperShape::Ellipse,
+        PaperShape::Potato,
         PaperShape::Triangle,
+        PaperShape::Ellipse,
     ] {
         for pos_rot in [0.0, 2.0] {
             for movement in MOVEMENT_LEVELS {
@@ -298,15 +311,17 @@ fn cells() -> Vec<Cell> {
             }
         }
     }
-    for pos_rot in [0.0, 2.0] {
-        for movement in MOVEMENT_LEVELS {
-            v.push(Cell {
-                experiment: 2,
-                shape: None,
-                robots: 2,
-                pos_rot,
-                movement,
-            });
+    for robots in [2, 3] {
+        for pos_rot in [0.0, 2.0] {
+            for movement in MOVEMENT_LEVELS {
+                v.push(Cell {
+                    experiment: 2,
+                    shape: None,
+                    robots,
+                    pos_rot,
+                    movement,
+                });
+            }
         }
     }
     v

@@ -18,11 +18,12 @@ values = [0.15, 0.25]
 #[test]
 fn paper_sweep_ranges_concatenate_to_the_whole_sweep() {
     let whole = run_sweep(1, 2, &no_progress, &[]).unwrap();
-    assert_eq!(sweep_job_count(1), 40);
-    assert_eq!(whole.len(), 40 * 3);
-    // 28..33 crosses from experiment one's cells (30) into experiment two's.
+    // Experiment one: 4 shapes × 2 error sets × 5 movement errors; two: 2 teams × 2 × 5.
+    assert_eq!(sweep_job_count(1), 60);
+    assert_eq!(whole.len(), 60 * 3);
+    // 38..43 crosses from experiment one's cells (40) into experiment two's.
     let mut parts = Vec::new();
-    for range in [0..28, 28..33, 33..40] {
+    for range in [0..38, 38..43, 43..60] {
         parts.extend(run_sweep_jobs(1, range, &JobRunner::on(1), &[]).unwrap());
     }
     assert_eq!(parts, whole);
@@ -75,14 +76,14 @@ fn ranges_outside_the_sweep_are_refused_with_the_sweep_s_size() {
             )
         );
     }
-    let e = run_sweep_jobs(1, 39..41, &JobRunner::on(1), &[]).unwrap_err();
+    let e = run_sweep_jobs(1, 59..61, &JobRunner::on(1), &[]).unwrap_err();
     assert!(
         matches!(
             e,
             SweepError::JobRange {
-                start: 39,
-                end: 41,
-                total: 40
+                start: 59,
+                end: 61,
+                total: 60
             }
         ),
         "{e}"
@@ -220,7 +221,7 @@ fn a_stopped_sweep_starts_no_job_and_ends_its_missions() {
         Ok(())
     };
     let runner = JobRunner::on(1).stopping(&later).keeping(&keep);
-    let e = run_sweep_jobs(1, 0..40, &runner, &[]).unwrap_err();
+    let e = run_sweep_jobs(1, 0..60, &runner, &[]).unwrap_err();
     assert!(e.to_string().contains("stopped at"), "{e}");
-    assert!(seen.load(Ordering::Relaxed) < 40);
+    assert!(seen.load(Ordering::Relaxed) < 60);
 }

@@ -1,8 +1,10 @@
-//! SVG plots of a sweep in the style of the dissertation's Figures 37–39 (experiment one, % improvement
-//! by shape) and 52–53 (experiment two, absolute gain by error set and by TDT): our means as solid
-//! lines with 95 % CI error bars, the dissertation's values as dashed lines. A sixth figure, beside
-//! Fig. 53, compares the TDTs on the statements' position error, which the dissertation did not
-//! measure.
+//! SVG plots of a sweep in the style of the dissertation's figures: Figures 37–39 (experiment
+//! one, % improvement by shape), 40–42 (absolute gain by shape), 43–45 (Eq. 43's normalised gain by
+//! shape), 52–53 (experiment two, absolute gain by error set and by TDT), 54 (its normalised gain)
+//! and 55 (Eq. 44's NGOTLF). Our means are solid lines with 95 % CI error bars, the dissertation's
+//! values (where its tables give them) dashed lines. Beside Fig. 53, a figure compares the TDTs on
+//! the statements' position error, which the dissertation did not measure; beside Fig. 38, the
+//! ellipse, this project's extra shape; experiment two's figures are drawn for 3 robots as well.
 //!
 //! Only plotters' SVG backend is used: text is written as SVG `<text>`, so no font files are read.
 //! Plotters' SVG backend has no dash style, so the dissertation's series are drawn in colours of
@@ -16,16 +18,15 @@ use plotters::prelude::*;
 
 use mdl_agents::sweep::{RunRow, MOVEMENT_LEVELS};
 
-use mdl_agents::stats::mean_ci;
-
-use crate::tables::{cell_rows, nearer_than, paper_value};
+use crate::tables::{nearer_than, paper_value, CellKey, Gain, TEAMS};
 
 /// Colours of our series; the dissertation's series use the same colour with the blue channel one
 /// lower, so they can be found in the SVG text and dashed.
-const OURS: [RGBColor; 3] = [
+const OURS: [RGBColor; 4] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
 ];
 
 fn paper_colour(c: RGBColor) -> RGBColor {
@@ -40,7 +41,7 @@ struct Series {
 }
 
 struct Figure {
-    file: &'static str,
+    file: String,
     title: String,
     y_desc: &'static str,
     /// Decimals of the y axis labels.
@@ -62,118 +63,199 @@ fn figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
     figs
 }
 
-/// The sweep cells one series runs through, one per movement error.
-struct Cells<'a> {
-    experiment: u8,
-    shape: &'a str,
-    pos_rot: f64,
-    tdt: &'a str,
-}
-
-/// One series: our mean gain (`pct`: in % of the raw coverage, else absolute) ± 95 % CI per
-/// movement error, beside the dissertation's values from `table`.
-fn gain_series(rows: &[RunRow], cells: Cells<'_>, pct: bool, table: u8, label: String) -> Series {
-    let Cells {
-        experiment,
-        shape,
-        pos_rot,
-        tdt,
-    } = cells;
+/// One series: our mean `gain` ± 95 % CI per movement error of the cell `key`, beside the
+/// dissertation's values from `table`, if it has one for the cell.
+fn gain_series(
+    rows: &[RunRow],
+    key: CellKey<'_>,
+    gain: Gain,
+    table: Option<u8>,
+    label: String,
+) -> Series {
     let mut ours = Vec::new();
     let mut paper = Vec::new();
     for m in MOVEMENT_LEVELS {
-        let v: Vec<f64> = cell_rows(rows, experiment, shape, pos_rot, m, tdt)
-            .into_iter()
-            .map(|r| {
-                if pct {
-                    r.score.gain_pct
-                } else {
-                    r.score.gain_abs
-                }
-            })
-            .collect();
-        if !v.is_empty() {
-            let (mean, ci) = mean_ci(&v);
+        if !key.rows(rows, m).is_empty() {
+            let (mean, ci) = key.mean_ci(rows, m, gain);
             ours.push((m, mean, ci));
         }
-        if let Some(p) = paper_value(table, shape, pos_rot, m, tdt) {
+        if let Some(p) = table.and_then(|t| paper_value(t, key.shape, key.pos_rot, m, key.tdt)) {
             paper.push((m, p));
         }
     }
     Series { label, ours, paper }
 }
 
-/// Figures 37–39: experiment one's % improvement by shape, both error settings.
-fn experiment_one_figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
-    [
-        ("fig37-rectangle.svg", 9u8, "rectangle", 37),
-        ("fig38-ellipse.svg", 10, "ellipse", 38),
-        ("fig39-triangle.svg", 11, "triangle", 39),
-    ]
-    .into_iter()
-    .map(|(file, table, shape, fig)| Figure {
-        file,
-        title: format!("Fig. {fig}: experiment one, {shape}, linear TDT ({seeds} seeds, 95 % CI)"),
-        y_desc: "mean % improvement of coverage",
-        y_decimals: 0,
-        series: [0.0, 2.0]
-            .into_iter()
-            .map(|pos_rot| {
-                let cells = Cells {
-                    experiment: 1,
-                    shape,
-                    pos_rot,
-                    tdt: "linear",
-                };
-                let label = format!("pos/rot {}", pos_rot_name(pos_rot));
-                gain_series(rows, cells, true, table, label)
-            })
-            .collect(),
-    })
-    .collect()
+/// What one kind of experiment-one figure shows.
+struct Kind {
+    gain: Gain,
+    y_desc: &'static str,
+    y_decimals: usize,
 }
 
-/// Figures 52–53 (experiment two's absolute gain by error set and by TDT) and the position-error
-/// figure beside Fig. 53.
-fn experiment_two_figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
-    let team = |pos_rot: f64, tdt: &'static str| Cells {
-        experiment: 2,
-        shape: "three-objects",
-        pos_rot,
-        tdt,
+/// Figures 37–45: experiment one by shape — % improvement (with the dissertation's Tables 9–11),
+/// absolute gain and Eq. 43's normalised gain — both error settings, linear TDT.
+fn experiment_one_figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
+    let percent = Kind {
+        gain: Gain::Percent,
+        y_desc: "mean % improvement of coverage",
+        y_decimals: 0,
     };
-    vec![
+    let absolute = Kind {
+        gain: Gain::Absolute,
+        y_desc: "mean absolute coverage gain (cells)",
+        y_decimals: 0,
+    };
+    let normalised = Kind {
+        gain: Gain::Normalised,
+        y_desc: "mean normalised gain (Eq. 43)",
+        y_decimals: 4,
+    };
+    // (file, figure, shape, the table with the dissertation's values, what it shows)
+    let list: [(&str, &str, &str, Option<u8>, &Kind); 10] = [
+        ("fig37-rectangle", "Fig. 37", "rectangle", Some(9), &percent),
+        ("fig38-potato", "Fig. 38", "potato", Some(10), &percent),
+        ("fig39-triangle", "Fig. 39", "triangle", Some(11), &percent),
+        (
+            "beside-fig38-ellipse",
+            "Beside Fig. 38",
+            "ellipse",
+            None,
+            &percent,
+        ),
+        (
+            "fig40-potato-absolute",
+            "Fig. 40",
+            "potato",
+            None,
+            &absolute,
+        ),
+        (
+            "fig41-triangle-absolute",
+            "Fig. 41",
+            "triangle",
+            None,
+            &absolute,
+        ),
+        (
+            "fig42-rectangle-absolute",
+            "Fig. 42",
+            "rectangle",
+            None,
+            &absolute,
+        ),
+        (
+            "fig43-rectangle-normalised",
+            "Fig. 43",
+            "rectangle",
+            None,
+            &normalised,
+        ),
+        (
+            "fig44-potato-normalised",
+            "Fig. 44",
+            "potato",
+            None,
+            &normalised,
+        ),
+        (
+            "fig45-triangle-normalised",
+            "Fig. 45",
+            "triangle",
+            None,
+            &normalised,
+        ),
+    ];
+    list.into_iter()
+        .map(|(file, fig, shape, table, kind)| Figure {
+            file: format!("{file}.svg"),
+            title: format!("{fig}: experiment one, {shape}, linear TDT ({seeds} seeds, 95 % CI)"),
+            y_desc: kind.y_desc,
+            y_decimals: kind.y_decimals,
+            series: [0.0, 2.0]
+                .into_iter()
+                .map(|pos_rot| {
+                    let label = format!("pos/rot {}", pos_rot_name(pos_rot));
+                    let key = CellKey::one(shape, pos_rot, "linear");
+                    gain_series(rows, key, kind.gain, table, label)
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+/// The dissertation's tables of experiment two are of 2 robots.
+fn team_table(robots: usize, table: u8) -> Option<u8> {
+    (robots == 2).then_some(table)
+}
+
+/// Figures 52–55 of experiment two: absolute gain by error set (2 and 3 robots), normalised gain
+/// (Eq. 43) and NGOTLF (Eq. 44) likewise, and per team size the absolute gain by TDT and the
+/// position-error comparison beside it.
+fn experiment_two_figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
+    let by_error_set = |gain: Gain| -> Vec<Series> {
+        TEAMS
+            .into_iter()
+            .flat_map(|robots| {
+                [(0.0, "traction"), (2.0, "full set")].map(|(pr, name)| {
+                    let key = CellKey::two(robots, pr, "linear");
+                    let table = if gain == Gain::Absolute {
+                        team_table(robots, 12)
+                    } else {
+                        None
+                    };
+                    gain_series(rows, key, gain, table, format!("{robots} robots, {name}"))
+                })
+            })
+            .collect()
+    };
+    let mut figs = vec![
         Figure {
-            file: "fig52-exp2-error-sets.svg",
-            title: format!(
-                "Fig. 52: experiment two, 2 robots, linear TDT ({seeds} seeds, 95 % CI)"
-            ),
+            file: "fig52-exp2-error-sets.svg".into(),
+            title: format!("Fig. 52: experiment two, linear TDT ({seeds} seeds, 95 % CI)"),
             y_desc: "mean absolute coverage gain per local map",
             y_decimals: 0,
-            series: [(0.0, "traction"), (2.0, "full set")]
-                .into_iter()
-                .map(|(pr, name)| gain_series(rows, team(pr, "linear"), false, 12, name.into()))
-                .collect(),
+            series: by_error_set(Gain::Absolute),
         },
         Figure {
-            file: "fig53-exp2-tdts.svg",
+            file: "fig54-exp2-normalised.svg".into(),
             title: format!(
-                "Fig. 53: experiment two, 2 robots, full error set, by TDT ({seeds} seeds)"
+                "Fig. 54: experiment two, normalised gain (Eq. 43), linear TDT ({seeds} seeds)"
+            ),
+            y_desc: "mean normalised gain (Eq. 43)",
+            y_decimals: 4,
+            series: by_error_set(Gain::Normalised),
+        },
+        Figure {
+            file: "fig55-exp2-ngotlf.svg".into(),
+            title: format!("Fig. 55: experiment two, NGOTLF (Eq. 44), linear TDT ({seeds} seeds)"),
+            y_desc: "normalised gain over traction loss factor",
+            y_decimals: 3,
+            series: by_error_set(Gain::PerTractionLoss),
+        },
+    ];
+    for robots in TEAMS {
+        let suffix = if robots == 2 { "" } else { "-3robots" };
+        figs.push(Figure {
+            file: format!("fig53-exp2-tdts{suffix}.svg"),
+            title: format!(
+                "Fig. 53: experiment two, {robots} robots, full error set, by TDT ({seeds} seeds)"
             ),
             y_desc: "mean absolute coverage gain per local map",
             y_decimals: 0,
             series: ["linear", "stepped", "scaled-stepped"]
                 .into_iter()
                 .map(|tdt| {
-                    let table = if tdt == "linear" { 12 } else { 13 };
-                    gain_series(rows, team(2.0, tdt), false, table, tdt.into())
+                    let table = team_table(robots, if tdt == "linear" { 12 } else { 13 });
+                    let key = CellKey::two(robots, 2.0, tdt);
+                    gain_series(rows, key, Gain::Absolute, table, tdt.into())
                 })
                 .collect(),
-        },
-        Figure {
-            file: "fig53-exp2-tdts-position.svg",
+        });
+        figs.push(Figure {
+            file: format!("fig53-exp2-tdts-position{suffix}.svg"),
             title: format!(
-                "Beside Fig. 53: position error, nearer than linear, paired by seed ({seeds} seeds, 95 % CI)"
+                "Beside Fig. 53: {robots} robots, position error, nearer than linear, paired by seed ({seeds} seeds, 95 % CI)"
             ),
             y_desc: "statements nearer the true path than linear (world units)",
             y_decimals: 3,
@@ -181,12 +263,13 @@ fn experiment_two_figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
                 .into_iter()
                 .map(|tdt| Series {
                     label: tdt.into(),
-                    ours: nearer_than(rows, "linear", tdt),
+                    ours: nearer_than(rows, robots, "linear", tdt),
                     paper: Vec::new(),
                 })
                 .collect(),
-        },
-    ]
+        });
+    }
+    figs
 }
 
 /// The y range covering every mean ± CI and every paper value, with a margin.
@@ -288,12 +371,12 @@ fn render(fig: &Figure) -> Result<String> {
     Ok(svg)
 }
 
-/// Writes the six figures into `dir` and returns their paths.
+/// Writes the figures into `dir` and returns their paths.
 pub fn write_plots(dir: &Path, rows: &[RunRow], seeds: u64) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut paths = Vec::new();
     for fig in figures(rows, seeds) {
-        let path = dir.join(fig.file);
+        let path = dir.join(&fig.file);
         let svg = render(&fig)?;
         std::fs::write(&path, svg).with_context(|| format!("cannot write {}", path.display()))?;
         paths.push(path);

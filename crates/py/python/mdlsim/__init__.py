@@ -575,7 +575,7 @@ def sweep(
 ) -> List[Dict[str, Any]]:
     """Runs a sweep and returns one dict per mission and TDT: the rows of ``mdlsim sweep``.
 
-    ``grid`` is None for the dissertation's experiments (40 cells, each mission corrected with
+    ``grid`` is None for the dissertation's experiments (60 cells, each mission corrected with
     linear, stepped and scaled-stepped), or a grid as ``mdlsim sweep --grid`` reads it: a path
     to the file, its TOML text, or the same tables as a dict, e.g.
     ``{"base": "exp2-2robots-full", "tdts": ["linear"], "axis": [{"key":
