@@ -8,7 +8,7 @@
 //! ([`Robot::agent`], [`Robot::agent_mut`]) and never across an `.await` — clippy's
 //! `await_holding_refcell_ref`, denied in CI, checks that.
 
-use std::cell::{Ref, RefCell, RefMut};
+use std::cell::{Cell, Ref, RefCell, RefMut};
 
 use mdl_core::WaypointAnswer;
 use mdl_sim::Command;
@@ -19,6 +19,9 @@ use crate::shell::RobotShell;
 pub struct Robot {
     agent: RefCell<MappingAgent>,
     shell: RobotShell,
+    /// The program is still placing its waypoints (§5.2.2): the dissertation's coverage
+    /// cut-off waits until no robot is.
+    deploying: Cell<bool>,
 }
 
 impl Robot {
@@ -26,6 +29,7 @@ impl Robot {
         Robot {
             agent: RefCell::new(agent),
             shell: RobotShell::new(),
+            deploying: Cell::new(false),
         }
     }
 
@@ -41,6 +45,16 @@ impl Robot {
 
     pub fn into_agent(self) -> MappingAgent {
         self.agent.into_inner()
+    }
+
+    /// Whether the program says it is still deploying waypoints (false unless it says so).
+    pub fn deploying(&self) -> bool {
+        self.deploying.get()
+    }
+
+    /// A program's word that it is (or is no longer) deploying waypoints.
+    pub fn set_deploying(&self, deploying: bool) {
+        self.deploying.set(deploying);
     }
 
     pub fn shell(&self) -> &RobotShell {

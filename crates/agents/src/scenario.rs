@@ -156,9 +156,17 @@ pub enum Completion {
     /// region left, or its attempt bound reached — a test that needs no ground truth).
     #[default]
     Program,
-    /// The dissertation's cut-off (§5.3.2), which needs ground truth: when some live robot's
-    /// global map knows at least `free_known` of the truly free cells.
-    Coverage { free_known: f64 },
+    /// The dissertation's cut-off (§5.3.2, §6.2: "the map was considered complete once the
+    /// coverage statistic reached a predetermined cut-off level"), which needs ground truth: once
+    /// no live robot is deploying waypoints any more (the dissertation deploys first and maps
+    /// afterwards), when some live robot's global map has a coverage statistic Cov (Eq. 36) of at
+    /// most `fraction` of an empty map's. An empty map's Cov counts every free cell; `fraction`
+    /// is the share of that disagreement the map may keep, its errors and its unknown free cells
+    /// alike.
+    Coverage { fraction: f64 },
+    /// This project's cut-off (before 2026-12-20 the presets' default): when some live robot's
+    /// global map knows at least `free_known` of the truly free cells, deploying or not.
+    FreeKnown { free_known: f64 },
 }
 
 /// Things that go wrong on purpose.
@@ -470,11 +478,16 @@ impl Scenario {
         }
         // Before anything is built in proportion to the scenario's size.
         self.check_limits(grid.cells() as u64)?;
-        if let Completion::Coverage { free_known } = self.completion {
-            if !(free_known.is_finite() && free_known > 0.0 && free_known <= 1.0) {
+        let fraction = match self.completion {
+            Completion::Program => None,
+            Completion::Coverage { fraction } => Some(("completion.fraction", fraction)),
+            Completion::FreeKnown { free_known } => Some(("completion.free_known", free_known)),
+        };
+        if let Some((field, v)) = fraction {
+            if !(v.is_finite() && v > 0.0 && v <= 1.0) {
                 return Err(ScenarioError::Invalid {
-                    field: "completion.free_known".into(),
-                    value: free_known.to_string(),
+                    field: field.into(),
+                    value: v.to_string(),
                     why: "must be a fraction in (0, 1]".into(),
                 });
             }
@@ -568,7 +581,7 @@ impl Scenario {
                 ..WaypointConfig::default()
             },
             map: MapConfig::default(),
-            completion: Completion::Coverage { free_known: 0.95 },
+            completion: Completion::Coverage { fraction: 0.2 },
             faults: vec![],
             team: TeamConfig::default(),
             limits: Limits::default(),

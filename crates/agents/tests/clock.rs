@@ -74,9 +74,9 @@ fn twice_the_speed_covers_about_twice_the_path_in_the_same_time() {
 /// free space, or `None` if it never does.
 fn time_to_coverage(robots: usize, free_known: f64, seed: u64) -> Option<f64> {
     let mut s = Scenario::paper_experiment_two(robots, 1.0, 0.1, "linear", seed);
-    s.completion = Completion::Coverage { free_known };
+    s.completion = Completion::FreeKnown { free_known };
     let r = mdl_agents::run(&s).unwrap();
-    (r.end == EndReason::CoverageReached).then_some(r.duration)
+    (r.end == EndReason::FreeKnownReached).then_some(r.duration)
 }
 
 #[test]

@@ -176,3 +176,30 @@ fn thirty_percent_message_loss_still_completes() {
         assert!(r.radio.lost > 0);
     }
 }
+
+#[test]
+fn experiment_two_ends_on_the_coverage_cut_off_or_its_own_completion_with_every_waypoint_placed() {
+    use mdl_agents::scenario::Completion;
+    let (mut coverage_ends, mut placed_all) = (0, 0);
+    for seed in SEEDS.take(10) {
+        let s = Scenario::paper_experiment_two(2, 2.0, 0.25, "linear", seed);
+        assert_eq!(s.completion, Completion::Coverage { fraction: 0.2 });
+        let carried: Vec<u64> = s.robots.iter().map(|r| u64::from(r.waypoints)).collect();
+        let r = run(&s).unwrap();
+        assert!(
+            matches!(r.end, EndReason::CoverageReached | EndReason::Completed),
+            "seed {seed}: {:?}",
+            r.end
+        );
+        coverage_ends += usize::from(r.end == EndReason::CoverageReached);
+        let deployed: Vec<u64> = r.robots.iter().map(|x| x.counters.deployed).collect();
+        placed_all += usize::from(deployed == carried);
+    }
+    // Measured 4 of 10 on the cut-off here (25 of seeds 0–29), the rest on the program's own
+    // completion; every waypoint placed in all 10.
+    assert!(
+        coverage_ends >= 2,
+        "{coverage_ends} of 10 ended on the cut-off"
+    );
+    assert_eq!(placed_all, 10, "every waypoint placed before the end");
+}

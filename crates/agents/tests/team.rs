@@ -144,12 +144,12 @@ fn the_others_carry_on_when_a_robot_dies() {
 }
 
 #[test]
-fn the_coverage_cut_off_ends_the_mission_once_the_team_has_mapped_enough() {
+fn the_known_free_cut_off_ends_the_mission_once_the_team_has_mapped_enough() {
     let mut s = team(6);
     s.time_limit = 20_000.0;
-    s.completion = mdl_agents::scenario::Completion::Coverage { free_known: 0.5 };
+    s.completion = mdl_agents::scenario::Completion::FreeKnown { free_known: 0.5 };
     let r = run(&s).unwrap();
-    assert_eq!(r.end, EndReason::CoverageReached);
+    assert_eq!(r.end, EndReason::FreeKnownReached);
     assert!(r.duration < 20_000.0);
     let best = r
         .robots
@@ -158,7 +158,7 @@ fn the_coverage_cut_off_ends_the_mission_once_the_team_has_mapped_enough() {
         .fold(0.0, f64::max);
     assert!(best >= 0.5, "{best}");
     // A bad cut-off is refused, naming the key.
-    s.completion = mdl_agents::scenario::Completion::Coverage { free_known: 1.5 };
+    s.completion = mdl_agents::scenario::Completion::FreeKnown { free_known: 1.5 };
     assert!(run(&s)
         .unwrap_err()
         .to_string()

@@ -132,7 +132,7 @@ def test_same_seed_same_arrays_other_seed_other_arrays():
 
 def test_metrics_report_the_end_the_counters_and_both_maps(potato):
     m = potato.metrics
-    assert m["end"] in {"completed", "time_limit", "all_robots_dead", "coverage_reached"}
+    assert m["end"] in {"completed", "time_limit", "all_robots_dead", "coverage_reached", "free_known_reached"}
     assert m["seed"] == 11 and m["tdt"] == "linear"
     # Simulated seconds: more than nothing, at most the preset's time limit.
     limit = tomllib.loads(mdlsim.preset("exp1-potato").to_toml())["time_limit"]

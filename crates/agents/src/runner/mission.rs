@@ -6,7 +6,8 @@ use std::future::Future;
 use std::pin::Pin;
 use std::task::Poll;
 
-use mdl_core::{GridSpec, TruthGrid};
+use mdl_core::metrics::paper_coverage;
+use mdl_core::{GlobalMap, GridSpec, TruthGrid};
 use mdl_sim::clock::{duration_micros, micros};
 use mdl_sim::{RobotId, Sim, TruthAccess};
 use serde::{Deserialize, Serialize};
@@ -60,8 +61,10 @@ pub(super) struct Mission<'a> {
     limit: u64,
     period: Option<u64>,
     next_exchange: u64,
-    /// The coverage cut-off scores against the world as it starts (moving obstacles aside).
+    /// The cut-offs score against the world as it starts (moving obstacles aside).
     static_truth: TruthGrid,
+    /// The coverage statistic (Eq. 36) of a map that knows nothing, against `static_truth`.
+    empty_map_coverage: f64,
     /// Who resumes at the current instant: every program starts at 0.
     resume: Vec<usize>,
     /// Whose programs hold at the current instant, waiting for the pause hook.
@@ -133,6 +136,13 @@ impl<'a> Mission<'a> {
         let static_truth = sim
             .truth_grid(grid, truth_access)
             .map_err(ScenarioError::Sim)?;
+        let empty = GlobalMap::new(grid).map_err(|e| ScenarioError::Invalid {
+            field: "world".into(),
+            value: format!("{grid:?}"),
+            why: e.to_string(),
+        })?;
+        let empty_map_coverage =
+            paper_coverage(empty.view(), &static_truth).expect("the map is on the truth's grid");
         let mut mission = Mission {
             scenario,
             sim,
@@ -147,6 +157,7 @@ impl<'a> Mission<'a> {
             period,
             next_exchange: period.unwrap_or(u64::MAX),
             static_truth,
+            empty_map_coverage,
             resume: (0..n).collect(),
             held: Vec::new(),
         };
@@ -191,8 +202,8 @@ impl<'a> Mission<'a> {
             self.pause_while_held(time, pause)?;
             if now >= self.next_exchange {
                 self.exchange(now);
-                if self.coverage_reached() {
-                    return Ok(Some(EndReason::CoverageReached));
+                if let Some(end) = self.cut_off_reached() {
+                    return Ok(Some(end));
                 }
             }
             if self.records.iter().all(|r| r.dead || r.finished) {
@@ -392,18 +403,37 @@ impl<'a> Mission<'a> {
         }
     }
 
-    /// Whether a live robot's global map has reached the scenario's coverage cut-off.
-    fn coverage_reached(&self) -> bool {
-        let Completion::Coverage { free_known } = self.scenario.completion else {
-            return false;
+    /// Whether a live robot's global map has reached the scenario's cut-off, and which.
+    fn cut_off_reached(&self) -> Option<EndReason> {
+        let live = || {
+            self.records
+                .iter()
+                .zip(self.robots)
+                .filter(|(record, _)| !record.dead)
+                .map(|(_, robot)| robot)
         };
-        self.records
-            .iter()
-            .zip(self.robots)
-            .filter(|(record, _)| !record.dead)
-            .any(|(_, robot)| {
-                free_known_fraction(robot.agent().global_map(), &self.static_truth) >= free_known
-            })
+        match self.scenario.completion {
+            Completion::Program => None,
+            Completion::FreeKnown { free_known } => live()
+                .any(|robot| {
+                    free_known_fraction(robot.agent().global_map(), &self.static_truth)
+                        >= free_known
+                })
+                .then_some(EndReason::FreeKnownReached),
+            Completion::Coverage { fraction } => {
+                // Deployment first: the cut-off waits until no live robot is placing waypoints.
+                if live().any(Robot::deploying) {
+                    return None;
+                }
+                let tolerance = fraction * self.empty_map_coverage;
+                live()
+                    .any(|robot| {
+                        paper_coverage(robot.agent().global_map().view(), &self.static_truth)
+                            .is_ok_and(|cov| cov <= tolerance)
+                    })
+                    .then_some(EndReason::CoverageReached)
+            }
+        }
     }
 
     /// Ends the event loop: a command still under way is cut off where its robot is, and the

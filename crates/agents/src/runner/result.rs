@@ -25,19 +25,27 @@ pub enum EndReason {
     TimeLimit,
     /// Every robot died.
     AllRobotsDead,
-    /// A global map reached the scenario's coverage cut-off.
+    /// A global map reached the dissertation's coverage cut-off ([`Completion::Coverage`]).
+    ///
+    /// [`Completion::Coverage`]: crate::scenario::Completion::Coverage
     CoverageReached,
+    /// A global map reached this project's known-free cut-off ([`Completion::FreeKnown`]).
+    ///
+    /// [`Completion::FreeKnown`]: crate::scenario::Completion::FreeKnown
+    FreeKnownReached,
 }
 
 impl EndReason {
     /// The name everything writes (`completed`, `time_limit`, `all_robots_dead`,
-    /// `coverage_reached`): the serde name, in JSON, CSV, Python and the CLI's text alike.
+    /// `coverage_reached`, `free_known_reached`): the serde name, in JSON, CSV, Python and the
+    /// CLI's text alike.
     pub fn name(self) -> &'static str {
         match self {
             EndReason::Completed => "completed",
             EndReason::TimeLimit => "time_limit",
             EndReason::AllRobotsDead => "all_robots_dead",
             EndReason::CoverageReached => "coverage_reached",
+            EndReason::FreeKnownReached => "free_known_reached",
         }
     }
 }
@@ -262,7 +270,7 @@ impl MissionResult {
     }
 }
 
-/// Fraction of the truly free cells a map knows (for the coverage cut-off).
+/// Fraction of the truly free cells a map knows (for the known-free cut-off).
 pub fn free_known_fraction(map: &GlobalMap, truth: &TruthGrid) -> f64 {
     let (free, known) = truth
         .occupied
@@ -290,6 +298,7 @@ mod tests {
             EndReason::TimeLimit,
             EndReason::AllRobotsDead,
             EndReason::CoverageReached,
+            EndReason::FreeKnownReached,
         ] {
             let json = serde_json::to_string(&end).unwrap();
             assert_eq!(json, format!("\"{}\"", end.name()));

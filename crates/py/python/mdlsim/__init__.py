@@ -503,7 +503,8 @@ class Result:
 
     @property
     def end(self) -> str:
-        """What ended the mission: completed, time_limit, all_robots_dead, coverage_reached."""
+        """What ended the mission: completed, time_limit, all_robots_dead, coverage_reached,
+        free_known_reached."""
         return self.metrics["end"]
 
     @property

@@ -335,7 +335,9 @@ impl SpaceFill {
         }
         match self.phase {
             Phase::Deploy => {
+                robot.set_deploying(true);
                 self.deploy_step(robot).await;
+                robot.set_deploying(self.phase == Phase::Deploy);
                 ProgramStatus::Running
             }
             Phase::Fill => self.fill_step(robot).await,
