@@ -158,7 +158,17 @@ impl TimedMap {
     /// Paints towards the target until about `budget` cell writes are spent. Returns whether work
     /// is left.
     pub fn step(&mut self, painter: &mdl_core::paint::Painter, budget: u64) -> bool {
-        let mut spent = 0u64;
+        self.step_within(painter, budget, &mut 0)
+    }
+
+    /// Like [`TimedMap::step`], for a budget shared with other work: paints while `spent` (cell
+    /// writes, added to as it paints) is below `budget`. Returns whether work is left.
+    pub fn step_within(
+        &mut self,
+        painter: &mdl_core::paint::Painter,
+        budget: u64,
+        spent: &mut u64,
+    ) -> bool {
         let target = self.target;
         let generation = self.generation;
         if self.shown.generation == generation && self.shown.painted <= target {
@@ -171,7 +181,7 @@ impl TimedMap {
                     &mut self.shown,
                     target,
                     budget,
-                    &mut spent,
+                    spent,
                 );
                 self.version += 1;
             }
@@ -187,9 +197,7 @@ impl TimedMap {
             back.painted = 0;
             back.generation = generation;
         }
-        paint_slices(
-            painter, &self.log, self.mode, back, target, budget, &mut spent,
-        );
+        paint_slices(painter, &self.log, self.mode, back, target, budget, spent);
         if back.painted == target {
             if let Some(done) = self.building.take() {
                 let old = std::mem::replace(&mut self.shown, done);

@@ -1,9 +1,11 @@
 //! Drives the viewer's UI as a person would (no display needed): run a preset, scrub time, switch
 //! corrections off and on, switch the TDT, and check that the coverage numbers and position errors
 //! shown are the ones the core library gives for the same maps and logs, computed here
-//! independently of the viewer's code.
+//! independently of the viewer's code; press the keyboard shortcuts; show the plots and check
+//! their series against the mission's logs and against what the viewer shows at each instant.
 
 use egui::accesskit::Role;
+use egui::Key;
 use egui_kittest::kittest::{NodeT as _, Queryable};
 use egui_kittest::Harness;
 use mdl_agents::{MissionResult, Scenario};
@@ -11,6 +13,7 @@ use mdl_core::metrics::{paper_coverage, position_error};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::TdtKind;
 use mdl_core::LocalMap;
+use mdl_viewer::app::{CoverageRow, RobotSeries};
 use mdl_viewer::ViewerApp;
 
 const PRESET: &str = "exp2-2robots-full";
@@ -377,4 +380,302 @@ fn a_misspelt_preset_is_named_and_a_preset_typed_as_a_path_opens() {
     h.state_mut().open_path("exp1-potato");
     settle(&mut h);
     assert!(h.state().mission().is_some());
+}
+
+/// Every distinct time of any robot's statements after the mission's start, increasing.
+fn statement_instants(r: &MissionResult) -> Vec<f64> {
+    let mut instants: Vec<f64> = r
+        .robots
+        .iter()
+        .flat_map(|x| x.log.statements().iter().map(|m| m.time.0))
+        .filter(|&t| t > 0.0)
+        .collect();
+    instants.sort_by(f64::total_cmp);
+    instants.dedup();
+    instants
+}
+
+/// The keys of the TDTs, in the order of the TDT buttons.
+const DIGITS: [Key; 5] = [Key::Num1, Key::Num2, Key::Num3, Key::Num4, Key::Num5];
+
+/// Presses `key` and runs one frame.
+fn press(h: &mut Harness<'static, ViewerApp>, key: Key) {
+    h.key_press(key);
+    h.step();
+}
+
+#[test]
+fn keyboard_shortcuts_play_step_pick_the_tdt_toggle_corrections_and_plots_and_show_their_help() {
+    let full = mdl_agents::run(&scenario()).unwrap();
+    let mut h = harness();
+    h.get_by_label("Run preset").click();
+    settle(&mut h);
+    let end = full.duration;
+
+    // Space plays (from the start, as the mission opens at its end), and pauses again.
+    assert!(!h.state().is_playing());
+    press(&mut h, Key::Space);
+    assert!(h.state().is_playing(), "space did not start playing");
+    assert!(h.state().time() < end, "playing did not start over");
+    press(&mut h, Key::Space);
+    assert!(!h.state().is_playing(), "space did not pause");
+
+    // → and ← step between the instants some robot took a statement at.
+    let instants = statement_instants(&full);
+    assert!(instants.len() >= 2);
+    h.state_mut().set_time(0.0);
+    h.step();
+    press(&mut h, Key::ArrowRight);
+    assert_eq!(h.state().time(), instants[0]);
+    press(&mut h, Key::ArrowRight);
+    assert_eq!(h.state().time(), instants[1]);
+    press(&mut h, Key::ArrowLeft);
+    assert_eq!(h.state().time(), instants[0]);
+    press(&mut h, Key::ArrowLeft);
+    assert_eq!(h.state().time(), 0.0);
+
+    // The digits pick the TDT in the order of the buttons (from the last, as the first is on).
+    assert_eq!(h.state().tdt_name(), TdtKind::NAMES[0]);
+    assert_eq!(TdtKind::NAMES.len(), DIGITS.len());
+    for (key, name) in DIGITS.into_iter().zip(TdtKind::NAMES).rev() {
+        press(&mut h, key);
+        assert_eq!(h.state().tdt_name(), name, "{key:?}");
+    }
+
+    // C toggles corrections, P the plots panel.
+    assert!(h.state().corrections());
+    press(&mut h, Key::C);
+    assert!(!h.state().corrections(), "C did not switch corrections off");
+    press(&mut h, Key::C);
+    assert!(h.state().corrections(), "C did not switch corrections on");
+    assert!(!h.state().panels.plots);
+    assert!(h.query_by_label("Known cells over time").is_none());
+    press(&mut h, Key::P);
+    settle(&mut h);
+    assert!(h.state().panels.plots, "P did not show the plots");
+    assert!(h.query_by_label("Known cells over time").is_some());
+    press(&mut h, Key::P);
+    assert!(!h.state().panels.plots, "P did not hide the plots");
+
+    // ? opens the help window, which lists every shortcut; H closes it.
+    assert!(h.query_by_label_contains("play / pause").is_none());
+    press(&mut h, Key::Questionmark);
+    h.run();
+    assert!(h.state().is_help_open());
+    let mut listed = vec![
+        "Space".to_string(),
+        "play / pause".into(),
+        "Left / Right arrow".into(),
+        "step the time back / forward".into(),
+        format!("1 – {}", TdtKind::NAMES.len()),
+        "corrections on / off".into(),
+        "plots on / off".into(),
+        "? or H".into(),
+        "show / hide this help".into(),
+    ];
+    listed.extend(
+        TdtKind::NAMES
+            .iter()
+            .enumerate()
+            .map(|(i, name)| format!("{} {name}", i + 1)),
+    );
+    for text in &listed {
+        assert!(
+            h.query_by_label_contains(text).is_some(),
+            "the help does not list `{text}`"
+        );
+    }
+    press(&mut h, Key::H);
+    h.run();
+    assert!(!h.state().is_help_open());
+    assert!(h.query_by_label_contains("play / pause").is_none());
+
+    // No shortcut fires while a text field has the keyboard.
+    h.get_by_role_and_label(Role::TextInput, "File").focus();
+    h.run();
+    press(&mut h, Key::Space);
+    press(&mut h, Key::C);
+    press(&mut h, Key::Num3);
+    assert!(!h.state().is_playing(), "space played while typing");
+    assert!(
+        h.state().corrections(),
+        "C toggled corrections while typing"
+    );
+    assert_eq!(h.state().tdt_name(), TdtKind::NAMES[0]);
+}
+
+/// Runs frames until the viewer has settled and computed every point of the plots.
+fn settle_plots(h: &mut Harness<'static, ViewerApp>) -> usize {
+    for frames in 1..=10_000 {
+        h.step();
+        if !h.state().is_loading() && h.state().is_settled() && h.state().plots_are_complete() {
+            h.run();
+            return frames;
+        }
+    }
+    panic!("the plots were not computed in 10,000 frames");
+}
+
+/// A coverage row's numbers (Cov, known and agreeing cells, position error), without the version
+/// of the map it was scored on.
+type Numbers = (f64, usize, usize, Option<f64>);
+
+fn numbers(row: &CoverageRow) -> Numbers {
+    (
+        row.paper_coverage,
+        row.known_cells,
+        row.agreeing_cells,
+        row.position_error,
+    )
+}
+
+/// The numbers of every row of every robot's series: raw, then corrected.
+fn series_numbers(series: &[RobotSeries]) -> Vec<Vec<[Numbers; 2]>> {
+    series
+        .iter()
+        .map(|s| {
+            s.raw
+                .iter()
+                .zip(&s.corrected)
+                .map(|(r, c)| [numbers(r), numbers(c)])
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_plots_series_follow_the_logs_and_end_on_what_the_viewer_shows_and_a_click_scrubs() {
+    let full = mdl_agents::run(&scenario()).unwrap();
+    let end = full.duration;
+    let mut h = harness();
+    h.get_by_label("Run preset").click();
+    settle(&mut h);
+    assert!(
+        h.state().plot_series().is_none(),
+        "the series were computed before the plots were shown"
+    );
+    h.get_by_label("Plots over time").click();
+    settle_plots(&mut h);
+    assert_eq!(h.state().plots_tdt(), Some(TdtKind::NAMES[0]));
+    let series = h
+        .state()
+        .plot_series()
+        .expect("the plots are shown")
+        .to_vec();
+    assert_eq!(series.len(), full.robots.len());
+    for (i, (s, r)) in series.iter().zip(&full.robots).enumerate() {
+        // The instants: the start, then each distinct statement time.
+        let mut times = vec![0.0];
+        for m in r.log.statements() {
+            if m.time.0 > times[times.len() - 1] {
+                times.push(m.time.0);
+            }
+        }
+        assert_eq!(s.times, times, "robot {i}");
+        assert_eq!(s.raw.len(), times.len(), "robot {i}");
+        assert_eq!(s.corrected.len(), times.len(), "robot {i}");
+        // The fixes: the registry points after the statements up to each instant.
+        let points = r.log.registry_points();
+        for (k, &t) in times.iter().enumerate() {
+            let n = r.log.statements().iter().filter(|m| m.time.0 <= t).count();
+            assert_eq!(s.statements[k], n, "robot {i} at {t} s");
+            let fixes = points.iter().filter(|p| p.at < n).count();
+            assert_eq!(s.fixes[k], fixes, "robot {i} at {t} s");
+        }
+        assert_eq!(s.fixes[s.fixes.len() - 1], points.len(), "robot {i}");
+        // Raw painting only ever marks cells known, so the raw known cells never decrease.
+        let raw_known: Vec<usize> = s.raw.iter().map(|c| c.known_cells).collect();
+        assert!(
+            raw_known.windows(2).all(|w| w[0] <= w[1]),
+            "robot {i}: {raw_known:?}"
+        );
+        assert!(raw_known[0] < raw_known[raw_known.len() - 1], "robot {i}");
+        // The last point is what the side panel shows at the end: corrected with the linear TDT.
+        let shown = h.state().coverage(i).expect("scored");
+        let last = s.corrected[s.corrected.len() - 1];
+        assert_eq!(numbers(&last), numbers(&shown), "robot {i}");
+    }
+    assert!(
+        series.iter().any(|s| s.fixes[s.fixes.len() - 1] > 0),
+        "no robot took a fix, so the fixes tell nothing"
+    );
+
+    // Raw: the last raw point is what the side panel shows with corrections off.
+    h.get_by_label("Corrections").click();
+    settle(&mut h);
+    for (i, s) in series.iter().enumerate() {
+        let shown = h.state().coverage(i).expect("scored");
+        assert_eq!(
+            numbers(&s.raw[s.raw.len() - 1]),
+            numbers(&shown),
+            "robot {i}"
+        );
+        assert_ne!(
+            numbers(&s.raw[s.raw.len() - 1]),
+            numbers(&s.corrected[s.corrected.len() - 1]),
+            "robot {i}: raw and corrected end alike, so this tells nothing"
+        );
+    }
+    h.get_by_label("Corrections").click();
+
+    // At an instant in the middle, each robot's point is what the side panel shows there.
+    let s0 = &series[0];
+    let k = s0.times.len() / 2;
+    h.state_mut().set_time(s0.times[k]);
+    settle_plots(&mut h);
+    assert_eq!(
+        numbers(&s0.corrected[k]),
+        numbers(&h.state().coverage(0).expect("scored")),
+        "robot 0 at {} s",
+        s0.times[k]
+    );
+    for (i, s) in series.iter().enumerate() {
+        let at = s.times.partition_point(|&t| t <= s0.times[k]) - 1;
+        let shown = h.state().coverage(i).expect("scored");
+        assert_eq!(numbers(&s.corrected[at]), numbers(&shown), "robot {i}");
+    }
+
+    // Another TDT recomputes the corrected points only, ending on what is shown with it.
+    h.get_by_label("stepped").click();
+    h.state_mut().set_time(end);
+    settle_plots(&mut h);
+    assert_eq!(h.state().plots_tdt(), Some("stepped"));
+    let stepped = h.state().plot_series().unwrap().to_vec();
+    for (i, (s, before)) in stepped.iter().zip(&series).enumerate() {
+        assert_eq!(s.raw, before.raw, "robot {i}: the raw points changed");
+        let shown = h.state().coverage(i).expect("scored");
+        let last = s.corrected[s.corrected.len() - 1];
+        assert_eq!(numbers(&last), numbers(&shown), "robot {i}");
+    }
+    assert_ne!(
+        series_numbers(&stepped),
+        series_numbers(&series),
+        "the stepped TDT gave the linear one's points"
+    );
+
+    // A click on a plot moves the scrubber to the time under the pointer: the plot spans the
+    // mission with equal margins, so its centre is the middle of the mission.
+    assert_eq!(h.state().time(), end);
+    h.get_by_label("Known cells over time").click();
+    h.run();
+    let t = h.state().time();
+    assert!(
+        (t - end / 2.0).abs() < end * 0.01,
+        "the click at the plot's centre scrubbed to {t} s of {end} s"
+    );
+}
+
+#[test]
+fn a_small_budget_spreads_the_plots_over_frames_and_ends_on_the_same_series() {
+    let series = |budget: u64| {
+        let mut h = harness_with_budget(budget);
+        h.state_mut().panels.plots = true;
+        h.get_by_label("Run preset").click();
+        let frames = settle_plots(&mut h);
+        (frames, series_numbers(h.state().plot_series().unwrap()))
+    };
+    let (_, whole) = series(u64::MAX);
+    let (frames, budgeted) = series(2_000);
+    assert!(frames > 10, "the plots took only {frames} frames");
+    assert_eq!(budgeted, whole);
 }

@@ -1,6 +1,6 @@
-//! The viewer's controls: the source bar (preset, file, status), the time bar (play, speed, the
-//! scrubber, corrections and TDT) and the side panel (which panels show, the coverage numbers
-//! at this time and the legend).
+//! The viewer's controls: the source bar (preset, file, status, the shortcuts' help), the time
+//! bar (play, speed, the scrubber, corrections and TDT) and the side panel (which panels show,
+//! the coverage numbers at this time and the legend).
 //!
 //! They are separate from the map panels and the inspector because they only set the viewer's
 //! state and print numbers already computed; they draw no map.
@@ -47,6 +47,14 @@ impl ViewerApp {
             }
             ui.separator();
             ui.weak("or drop a .toml scenario or .mcap recording here");
+            ui.separator();
+            if ui
+                .selectable_label(self.help, "Shortcuts (?)")
+                .on_hover_text("The keyboard shortcuts")
+                .clicked()
+            {
+                self.help = !self.help;
+            }
         });
         match &self.status {
             Ok(s) => ui.label(s),
@@ -62,10 +70,7 @@ impl ViewerApp {
         ui.horizontal_wrapped(|ui| {
             let play = if self.playing { "Pause" } else { "Play" };
             if ui.button(play).clicked() {
-                if !self.playing && self.time >= end {
-                    self.time = 0.0;
-                }
-                self.playing = !self.playing;
+                self.toggle_playing();
             }
             ui.label("Speed");
             for s in [10.0, 50.0, 200.0, 1000.0] {
@@ -104,6 +109,8 @@ impl ViewerApp {
         ui.checkbox(&mut self.panels.global, "Global map");
         ui.checkbox(&mut self.panels.coverage, "Coverage map");
         ui.checkbox(&mut self.panels.statements, "Statements");
+        ui.checkbox(&mut self.panels.plots, "Plots over time")
+            .on_hover_text("Known cells, fixes, Cov and position error of every robot (P)");
         ui.separator();
         ui.heading("Coverage at this time");
         let mode = if self.corrections {

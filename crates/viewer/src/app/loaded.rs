@@ -1,6 +1,6 @@
 //! A loaded mission and what the viewer derives from it and keeps between frames: each robot's
-//! timed map and coverage row, the panels' textures, the selected statement's footprint and the
-//! last fused global map.
+//! timed map and coverage row, the panels' textures, the selected statement's footprint, the
+//! last fused global map, the instants the time keys step to and the plots' series.
 //!
 //! It is separate from the viewer's state because all of it is built afresh for each mission and
 //! dropped with it, and it is what the panels and the inspector draw from.
@@ -11,8 +11,13 @@ use egui::TextureHandle;
 use mdl_core::metrics::{paper_coverage, position_error};
 use mdl_core::{GlobalMap, LocalMap};
 
+use super::series::Series;
 use crate::mission::Mission;
 use crate::timeline::TimedMap;
+
+/// What scoring one cell ([`CoverageRow::score`]) costs, in cell writes of painting: it reads each
+/// cell three times (map, known, truth).
+pub(super) const SCORE_CELL_COST: u64 = 3;
 
 /// Coverage numbers of one robot's local map at the scrubbed time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,4 +85,23 @@ pub(super) struct Loaded {
     pub(super) global: Option<(Vec<u64>, GlobalMap)>,
     /// The robot whose coverage row is refreshed first next frame.
     pub(super) next_score: usize,
+    /// Every distinct time of any robot's statements, increasing: the instants at which some map
+    /// changes, which the ← and → keys step between.
+    pub(super) instants: Vec<f64>,
+    /// The plots' series, from the first frame the plots are shown.
+    pub(super) series: Option<Series>,
+}
+
+impl Loaded {
+    /// The instants of [`Loaded::instants`] for `mission`.
+    pub(super) fn statement_instants(mission: &Mission) -> Vec<f64> {
+        let mut instants: Vec<f64> = mission
+            .robots
+            .iter()
+            .flat_map(|r| r.log.statements().iter().map(|m| m.time.0))
+            .collect();
+        instants.sort_by(f64::total_cmp);
+        instants.dedup();
+        instants
+    }
 }

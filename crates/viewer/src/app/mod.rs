@@ -1,24 +1,29 @@
-//! The viewer's window: sources, controls, the map panels side by side, the statement inspector
-//! and the cell read-outs. [`ViewerApp::ui`] draws everything into one `Ui`, so eframe (native and
+//! The viewer's window: sources, controls, the map panels side by side, the statement inspector,
+//! the cell read-outs, the plots over time and the keyboard shortcuts. [`ViewerApp::ui`] draws everything into one `Ui`, so eframe (native and
 //! web) and the UI tests drive the same code.
 //!
 //! This module owns the viewer's state ([`ViewerApp`]), its public handle for the binary, the web
 //! page, the tests and the benchmarks, and what happens each frame before anything is drawn: a
 //! finished load is installed and the maps and coverage numbers move to the scrubbed time. The
 //! drawing is split along the window's own parts: `controls` (the source and time bars and the
-//! side panel), `panels` (the map panels) and `inspector` (the statement list and the cell
-//! read-outs), each a child that sees the state's fields; `load`, `loaded` and `style` are what
-//! they share, and import nothing of the rest.
+//! side panel), `panels` (the map panels), `inspector` (the statement list and the cell
+//! read-outs), `plots` (the plots panel) and `keys` (the shortcuts and their help window), each a
+//! child that sees the state's fields; `load`, `loaded`, `series` and `style` are what they
+//! share, and import nothing of the rest but each other.
 
 mod controls;
 mod inspector;
+mod keys;
 mod load;
 mod loaded;
 mod panels;
+mod plots;
+mod series;
 mod style;
 
 pub use load::LoadRequest;
 pub use loaded::CoverageRow;
+pub use series::RobotSeries;
 
 use std::collections::HashMap;
 use std::sync::mpsc;
@@ -31,17 +36,18 @@ use mdl_core::LocalMap;
 use crate::inspect::PaintedBy;
 use crate::mission::Mission;
 use crate::timeline::TimedMap;
-use loaded::{Loaded, PanelKind};
+use loaded::{Loaded, PanelKind, SCORE_CELL_COST};
+use series::Series;
 use style::seconds_text;
 
 /// Cell writes the painter may spend per frame, over all robots: a few milliseconds of painting
 /// on one core, so playing and scrubbing stay smooth on a 1000 × 1000 map.
 pub const DEFAULT_PAINT_BUDGET: u64 = 6_000_000;
 
-/// Cells of coverage arithmetic per frame, as a fraction of the paint budget: scoring a map reads
-/// each cell three times (map, known, truth), so a third of the paint budget (two 1000 × 1000 maps
-/// a frame) costs about as much as the painting. Rows not refreshed in a frame wait for the next.
-const COVERAGE_SHARE_OF_BUDGET: u64 = 3;
+/// Cells of coverage arithmetic per frame, as a fraction of the paint budget: a scored cell costs
+/// about [`SCORE_CELL_COST`] cell writes, so a third of the paint budget (two 1000 × 1000 maps a
+/// frame) costs about as much as the painting. Rows not refreshed in a frame wait for the next.
+const COVERAGE_SHARE_OF_BUDGET: u64 = SCORE_CELL_COST;
 
 /// Which panels are shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -51,6 +57,9 @@ pub struct Panels {
     pub global: bool,
     pub coverage: bool,
     pub statements: bool,
+    /// The plots over time, below the maps. Off at first: their series are only computed once
+    /// they are shown.
+    pub plots: bool,
 }
 
 /// Pan and zoom of one map panel.
@@ -98,6 +107,8 @@ pub struct ViewerApp {
     paint_budget: u64,
     /// Whether loads run on a worker thread (native) or on the UI thread (web, tests).
     background_loads: bool,
+    /// Whether the keyboard shortcuts' help window is open.
+    help: bool,
 }
 
 impl Default for ViewerApp {
@@ -120,6 +131,7 @@ impl Default for ViewerApp {
                 global: false,
                 coverage: true,
                 statements: true,
+                plots: false,
             },
             local_robot: 0,
             global_robot: 0,
@@ -132,6 +144,7 @@ impl Default for ViewerApp {
             view: HashMap::new(),
             paint_budget: DEFAULT_PAINT_BUDGET,
             background_loads: !cfg!(target_arch = "wasm32"),
+            help: false,
         }
     }
 }
@@ -181,6 +194,44 @@ impl ViewerApp {
     /// The scrubbed instant, seconds of mission clock.
     pub fn time(&self) -> f64 {
         self.time
+    }
+
+    pub fn is_playing(&self) -> bool {
+        self.playing
+    }
+
+    /// Whether the maps are shown corrected (the Corrections checkbox).
+    pub fn corrections(&self) -> bool {
+        self.corrections
+    }
+
+    /// The name of the TDT the maps are corrected with (the TDT buttons).
+    pub fn tdt_name(&self) -> &str {
+        &self.tdt_name
+    }
+
+    /// Whether the keyboard shortcuts' help window is open.
+    pub fn is_help_open(&self) -> bool {
+        self.help
+    }
+
+    /// Every robot's series as the plots draw them, once the plots have been shown for this
+    /// mission; the corrected rows are those of [`ViewerApp::plots_tdt`].
+    pub fn plot_series(&self) -> Option<&[RobotSeries]> {
+        Some(self.loaded.as_ref()?.series.as_ref()?.robots())
+    }
+
+    /// The name of the TDT the plots' corrected rows are computed with.
+    pub fn plots_tdt(&self) -> Option<&str> {
+        Some(self.loaded.as_ref()?.series.as_ref()?.tdt().name())
+    }
+
+    /// Whether every point of the plots is computed (false before they are first shown).
+    pub fn plots_are_complete(&self) -> bool {
+        self.loaded
+            .as_ref()
+            .and_then(|l| l.series.as_ref())
+            .is_some_and(|s| s.progress().0 == s.progress().1)
     }
 
     /// The error shown to the user, if any.
@@ -279,6 +330,34 @@ impl ViewerApp {
         self.time = time;
     }
 
+    /// Plays from where the time is, or from the start if it is at the end; or pauses. The Play
+    /// button and the space bar.
+    fn toggle_playing(&mut self) {
+        let Some(end) = self.loaded.as_ref().map(|l| l.mission.duration) else {
+            return;
+        };
+        if !self.playing && self.time >= end {
+            self.time = 0.0;
+        }
+        self.playing = !self.playing;
+    }
+
+    /// Pauses and moves the time to the next instant after it at which some robot took a
+    /// statement (or to the mission's end), or with `forward` false to the last one before it (or
+    /// to the start): the next or previous change of some map.
+    fn step_time(&mut self, forward: bool) {
+        let Some(l) = &self.loaded else { return };
+        let instants = &l.instants;
+        self.time = if forward {
+            let next = instants.partition_point(|&t| t <= self.time);
+            instants.get(next).copied().unwrap_or(l.mission.duration)
+        } else {
+            let previous = instants.partition_point(|&t| t < self.time);
+            previous.checked_sub(1).map_or(0.0, |k| instants[k])
+        };
+        self.playing = false;
+    }
+
     /// Switches corrections on or off, as the Corrections checkbox does.
     pub fn set_corrections(&mut self, on: bool) {
         self.corrections = on;
@@ -334,11 +413,13 @@ impl ViewerApp {
         self.loaded = Some(Loaded {
             coverage: vec![None; n],
             maps,
+            instants: Loaded::statement_instants(&mission),
             mission,
             textures: HashMap::new(),
             footprint: None,
             global: None,
             next_score: 0,
+            series: None,
         });
     }
 
@@ -387,12 +468,16 @@ impl ViewerApp {
             self.time.clamp(0.0, end)
         };
         let (mode, tdt, time, budget) = (self.mode(), self.tdt(), self.time, self.paint_budget);
+        let plots = self.panels.plots;
         let Some(l) = &mut self.loaded else { return };
         let robots = l.mission.robots.len().max(1) as u64;
         let mut busy = false;
+        let mut painted = 0u64;
         for (track, map) in l.mission.robots.iter().zip(&mut l.maps) {
             map.set_target(track, track.statements_until(time), mode, &tdt);
-            busy |= map.step(&track.painter, budget / robots);
+            let mut spent = 0u64;
+            busy |= map.step_within(&track.painter, budget / robots, &mut spent);
+            painted = painted.saturating_add(spent);
         }
         // Score the settled maps whose rows are stale, round robin from where the last frame
         // stopped, until this frame's share of the budget is spent (at least one map a frame).
@@ -415,6 +500,19 @@ impl ViewerApp {
             spent = spent.saturating_add(l.mission.grid.cells() as u64);
             l.next_score = (i + 1) % n;
         }
+        // The plots' series get what the map work left of the budget, and only once the maps and
+        // their numbers are final, so computing them never slows a scrub or a re-correction.
+        if plots && !busy {
+            if l.series.is_none() {
+                if let Ok(blank) = LocalMap::new(l.mission.grid) {
+                    l.series = Some(Series::new(&l.mission, blank, tdt.clone()));
+                }
+            }
+            if let Some(series) = &mut l.series {
+                series.set_tdt(&tdt);
+                busy |= series.compute(&l.mission, budget.saturating_sub(painted));
+            }
+        }
         if busy {
             ctx.request_repaint();
         }
@@ -424,6 +522,7 @@ impl ViewerApp {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         self.take_dropped_files(&ctx);
+        self.shortcuts(&ctx);
         self.advance(&ctx);
         egui::Panel::top("sources").show(ui, |ui| self.sources_ui(ui));
         egui::Panel::top("time").show(ui, |ui| self.time_ui(ui));
@@ -437,7 +536,14 @@ impl ViewerApp {
             .resizable(true)
             .default_size(120.0)
             .show(ui, |ui| self.cell_ui(ui));
+        if self.panels.plots {
+            egui::Panel::bottom("plots")
+                .resizable(true)
+                .default_size(240.0)
+                .show(ui, |ui| self.plots_ui(ui));
+        }
         egui::CentralPanel::default().show(ui, |ui| self.panels_ui(ui));
+        self.help_ui(&ctx);
         if self.deferred.is_some() {
             // The deferred load runs at the start of the next frame.
             ctx.request_repaint();
