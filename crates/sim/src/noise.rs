@@ -172,6 +172,12 @@ pub struct ErrorModel {
     pub rotation_error_deg: f64,
     /// `M`: the traction loss per unit of distance moved, a fraction (0.2 = up to 20 %).
     pub movement_error: f64,
+    /// `P` of Eq. 41 alone, world units, when a move's fixed loss should differ from the sonar's
+    /// error range: `None` (the dissertation's model) uses `position_error` for both. Setting it
+    /// to 0 makes a move's loss proportional to its distance, the error model scaled-stepped
+    /// assumes (an experiment of `scenarios/grids/`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub move_fixed_error: Option<f64>,
     /// The distribution every error is scaled from.
     pub base: BaseDistribution,
 }
@@ -213,6 +219,7 @@ impl ErrorModel {
             position_error: 0.0,
             rotation_error_deg: 0.0,
             movement_error: 0.0,
+            move_fixed_error: None,
             base: BaseDistribution::default(),
         }
     }
@@ -224,6 +231,7 @@ impl ErrorModel {
             position_error: pos_rot,
             rotation_error_deg: pos_rot,
             movement_error: movement,
+            move_fixed_error: None,
             base: BaseDistribution::default(),
         }
     }
@@ -240,6 +248,11 @@ impl ErrorModel {
                 Bound::from(0.0, 360.0),
             ),
             ("movement_error", self.movement_error, Bound::FACTOR_OR_ZERO),
+            (
+                "move_fixed_error",
+                self.move_fixed_error.unwrap_or(0.0),
+                Bound::LENGTH_OR_ZERO,
+            ),
         ] {
             bound
                 .check(value)
@@ -302,7 +315,8 @@ impl ErrorModel {
     pub fn movement_loss(&self, rng: &mut StreamRng, distance: f64, traction: f64) -> f64 {
         debug_assert!(distance.is_finite() && traction.is_finite() && traction >= 0.0);
         let err = self.folded(rng);
-        (self.position_error + self.movement_error * distance.abs() * traction) * err
+        let fixed = self.move_fixed_error.unwrap_or(self.position_error);
+        (fixed + self.movement_error * distance.abs() * traction) * err
     }
 }
 
@@ -530,6 +544,52 @@ mod tests {
         }
         // Radians, not degrees: the largest is about 1° = 0.01745 rad.
         assert!(extreme > 0.8 * half_range && extreme < 0.02, "{extreme}");
+    }
+
+    #[test]
+    fn a_move_fixed_error_replaces_p_in_the_move_loss_only() {
+        let paper = ErrorModel::paper(2.0, 0.2);
+        let proportional = ErrorModel {
+            move_fixed_error: Some(0.0),
+            ..paper.clone()
+        };
+        let (mut a, mut b, mut c) = (rng(Stream::Move), rng(Stream::Move), rng(Stream::Move));
+        let fixed_only = ErrorModel {
+            movement_error: 0.0,
+            ..paper.clone()
+        };
+        for i in 0..1000 {
+            let d = (i % 13) as f64;
+            let with_p = paper.movement_loss(&mut a, d, 1.0);
+            let without = proportional.movement_loss(&mut b, d, 1.0);
+            let p_part = fixed_only.movement_loss(&mut c, d, 1.0);
+            // The same draw each time: with P gone only the distance part is left, in
+            // proportion to the distance (nothing at all for a zero-length move).
+            assert!(
+                (with_p - (without + p_part)).abs() < 1e-12,
+                "{with_p} {without} {p_part}"
+            );
+            if d == 0.0 {
+                assert_eq!(without, 0.0);
+            }
+        }
+        // The sonar keeps its P.
+        let (mut s1, mut s2) = (rng(Stream::Sonar), rng(Stream::Sonar));
+        assert_eq!(
+            paper.sonar_error(&mut s1),
+            proportional.sonar_error(&mut s2)
+        );
+        // Validated like P, and left out of a written scenario when not set.
+        let bad = ErrorModel {
+            move_fixed_error: Some(-1.0),
+            ..paper.clone()
+        };
+        assert!(
+            message(&bad).starts_with("move_fixed_error is -1"),
+            "{}",
+            message(&bad)
+        );
+        assert!(!toml::to_string(&paper).unwrap().contains("move_fixed"));
     }
 
     #[test]
