@@ -542,8 +542,9 @@ impl Scenario {
     /// Experiment two (§5.2.2, Fig. 35): `robots` (1 to 3) paper robots space-filling the
     /// three-object world. The origin waypoint stands between the first two starts; the robots
     /// carry four more waypoints between them and deploy them before mapping (five in all). The
-    /// mission ends at the dissertation's coverage cut-off (95 % of the free space known in a global
-    /// map) or when every robot finds no reachable unknown region.
+    /// mission ends at the dissertation's coverage cut-off once they are deployed (a global map's
+    /// coverage statistic at most a fifth of an empty map's, [`Completion::Coverage`]) or when
+    /// every robot finds no reachable unknown region.
     pub fn paper_experiment_two(
         robots: usize,
         pos_rot_error: f64,

@@ -46,9 +46,11 @@ pub const MAX_CONFIGS: usize = 64;
 /// A closed or half-open interval a number must lie in (finite, always).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bound {
+    /// The lower end.
     pub min: f64,
     /// Whether `min` itself is allowed.
     pub min_inclusive: bool,
+    /// The upper end, always allowed.
     pub max: f64,
 }
 
@@ -94,6 +96,7 @@ impl Bound {
         }
     }
 
+    /// Whether `v` lies in the bound; NaN and infinities never do.
     pub fn contains(&self, v: f64) -> bool {
         let low = if self.min_inclusive {
             v >= self.min

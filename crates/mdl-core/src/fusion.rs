@@ -29,22 +29,47 @@ use thiserror::Error;
 use crate::grid::{GlobalMap, GridError, GridSpec, LocalMap};
 use crate::robot_id::RobotId;
 
+/// Why a weight was refused or a fusion could not run.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum FusionError {
+    /// A weight is NaN, infinite or negative.
     #[error("weight {weight} for {agent} is not a finite number >= 0")]
-    BadWeight { agent: RobotId, weight: f32 },
+    BadWeight {
+        /// The robot the weight was for.
+        agent: RobotId,
+        /// The refused weight.
+        weight: f32,
+    },
+    /// A local map is not on the global map's grid.
     #[error("the local map of {agent} is on a different grid than the global map: {detail}")]
-    SpecMismatch { agent: RobotId, detail: String },
+    SpecMismatch {
+        /// The robot whose map it is.
+        agent: RobotId,
+        /// The two grids, as text.
+        detail: String,
+    },
+    /// One robot appears more than once among the maps (the robot given here).
     #[error("{0} contributes more than one local map to one fusion")]
     DuplicateAgent(RobotId),
+    /// A band of the output map does not have one value per cell of its grid.
     #[error("the global map's band {band} has {len} cells, its grid has {cells}")]
     OutputShape {
+        /// Which band: `occupancy` or `known`.
         band: &'static str,
+        /// The band's length.
         len: usize,
+        /// Cells of the grid.
         cells: usize,
     },
+    /// More maps contribute than the sums can hold without overflow (`u32::MAX / 255`).
     #[error("{count} local maps contribute to one fusion; at most {max} are supported")]
-    TooManyMaps { count: usize, max: usize },
+    TooManyMaps {
+        /// Maps contributing (not excluded, weight > 0).
+        count: usize,
+        /// The largest number supported.
+        max: usize,
+    },
+    /// The grid given for a new global map is invalid.
     #[error(transparent)]
     Grid(#[from] GridError),
 }
@@ -92,6 +117,7 @@ impl TryFrom<FusionRepr> for Fusion {
 }
 
 impl Fusion {
+    /// The paper's Γ: nobody excluded, every weight 1 (the same as `Fusion::default()`).
     pub fn new() -> Self {
         Self::default()
     }
@@ -121,6 +147,7 @@ impl Fusion {
         Ok(self)
     }
 
+    /// Whether `id` is excluded from fusion.
     pub fn is_excluded(&self, id: RobotId) -> bool {
         self.excluded.contains(&id)
     }

@@ -19,16 +19,33 @@ pub const OCCUPIED_THRESHOLD: u8 = 128;
 /// than intent, and per-cell sums stay far from overflow.
 pub const MAX_CELLS: u64 = 1 << 28;
 
+/// Why a grid, or a map on one, was refused.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum GridError {
+    /// The grid has no cells.
     #[error("map size {width} x {height} is empty: width and height must both be at least 1")]
-    ZeroSize { width: u32, height: u32 },
+    ZeroSize {
+        /// Width asked for, cells.
+        width: u32,
+        /// Height asked for, cells.
+        height: u32,
+    },
+    /// The grid has more than [`MAX_CELLS`] cells.
     #[error("map size {width} x {height} has more than {MAX_CELLS} cells")]
-    TooLarge { width: u32, height: u32 },
+    TooLarge {
+        /// Width asked for, cells.
+        width: u32,
+        /// Height asked for, cells.
+        height: u32,
+    },
+    /// The resolution (world units per cell side, given here) is not finite and > 0.
     #[error("map resolution {0} is not a finite number > 0 (world units per cell)")]
     BadResolution(f64),
+    /// The origin (x, y given here) is not finite.
     #[error("map origin ({0}, {1}) is not finite")]
     BadOrigin(f64, f64),
+    /// Two grids that must be one are not, or a band does not fit its grid or holds a value it may
+    /// not hold; the text says which.
     #[error("maps do not share one grid: {0}")]
     Mismatch(String),
 }
@@ -37,14 +54,21 @@ pub enum GridError {
 /// corner of cell (0, 0)) of a grid.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct GridSpec {
+    /// Cells along x, at least 1.
     pub width: u32,
+    /// Cells along y, at least 1.
     pub height: u32,
+    /// Side of one cell, world units, finite and > 0.
     pub resolution: f64,
+    /// World x of the left edge of column 0.
     pub origin_x: f64,
+    /// World y of the bottom edge of row 0.
     pub origin_y: f64,
 }
 
 impl GridSpec {
+    /// A grid of `width × height` cells of side `resolution` (world units) whose lower-left
+    /// corner is at (`origin_x`, `origin_y`), checked with [`GridSpec::validate`].
     pub fn new(
         width: u32,
         height: u32,
@@ -68,6 +92,8 @@ impl GridSpec {
         Self::new(cells, cells, side / cells as f64, 0.0, 0.0)
     }
 
+    /// Checks the grid has at least one and at most [`MAX_CELLS`] cells, a finite resolution > 0
+    /// and a finite origin.
     pub fn validate(&self) -> Result<(), GridError> {
         let (width, height) = (self.width, self.height);
         if width == 0 || height == 0 {
@@ -85,6 +111,7 @@ impl GridSpec {
         Ok(())
     }
 
+    /// Number of cells, `width · height`.
     pub fn cells(&self) -> usize {
         self.width as usize * self.height as usize
     }
@@ -136,17 +163,33 @@ impl GridSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "tag", rename_all = "snake_case")]
 pub enum Tag {
+    /// A danger to robots.
     Hazard,
-    Terrain { traction: f64 },
+    /// Terrain of a known traction.
+    Terrain {
+        /// The terrain's traction, a plain number (this crate gives it no scale of its own).
+        traction: f64,
+    },
+    /// Where a dynamic (moving) object was seen.
     DynamicObject,
-    Waypoint { id: u32 },
-    Note { text: String },
+    /// Where a waypoint stands.
+    Waypoint {
+        /// The waypoint's id, as its answers name it.
+        id: u32,
+    },
+    /// Free text.
+    Note {
+        /// The note, UTF-8; a map message carries at most 65535 bytes of it.
+        text: String,
+    },
 }
 
 /// The table band b3 indexes into. Index 0 is reserved for "no label", so `LabelId(i)` with `i ≥ 1`
 /// is `tags[i - 1]`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct LabelTable {
+    /// The tags, `tags[i - 1]` for label `i`; at most 255 ([`LabelTable::add`] stops there, and a
+    /// map message carries no more).
     pub tags: Vec<Tag>,
 }
 
@@ -160,6 +203,7 @@ impl LabelTable {
         Some(crate::LabelId(self.tags.len() as u8))
     }
 
+    /// The tag `label` stands for; `None` for label 0 ("no label") or a label not in the table.
     pub fn get(&self, label: crate::LabelId) -> Option<&Tag> {
         (label.0 as usize)
             .checked_sub(1)
@@ -170,8 +214,11 @@ impl LabelTable {
 /// A borrowed occupancy/known pair, what the metrics read. Both slices are `spec.cells()` long.
 #[derive(Debug, Clone, Copy)]
 pub struct MapView<'a> {
+    /// The grid the bands are on.
     pub spec: &'a GridSpec,
+    /// Band b1: 0 free … 255 occupied, 0 on unknown cells.
     pub occupancy: &'a [u8],
+    /// Band b2: 1 known, 0 unknown.
     pub known: &'a [u8],
 }
 
@@ -194,6 +241,7 @@ pub struct LocalMap {
     occupancy: Vec<u8>,
     known: Vec<u8>,
     labels: Vec<u8>,
+    /// The tags band b3 refers to.
     pub label_table: LabelTable,
 }
 
@@ -252,19 +300,24 @@ impl LocalMap {
         })
     }
 
+    /// The grid the map is on.
     pub fn spec(&self) -> &GridSpec {
         &self.spec
     }
+    /// Band b1, one value a cell in storage order: 0 free … 255 occupied, 0 on unknown cells.
     pub fn occupancy(&self) -> &[u8] {
         &self.occupancy
     }
+    /// Band b2, one value a cell: 1 known, 0 unknown.
     pub fn known(&self) -> &[u8] {
         &self.known
     }
+    /// Band b3, one value a cell: a label into [`LocalMap::label_table`], 0 for none.
     pub fn labels(&self) -> &[u8] {
         &self.labels
     }
 
+    /// The occupancy and known bands, as the metrics read them.
     pub fn view(&self) -> MapView<'_> {
         MapView {
             spec: &self.spec,
@@ -301,12 +354,16 @@ impl LocalMap {
 /// one contributing agent knew the cell. Unknown cells hold 0 in b1.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GlobalMap {
+    /// The grid the map is on.
     pub spec: GridSpec,
+    /// Band b1, `spec.cells()` values: the fused occupancy, 0 free … 255 occupied, 0 where unknown.
     pub occupancy: Vec<u8>,
+    /// Band b2, `spec.cells()` values: 1 where any contributing agent knew the cell, else 0.
     pub known: Vec<u8>,
 }
 
 impl GlobalMap {
+    /// An all-unknown map on `spec`.
     pub fn new(spec: GridSpec) -> Result<Self, GridError> {
         spec.validate()?;
         let n = spec.cells();
@@ -317,6 +374,7 @@ impl GlobalMap {
         })
     }
 
+    /// The occupancy and known bands, as the metrics read them.
     pub fn view(&self) -> MapView<'_> {
         MapView {
             spec: &self.spec,
@@ -325,6 +383,7 @@ impl GlobalMap {
         }
     }
 
+    /// Number of known cells.
     pub fn known_cells(&self) -> usize {
         self.known.iter().map(|&k| k as usize).sum()
     }
@@ -333,7 +392,9 @@ impl GlobalMap {
 /// Ground truth: 255 where the world is occupied, 0 where it is free.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TruthGrid {
+    /// The grid the truth is rasterised on.
     pub spec: GridSpec,
+    /// One value a cell in storage order: [`OCCUPIED`] or [`FREE`].
     pub occupied: Vec<u8>,
 }
 

@@ -10,6 +10,8 @@
 //! It must never depend on physics, I/O, threads or anything heavier than serde: the simulator, the
 //! agents, the CLI, the viewer (also in wasm32) and the Python module all build on it.
 
+#![warn(missing_docs)]
+
 pub mod bounds;
 pub mod distance;
 pub mod fusion;

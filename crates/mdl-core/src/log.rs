@@ -15,31 +15,70 @@ use thiserror::Error;
 use crate::statement::{Mds, PoseCorrection, Time};
 use crate::tdt::{check_fractions, Tdt, TdtError};
 
+/// Why a statement could not be appended, or a fix applied or reapplied.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum LogError {
+    /// A statement's time is earlier than the previous statement's.
     #[error("statement {index}: time {got} is earlier than the previous statement's time {last}; times must be non-decreasing")]
-    TimeWentBack { index: usize, last: f64, got: f64 },
+    TimeWentBack {
+        /// Index the statement would have had.
+        index: usize,
+        /// The previous statement's time, seconds.
+        last: f64,
+        /// The refused time, seconds.
+        got: f64,
+    },
+    /// A statement's time is below 0.
     #[error("statement {index}: time {got} is before the clock's start; times are seconds >= 0")]
-    NegativeTime { index: usize, got: f64 },
+    NegativeTime {
+        /// Index the statement would have had.
+        index: usize,
+        /// The refused time, seconds.
+        got: f64,
+    },
+    /// A statement holds a NaN or an infinity.
     #[error("statement {index}: `{field}` is not a finite number")]
-    NonFinite { index: usize, field: &'static str },
+    NonFinite {
+        /// Index the statement would have had.
+        index: usize,
+        /// The first non-finite field, as `position.location.x` or `corfac.pose`.
+        field: &'static str,
+    },
+    /// A fix names a statement before the block pointer or past the end of the log.
     #[error(
         "fix at statement {at} is outside the current block (statements {block_start}..{len})"
     )]
     FixOutsideBlock {
+        /// The statement the fix named.
         at: usize,
+        /// The block pointer: the first statement a fix may name.
         block_start: usize,
+        /// Statements in the log; a fix must name one below this.
         len: usize,
     },
+    /// The fix statement has no recorded location, so there is no error Δ to measure.
     #[error("fix at statement {at}: the statement has no recorded location to correct")]
-    FixWithoutLocation { at: usize },
+    FixWithoutLocation {
+        /// The statement the fix named.
+        at: usize,
+    },
+    /// The fixed pose holds a NaN or an infinity.
     #[error("fix at statement {at}: fixed pose `{field}` is not a finite number")]
-    FixNonFinite { at: usize, field: &'static str },
+    FixNonFinite {
+        /// The statement the fix named.
+        at: usize,
+        /// The bad field of the [`FixedPose`]: `x`, `y` or `rotation`.
+        field: &'static str,
+    },
+    /// The TDT engine refused the block or broke its contract ([`check_fractions`]).
+    ///
     /// The engine's error is part of the message, so it is not also the source (an error chain
     /// would print it twice).
     #[error("TDT `{engine}` failed: {error}")]
     Tdt {
+        /// The engine's [`Tdt::name`].
         engine: &'static str,
+        /// What the engine or the contract check reported.
         error: TdtError,
     },
 }
@@ -47,7 +86,9 @@ pub enum LogError {
 /// Where a fix says the robot really was.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FixedPose {
+    /// True x, world units.
     pub x: f64,
+    /// True y, world units.
     pub y: f64,
     /// The true heading, when the fix can tell it; only then is heading corrected.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -59,12 +100,14 @@ pub struct FixedPose {
 pub struct RegistryPoint {
     /// Index of the statement at which the fix was taken.
     pub at: usize,
+    /// Where the fix says the robot was at that statement.
     pub fixed: FixedPose,
 }
 
 /// What applying one fix did.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AppliedFix {
+    /// The registry point the fix was applied from.
     pub point: RegistryPoint,
     /// The error detected at the fix, relative to the correction already in force there.
     pub delta: PoseCorrection,
@@ -97,6 +140,7 @@ fn angle_diff(a: f64, b: f64) -> f64 {
 }
 
 impl MdlLog {
+    /// An empty log, block pointer at 0.
     pub fn new() -> Self {
         Self::default()
     }
@@ -160,18 +204,23 @@ impl MdlLog {
         Ok(index)
     }
 
+    /// Number of statements.
     pub fn len(&self) -> usize {
         self.statements.len()
     }
+    /// Whether the log holds no statement.
     pub fn is_empty(&self) -> bool {
         self.statements.is_empty()
     }
+    /// Every statement, in the order appended (time order).
     pub fn statements(&self) -> &[Mds] {
         &self.statements
     }
+    /// Statement `index`; `None` past the end.
     pub fn get(&self, index: usize) -> Option<&Mds> {
         self.statements.get(index)
     }
+    /// Time of the last statement; `None` when the log is empty.
     pub fn last_time(&self) -> Option<Time> {
         self.statements.last().map(|m| m.time)
     }
@@ -179,9 +228,12 @@ impl MdlLog {
     pub fn block_start(&self) -> usize {
         self.block_start
     }
+    /// Every fix applied, in order; kept when corrections are cleared.
     pub fn registry_points(&self) -> &[RegistryPoint] {
         &self.registry
     }
+    /// What each fix currently applied did, in order; empty after
+    /// [`MdlLog::clear_corrections`].
     pub fn applied_fixes(&self) -> &[AppliedFix] {
         &self.applied
     }

@@ -34,30 +34,58 @@ use crate::paint::PaintMode;
 /// The dissertation's scaling factor R in Eq. 36.
 pub const COVERAGE_SCALE: f64 = 2.0;
 
+/// Why a metric could not be computed.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum MetricError {
+    /// The map and the truth are on different grids (both given, as text).
     #[error("map and ground truth are on different grids: {0}")]
     SpecMismatch(String),
+    /// A band of the map, or the truth, does not have one value per cell.
     #[error("{what} has {len} cells, its grid has {cells}")]
     BandLength {
+        /// Which: `map occupancy band`, `map known band` or `ground truth`.
         what: &'static str,
+        /// Its length.
         len: usize,
+        /// Cells of the grid.
         cells: usize,
     },
+    /// An input number is NaN or infinite.
     #[error("{what} is {value}; it must be finite")]
-    NotFinite { what: &'static str, value: f64 },
+    NotFinite {
+        /// Which input, as `the corrected coverage`.
+        what: &'static str,
+        /// The value refused.
+        value: f64,
+    },
+    /// The percentage gain divides by the uncorrected coverage, which is 0.
     #[error("the percentage gain is undefined when the uncorrected coverage is 0")]
     ZeroCoverage,
+    /// The normalised gain was asked for over no runs.
     #[error("the normalised gain needs at least one run's gain")]
     NoGains,
+    /// The normalised gain was asked for over a map of 0 pixels.
     #[error("the normalised gain needs a pixel count > 0")]
     ZeroPixels,
+    /// The traction loss factor (given here) of NGOTLF is not finite and > 0.
     #[error("the traction loss factor is {0}; it must be a finite number > 0")]
     BadTractionLossFactor(f64),
+    /// NGOTLF was asked for over a map with no cells.
     #[error("map size {width} x {height} is empty")]
-    ZeroSize { width: u32, height: u32 },
+    ZeroSize {
+        /// Width given, cells.
+        width: u32,
+        /// Height given, cells.
+        height: u32,
+    },
+    /// [`position_error`] was given a number of true locations other than one per statement.
     #[error("the log has {statements} statements but {truths} true locations were given")]
-    TruthLength { statements: usize, truths: usize },
+    TruthLength {
+        /// Statements in the log.
+        statements: usize,
+        /// True locations given.
+        truths: usize,
+    },
 }
 
 /// Checks that `map` and `truth` share a grid and that every band has one value per cell.
@@ -223,6 +251,7 @@ pub struct TruthDistances<'a> {
 }
 
 impl<'a> TruthDistances<'a> {
+    /// Distances to `truth`'s obstacles, not yet computed: the transform runs on first use.
     pub fn new(truth: &'a TruthGrid) -> Self {
         TruthDistances {
             truth,
@@ -230,6 +259,7 @@ impl<'a> TruthDistances<'a> {
         }
     }
 
+    /// The truth the distances are measured in.
     pub fn truth(&self) -> &'a TruthGrid {
         self.truth
     }
@@ -306,14 +336,19 @@ pub fn position_error(
 pub struct MapMetrics {
     /// Eq. 36 with R = 2, the paper's convention; lower is better.
     pub paper_coverage: f64,
+    /// Number of known cells (b2 ≠ 0).
     pub known_cells: usize,
+    /// [`known_accuracy`], in [0, 1]; `None` when no cell is known.
     pub known_accuracy: Option<f64>,
+    /// [`occupied_iou`], in [0, 1]; `None` when neither map nor truth has an occupied cell.
     pub occupied_iou: Option<f64>,
-    /// World units.
+    /// [`mean_obstacle_distance`], world units; `None` when the map or the truth has no occupied
+    /// cell.
     pub mean_obstacle_distance: Option<f64>,
 }
 
 impl MapMetrics {
+    /// Every metric of `map` against `truth`, both on the same grid.
     pub fn compute(map: MapView<'_>, truth: &TruthGrid) -> Result<Self, MetricError> {
         Self::compute_with(map, &TruthDistances::new(truth))
     }

@@ -15,6 +15,7 @@ use crate::statement::ConfigId;
 pub struct SonarMount {
     /// Offset from the body centre in the robot frame (+x ahead, +y left), world units.
     pub offset_x: f64,
+    /// Offset to the left of the body centre (+y in the robot frame), world units.
     pub offset_y: f64,
     /// Direction of the beam axis relative to the robot heading, radians.
     pub heading: f64,
@@ -28,9 +29,13 @@ pub struct SonarMount {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LaserMount {
+    /// Offset ahead of the body centre (+x in the robot frame), world units.
     pub offset_x: f64,
+    /// Offset to the left of the body centre (+y in the robot frame), world units.
     pub offset_y: f64,
+    /// Direction of the ray relative to the robot heading, radians, counter-clockwise.
     pub heading: f64,
+    /// Longest range the laser reports, world units.
     pub max_range: f64,
 }
 
@@ -39,7 +44,9 @@ pub struct LaserMount {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ContactMount {
+    /// Width of the patch across the heading, centred on it, world units.
     pub width: f64,
+    /// Depth of the patch along the heading, from the body's rim outwards, world units.
     pub depth: f64,
 }
 
@@ -49,10 +56,14 @@ pub struct ContactMount {
 pub struct ConfigSpec {
     /// Body radius in this configuration, world units.
     pub radius: f64,
+    /// The sonar ring, in the order a ring reading lists its ranges; at most
+    /// [`MAX_SENSORS`].
     #[serde(default)]
     pub sonars: Vec<SonarMount>,
+    /// The lasers, indexed by a laser reading's `mount`; at most [`MAX_SENSORS`].
     #[serde(default)]
     pub lasers: Vec<LaserMount>,
+    /// The contact sensor; `None` when this configuration has none.
     #[serde(default)]
     pub contact: Option<ContactMount>,
     /// Half thickness of the occupied arc a sonar echo paints, world units. The painter never paints
@@ -66,17 +77,24 @@ pub struct ConfigSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
+    /// The configurations `P_C`, at least one and at most [`MAX_CONFIGS`].
     pub configs: Vec<ConfigSpec>,
 }
 
+/// Why a [`RobotSpec`] was refused.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SpecError {
+    /// The spec lists no configuration at all.
     #[error("robot spec has no configurations")]
     NoConfigs,
+    /// A number, or a count of configurations or sensors, is out of range.
     #[error("robot spec field `{field}` is {}: {why}", crate::bounds::show(*value))]
     Invalid {
+        /// Path of the field, as `configs[0].sonars[3].max_range`.
         field: String,
+        /// The value refused (for a count, the count).
         value: f64,
+        /// What the value must be, as "must be a finite number in (0, 1e6]".
         why: String,
     },
 }

@@ -22,13 +22,17 @@ pub struct LabelId(pub u8);
 /// `P_L`: location in world units. `z` is ∅ in the planar world the simulator models.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Location {
+    /// East–west coordinate, world units.
     pub x: f64,
+    /// North–south coordinate, world units.
     pub y: f64,
+    /// Height, world units; `None` (∅) in the planar world.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub z: Option<f64>,
 }
 
 impl Location {
+    /// A planar location at (`x`, `y`), world units, with `z` ∅.
     pub fn xy(x: f64, y: f64) -> Self {
         Self { x, y, z: None }
     }
@@ -38,8 +42,12 @@ impl Location {
 /// counter-clockwise from the +x axis ("due east").
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Position {
+    /// `P_L`, where the robot believes it is; `None` when it does not know. A statement without a
+    /// location cannot be painted or fixed.
     pub location: Option<Location>,
+    /// `P_R`, the heading the robot believes it has, radians; `None` when unknown.
     pub rotation: Option<f64>,
+    /// `P_C`, the configuration the robot was in; `None` is configuration 0.
     pub config: Option<ConfigId>,
 }
 
@@ -77,10 +85,16 @@ impl Position {
 /// robot measured to it. Bearing is relative to the robot's heading, radians, counter-clockwise.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WaypointAnswer {
+    /// Id of the waypoint that answered.
     pub waypoint: u32,
+    /// x of the position the waypoint has locked (the one it believes and announces), world units.
     pub locked_x: f64,
+    /// y of the position the waypoint has locked, world units.
     pub locked_y: f64,
+    /// Measured distance from the robot to the waypoint, world units.
     pub range: f64,
+    /// Measured direction of the waypoint relative to the robot's heading, radians,
+    /// counter-clockwise.
     pub bearing: f64,
 }
 
@@ -91,26 +105,46 @@ pub struct WaypointAnswer {
 pub enum ActionReaction {
     /// Move straight ahead. `reported` is what the encoders say was travelled, world units.
     Move {
+        /// The distance commanded, world units (negative: backwards).
         commanded: f64,
+        /// The distance the encoders counted, world units; `None` when the move reported nothing.
         reported: Option<f64>,
     },
     /// Turn in place, radians, counter-clockwise positive.
     Rotate {
+        /// The angle commanded, radians, counter-clockwise positive.
         commanded: f64,
+        /// The angle the encoders counted, radians; `None` when the rotation reported nothing.
         reported: Option<f64>,
     },
     /// Fire the whole sonar ring; one entry per mount of the current configuration. `None` is "no echo
     /// within the maximum range".
-    SonarRing { ranges: Vec<Option<f64>> },
+    SonarRing {
+        /// Ranges in world units, in the order of the configuration's sonar mounts.
+        ranges: Vec<Option<f64>>,
+    },
     /// Fire one laser; `None` is "no return within the maximum range".
-    Laser { mount: u8, range: Option<f64> },
+    Laser {
+        /// Index of the laser in the configuration's list of laser mounts.
+        mount: u8,
+        /// Range in world units; `None` is no return within the maximum range.
+        range: Option<f64>,
+    },
     /// Read the contact (bump) sensor.
-    Contact { hit: bool },
+    Contact {
+        /// Whether the sensor touched something.
+        hit: bool,
+    },
     /// Query for a waypoint; `None` when no waypoint was in range and line of sight.
-    WaypointFix { answer: Option<WaypointAnswer> },
+    WaypointFix {
+        /// The waypoint's answer; `None` when no waypoint was in range and line of sight.
+        answer: Option<WaypointAnswer>,
+    },
     /// A system event (reboot, self-test, reconfiguration …) with its status text.
     System {
+        /// What happened or was asked for, as text.
         action: String,
+        /// The status it ended with; `None` when there was none.
         status: Option<String>,
     },
 }
@@ -128,6 +162,7 @@ impl ActionReaction {
         }
     }
 
+    /// Whether this is a [`ActionReaction::Move`].
     pub fn is_move(&self) -> bool {
         matches!(self, ActionReaction::Move { .. })
     }
@@ -212,7 +247,9 @@ pub enum BrushKind {
 /// One environmental register sampled at the time of the event (humidity, surface type …).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EnvRegister {
+    /// Which register, as [`Brush::register`] and the register-weighted TDT look it up.
     pub name: String,
+    /// The value sampled; its unit is the register's own.
     pub value: f64,
 }
 
@@ -220,14 +257,18 @@ pub struct EnvRegister {
 /// and an optional symbolic label written into band b3 where the brush paints.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Brush {
+    /// The shape painted; it must fit the reaction, or the statement is skipped.
     pub kind: BrushKind,
+    /// Environment registers sampled with the statement; empty when none were recorded.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub environment: Vec<EnvRegister>,
+    /// The label written into band b3 of every cell the brush paints; `None` leaves b3 as it is.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub label: Option<LabelId>,
 }
 
 impl Brush {
+    /// A brush of `kind` with no environment registers and no label.
     pub fn new(kind: BrushKind) -> Self {
         Self {
             kind,
@@ -248,7 +289,9 @@ impl Brush {
 /// `CF_P`: a correction added to the recorded pose.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct PoseCorrection {
+    /// Added to the recorded x, world units.
     pub dx: f64,
+    /// Added to the recorded y, world units.
     pub dy: f64,
     /// Heading correction, radians.
     #[serde(default)]
@@ -256,6 +299,7 @@ pub struct PoseCorrection {
 }
 
 impl PoseCorrection {
+    /// No correction: the recorded pose as it is.
     pub const ZERO: PoseCorrection = PoseCorrection {
         dx: 0.0,
         dy: 0.0,
@@ -275,7 +319,10 @@ impl PoseCorrection {
 /// `CF_AR`: a correction of the reaction, `value · scale + offset` (a detected systematic sensor bias).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ReactionCorrection {
+    /// Factor on the recorded value (1 leaves it unscaled); the painter applies the correction to
+    /// sonar and laser ranges.
     pub scale: f64,
+    /// Added after scaling, in the reaction's unit (world units for a range).
     pub offset: f64,
 }
 
@@ -283,6 +330,8 @@ pub struct ReactionCorrection {
 /// trusted at.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct BrushCorrection {
+    /// Longest range still trusted, world units: a reading beyond it is painted as no echo, free
+    /// out to this range. `None` keeps the mount's own maximum range.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_range: Option<f64>,
 }
@@ -294,15 +343,20 @@ pub struct CorFac {
     /// clock is shared and exact, so no engine sets it yet; it is kept so a log can carry one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time: Option<f64>,
+    /// `CF_P`: the pose correction a TDT wrote for this statement; `None` inherits the carry of
+    /// the last fix before it (see [`crate::log::MdlLog::effective_pose_correction`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pose: Option<PoseCorrection>,
+    /// `CF_AR`: the reaction correction; `None` paints the reaction as recorded.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reaction: Option<ReactionCorrection>,
+    /// `CF_B`: the brush correction; `None` paints the brush as recorded.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub brush: Option<BrushCorrection>,
 }
 
 impl CorFac {
+    /// Whether all four elements are ∅.
     pub fn is_empty(&self) -> bool {
         self.time.is_none()
             && self.pose.is_none()
@@ -314,10 +368,16 @@ impl CorFac {
 /// A Map Description Statement (Eq. 19): `(Time, Position, A/R, Brush, CorFac)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Mds {
+    /// When the statement was taken.
     pub time: Time,
+    /// The pose as the robot recorded it; never edited, corrections go into `corfac`.
     pub position: Position,
+    /// What was done and what came of it; `None` (∅) paints nothing.
     pub action_reaction: Option<ActionReaction>,
+    /// How the reaction is painted.
     pub brush: Brush,
+    /// The correction factors; all ∅ until something corrects the statement (a fix writes the
+    /// pose element).
     #[serde(default, skip_serializing_if = "CorFac::is_empty")]
     pub corfac: CorFac,
 }
@@ -335,12 +395,15 @@ impl Mds {
         }
     }
 
+    /// Whether the statement's action is a move.
     pub fn is_move(&self) -> bool {
         self.action_reaction
             .as_ref()
             .is_some_and(ActionReaction::is_move)
     }
 
+    /// [`ActionReaction::moved_distance`] of the statement's action, world units; `None` when it
+    /// is not a move or has no action.
     pub fn moved_distance(&self) -> Option<f64> {
         self.action_reaction
             .as_ref()

@@ -17,12 +17,24 @@ use thiserror::Error;
 use crate::math;
 use crate::statement::{LabelId, Location, Mds};
 
+/// Why an engine could not produce, or produced bad, fractions.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum TdtError {
+    /// A weight, a parameter or a statement's weight is not finite and ≥ 0 (a log curve's
+    /// sharpness must also be > 0).
     #[error("TDT weight `{field}` is {value}: weights must be finite and >= 0")]
-    BadWeight { field: String, value: f64 },
+    BadWeight {
+        /// What was weighed: a parameter (`default`, `weights[label 2]`, `sharpness`) or a
+        /// statement (`statement at time 12.5`, `register humidity at time 12.5`).
+        field: String,
+        /// The refused value.
+        value: f64,
+    },
+    /// A user curve is invalid, or fractions break the engine contract ([`check_fractions`]);
+    /// the text says how.
     #[error("TDT curve is invalid: {0}")]
     BadCurve(String),
+    /// [`TdtKind::from_name`] does not know the name given.
     #[error(
         "unknown TDT `{0}`; valid names are: linear, linear-positions, stepped, scaled-stepped, log"
     )]
@@ -86,23 +98,39 @@ pub enum Weighting {
     /// Each move weighs its distance times the weight of the terrain label its brush carries
     /// (`default` for unlabelled or unlisted labels): more slippery ground takes more of the blame.
     TerrainLabel {
+        /// Weight of each terrain label, finite and ≥ 0.
         weights: Vec<(LabelId, f64)>,
+        /// Weight of a move with no label or a label not in `weights`, finite and ≥ 0.
         default: f64,
     },
     /// Each move weighs its distance times the value of a recorded environment register.
-    Register { name: String, default: f64 },
+    Register {
+        /// The register's [`EnvRegister::name`](crate::statement::EnvRegister::name).
+        name: String,
+        /// The value used where a move did not record the register, finite and ≥ 0.
+        default: f64,
+    },
     /// A nonlinear ramp over statements, `ln(1 + k·t) / ln(1 + k)` (the logarithmic TDT of Fig. 21).
-    LogCurve { sharpness: f64 },
+    LogCurve {
+        /// `k`, finite and > 0: the larger, the faster the fraction rises near the block start.
+        sharpness: f64,
+    },
     /// A user curve over the statement ramp: piecewise-linear through `points` (t, f), which must run
     /// from (0, 0) to (1, 1) with both coordinates non-decreasing.
-    Curve { points: Vec<(f64, f64)> },
+    Curve {
+        /// The curve's corners (t, f), at least two.
+        points: Vec<(f64, f64)>,
+    },
 }
 
 /// The engines shipped with the library, selectable by name in scenarios.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "engine", rename_all = "snake_case")]
 pub enum TdtKind {
+    /// The linear ramp (Fig. 21): the fraction grows from 0 at the block start to 1 at the fix in
+    /// equal steps, one per `unit`.
     Linear {
+        /// What each step of the ramp counts.
         #[serde(default)]
         unit: RampUnit,
     },
@@ -110,10 +138,12 @@ pub enum TdtKind {
     Stepped,
     /// Staircase keyed to cumulative distance moved (Eq. 29, Fig. 23).
     ScaledStepped,
+    /// Fractions from a [`Weighting`] of the block's statements.
     Weighted(Weighting),
 }
 
 impl TdtKind {
+    /// The linear ramp over statements, `linear` by name.
     pub const LINEAR: TdtKind = TdtKind::Linear {
         unit: RampUnit::Statements,
     };

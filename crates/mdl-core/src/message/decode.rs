@@ -12,7 +12,9 @@ use crate::grid::{GridSpec, LabelTable, LocalMap};
 /// A received map. Cells of dropped tiles and of tiles the sender did not send are unknown.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DecodedMap {
+    /// The header as received (its checksum held).
     pub header: MapHeader,
+    /// The received map on the receiver's grid, with the sender's label table.
     pub map: LocalMap,
     /// Tiles the sender sent that could not be used — checksum or index mismatch, band values a
     /// local map cannot hold, or cut off by truncation — in increasing order.

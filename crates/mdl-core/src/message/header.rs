@@ -17,11 +17,15 @@ pub const DEFAULT_TILE_SIZE: u16 = 32;
 /// is and when, the grid it is painted on, and the tile side the bitmap is cut into.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MapHeader {
+    /// The sender's robot number (the value of its [`RobotId`](crate::robot_id::RobotId)).
     pub robot: u32,
     /// The sender's map version counter, so a receiver can keep only the newest map of each robot.
     pub version: u32,
     /// The sender's mission clock when the map was painted, microseconds.
     pub time: u64,
+    /// The grid the map is painted on.
     pub spec: GridSpec,
+    /// Side of the square tiles the bitmap is cut into, cells, at least 1 (see
+    /// [`DEFAULT_TILE_SIZE`]).
     pub tile_size: u16,
 }

@@ -68,6 +68,7 @@ pub struct Painter {
 }
 
 impl Painter {
+    /// A painter for `spec`, which is validated first ([`RobotSpec::validate`]).
     pub fn new(spec: &RobotSpec) -> Result<Self, SpecError> {
         spec.validate()?;
         let mount = |ox: f64, oy: f64, heading: f64, half: f64, max_range: f64| {
