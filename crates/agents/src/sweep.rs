@@ -9,6 +9,8 @@
 //! the whole sweep, and they round-trip through serde (JSON included) bit for bit. Printing, files
 //! and progress bars belong to the front ends: they pass a progress callback and get typed errors.
 
+pub mod columns;
+
 use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -229,18 +231,6 @@ pub struct Score {
 }
 
 impl Score {
-    /// The column names, in field order.
-    pub const COLUMNS: [&'static str; 8] = [
-        "end",
-        "duration",
-        "cov_raw",
-        "cov_corrected",
-        "gain_abs",
-        "gain_pct",
-        "pos_err_raw",
-        "pos_err_corrected",
-    ];
-
     /// The score of `result` as it is corrected now.
     pub fn of(result: &MissionResult) -> Score {
         let (cov_raw, cov_corrected) = mean_coverage(result);
@@ -254,22 +244,6 @@ impl Score {
             pos_err_raw: result.mean_position_error(PaintMode::Raw),
             pos_err_corrected: result.mean_position_error(PaintMode::Corrected),
         }
-    }
-
-    /// The values as text, in [`Score::COLUMNS`] order (floats in shortest round-trip form, an
-    /// absent value empty): the tail of a `runs.csv` line.
-    pub fn csv_fields(&self) -> [String; 8] {
-        let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
-        [
-            self.end.name().to_string(),
-            self.duration.to_string(),
-            self.cov_raw.to_string(),
-            self.cov_corrected.to_string(),
-            self.gain_abs.to_string(),
-            self.gain_pct.to_string(),
-            opt(self.pos_err_raw),
-            opt(self.pos_err_corrected),
-        ]
     }
 }
 

@@ -9,9 +9,9 @@ use std::ops::Range;
 use std::path::PathBuf;
 
 use mdl_agents::overrides::OverrideError;
+use mdl_agents::sweep::columns::{columns, Value};
 use mdl_agents::sweep::{
-    keep_nothing, GridFile, GridRow, Job, JobRunner, MissionHook, Progress, RunRow, Score,
-    SweepError,
+    keep_nothing, GridFile, GridRow, Job, JobRunner, MissionHook, Progress, RunRow, SweepError,
 };
 use mdl_agents::Scenario;
 use pyo3::prelude::*;
@@ -337,30 +337,25 @@ pub fn sweep_finish<'py>(
     Ok((rows, tables))
 }
 
-fn run_row<'py>(py: Python<'py>, r: &RunRow) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("experiment", r.experiment)?;
-    d.set_item("shape", &r.shape)?;
-    d.set_item("robots", r.robots)?;
-    d.set_item("pos_rot_error", r.pos_rot_error)?;
-    d.set_item("movement_error", r.movement_error)?;
-    d.set_item("seed", r.seed)?;
-    d.set_item("tdt", &r.tdt)?;
-    set_score(&d, &r.score)?;
-    Ok(d)
+/// A row as a dict: its columns as the CSV has them ([`columns`]), numbers as numbers and an
+/// absent value as None.
+fn set_columns<T: serde::Serialize>(d: &Bound<'_, PyDict>, row: &T) -> PyResult<()> {
+    let cols = columns(row).map_err(|e| input_error(e.to_string()))?;
+    for (name, value) in cols {
+        match value {
+            Value::Text(t) => d.set_item(name, t)?,
+            Value::Int(i) => d.set_item(name, i)?,
+            Value::Float(f) => d.set_item(name, f)?,
+            Value::Missing => d.set_item(name, d.py().None())?,
+        }
+    }
+    Ok(())
 }
 
-/// The score columns of a sweep row, as `runs.json` has them.
-fn set_score(d: &Bound<'_, PyDict>, s: &Score) -> PyResult<()> {
-    d.set_item("end", s.end.name())?;
-    d.set_item("duration", s.duration)?;
-    d.set_item("cov_raw", s.cov_raw)?;
-    d.set_item("cov_corrected", s.cov_corrected)?;
-    d.set_item("gain_abs", s.gain_abs)?;
-    d.set_item("gain_pct", s.gain_pct)?;
-    d.set_item("pos_err_raw", s.pos_err_raw)?;
-    d.set_item("pos_err_corrected", s.pos_err_corrected)?;
-    Ok(())
+fn run_row<'py>(py: Python<'py>, r: &RunRow) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    set_columns(&d, r)?;
+    Ok(d)
 }
 
 fn grid_row<'py>(py: Python<'py>, grid: &GridFile, r: &GridRow) -> PyResult<Bound<'py, PyDict>> {
@@ -371,6 +366,6 @@ fn grid_row<'py>(py: Python<'py>, grid: &GridFile, r: &GridRow) -> PyResult<Boun
     }
     d.set_item("seed", r.seed)?;
     d.set_item("tdt", &r.tdt)?;
-    set_score(&d, &r.score)?;
+    set_columns(&d, &r.score)?;
     Ok(d)
 }

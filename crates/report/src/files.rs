@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use mdl_agents::sweep::columns::columns;
 use mdl_agents::sweep::{value_text, GridFile, GridRow, RunRow, Score};
 
 /// The score columns of a `runs.json` row (serde_json sorts an object's keys).
@@ -15,26 +16,22 @@ fn score_json(score: &Score) -> Result<serde_json::Map<String, serde_json::Value
     }
 }
 
-/// Writes `runs.csv` and `runs.json` (every run) and `tables.txt` into `dir`.
+/// Writes `runs.csv` and `runs.json` (every run) and `tables.txt` into `dir`. The CSV's columns
+/// are the rows' serde fields, in order ([`columns`]).
 pub fn write_outputs(dir: &Path, rows: &[RunRow], tables: &str) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let mut csv = format!(
-        "experiment,shape,robots,pos_rot_error,movement_error,seed,tdt,{}\n",
-        Score::COLUMNS.join(",")
-    );
-    for r in rows {
-        let _ = writeln!(
-            csv,
-            "{},{},{},{},{},{},{},{}",
-            r.experiment,
-            r.shape,
-            r.robots,
-            r.pos_rot_error,
-            r.movement_error,
-            r.seed,
-            r.tdt,
-            r.score.csv_fields().join(",")
-        );
+    let mut csv = String::new();
+    for (k, r) in rows.iter().enumerate() {
+        let cols = columns(r)?;
+        if k == 0 {
+            let names: Vec<String> = cols.iter().map(|(n, _)| csv_field(n.clone())).collect();
+            let _ = writeln!(csv, "{}", names.join(","));
+        }
+        let values: Vec<String> = cols.iter().map(|(_, v)| csv_field(v.csv_text())).collect();
+        let _ = writeln!(csv, "{}", values.join(","));
+    }
+    if rows.is_empty() {
+        csv.push_str(&empty_header()?);
     }
     let write = |name: &str, text: &str| {
         let path = dir.join(name);
@@ -44,6 +41,35 @@ pub fn write_outputs(dir: &Path, rows: &[RunRow], tables: &str) -> Result<()> {
     write("runs.json", &serde_json::to_string_pretty(rows)?)?;
     write("tables.txt", tables)?;
     Ok(())
+}
+
+/// The header of a `runs.csv` with no rows: a row's columns, whatever its values.
+fn empty_header() -> Result<String> {
+    let example = RunRow {
+        experiment: 0,
+        shape: String::new(),
+        robots: 0,
+        pos_rot_error: 0.0,
+        movement_error: 0.0,
+        seed: 0,
+        tdt: String::new(),
+        score: score_example(),
+    };
+    let names: Vec<String> = columns(&example)?.into_iter().map(|(n, _)| n).collect();
+    Ok(format!("{}\n", names.join(",")))
+}
+
+fn score_example() -> Score {
+    Score {
+        end: mdl_agents::EndReason::Completed,
+        duration: 0.0,
+        cov_raw: 0.0,
+        cov_corrected: 0.0,
+        gain_abs: 0.0,
+        gain_pct: 0.0,
+        pos_err_raw: None,
+        pos_err_corrected: None,
+    }
 }
 
 fn csv_field(s: String) -> String {
@@ -68,7 +94,11 @@ pub fn write_grid_outputs(
         csv.push(',');
     }
     csv.push_str("seed,tdt,");
-    csv.push_str(&Score::COLUMNS.join(","));
+    let score_names: Vec<String> = columns(&score_example())?
+        .into_iter()
+        .map(|(n, _)| n)
+        .collect();
+    csv.push_str(&score_names.join(","));
     csv.push('\n');
     let mut json = Vec::new();
     for r in rows {
@@ -79,13 +109,11 @@ pub fn write_grid_outputs(
             let _ = write!(csv, "{},", csv_field(value_text(v)));
             obj.insert(a.key.clone(), serde_json::to_value(v)?);
         }
-        let _ = writeln!(
-            csv,
-            "{},{},{}",
-            r.seed,
-            r.tdt,
-            r.score.csv_fields().join(",")
-        );
+        let score: Vec<String> = columns(&r.score)?
+            .into_iter()
+            .map(|(_, v)| csv_field(v.csv_text()))
+            .collect();
+        let _ = writeln!(csv, "{},{},{}", r.seed, r.tdt, score.join(","));
         obj.insert("seed".into(), r.seed.into());
         obj.insert("tdt".into(), r.tdt.clone().into());
         obj.extend(score_json(&r.score)?);
