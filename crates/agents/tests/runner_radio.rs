@@ -16,13 +16,14 @@ use mdl_sim::world::PaperShape;
 use support::fault_matrix::check_radio_counters;
 
 /// Two tracing robots around the potato: robot 0 has no sonars, so its program is done at once;
-/// robot 1 starts away from the object, meets the outer wall and follows it round without ever
-/// closing its loop, so it runs to the time limit (seconds).
+/// robot 1 starts away from the object and follows what it meets, but its loop is never long
+/// enough to close, so it runs to the time limit (seconds).
 fn one_finished(time_limit: f64) -> Scenario {
     let mut s = Scenario::paper_experiment_one(PaperShape::Potato, 2.0, 0.25, "linear", 0);
     let mut idle = RobotEntry::paper(20.0, 20.0, 0.0);
     idle.body.sonars = 0;
     s.robots = vec![idle, RobotEntry::paper(80.0, 50.0, 90.0)];
+    s.program.trace.min_loop = 1e6;
     s.time_limit = time_limit;
     s
 }

@@ -6,7 +6,38 @@
 //! (90°), front-left (45°) and front (0°) sonars of the ring. Each iteration scans, looks for a
 //! registry point, then either turns away from an object ahead (concave corner), turns towards the
 //! object it lost (convex corner), or steers parallel to the edge the left and front-left echoes
-//! lie on while holding the stand-off distance, and moves one step.
+//! lie on while holding the stand-off distance, and moves one step. A step that bumps is followed
+//! by a back-off and a turn away (below).
+//!
+//! # Where this departs from Table 5, and why
+//!
+//! - **Corners turn [`TraceParams::max_turn_deg`] (35°) per iteration, not 90°, and a concave
+//!   corner does not back off.** Table 5 backs off, turns −90° and moves at a concave corner (lines
+//!   46–57), and moves, turns +90° and moves towards the object at a convex one (lines 66–75). Here
+//!   a concave corner (an echo ahead nearer than stand-off + step) turns −35° in place, and a convex
+//!   one (left and front-left echoes both beyond three stand-offs) steps and turns +35°; the next
+//!   iteration scans again and turns again if the corner needs it, so the turns add up to what the
+//!   corner takes: 90° at the rectangle, 150° round the triangle's 30° tip, a few degrees at a time
+//!   on the ellipse and the potato. A single 90° turn fits only right angles, and it swings the
+//!   45°-spaced, 30°-wide beams off the edge that Eq. 42 needs both the left and front-left echoes
+//!   of. No back-off is needed at a corner seen coming: the robot turns while the echo ahead is still
+//!   a step beyond its stand-off.
+//! - **A bump backs off and turns away.** Table 5 reads the contact sensor every iteration (lines
+//!   25–27) but does not say what to do when it fires; here the contact is the bump that ends a
+//!   move (the agent records it then). A bump means the contour came across the path nearer than
+//!   the sonars showed (a tip between the beams, or between the rays of one beam), and the program
+//!   answers with Table 5's own concave-corner response: it backs off one stand-off, turns clockwise
+//!   one `max_turn_deg`, and re-approaches turning only away from the object (never towards it)
+//!   until it has driven two clear steps. Without that, a robot pressed against a tip bumped on
+//!   every iteration, in place, until the time limit. Bumps in a row escalate (the robot has not
+//!   yet got clear): each backs off half a stand-off further, to two stand-offs, and turns one more
+//!   `max_turn_deg`, to a right angle, so the robot cannot bump twice in the same place and, boxed
+//!   in, tries every way in turn. A bump on the approach backs off before following begins. The
+//!   back-off only acts on a bump, so a trace that never bumps (the experiment-one missions on the
+//!   paper's four objects, whose results the tests pin) is the same command for command as before.
+//! - **The loop closes by the origin waypoint or the navigation pose, and without a waypoint by
+//!   §4.9's return-to-start reasoning** (`geometric_fix`); Table 5 leaves "Loop Complete"
+//!   undefined.
 
 use serde::{Deserialize, Serialize};
 
@@ -85,7 +116,20 @@ pub struct Trace {
     origin_waypoint: Option<u32>,
     /// Its measured range where following began.
     origin_range_at_loop_start: Option<f64>,
+    /// Bumps since the robot last drove [`CLEAR_RUN`] steps' worth along the contour without one:
+    /// how hard the next recovery backs off and turns away.
+    bumps_in_row: u32,
+    /// Distance driven ahead, by the encoders, since the last bump.
+    since_bump: f64,
 }
+
+/// A recovery backs off one stand-off, half a stand-off more for each further bump in a row, up to
+/// this many stand-offs. One stand-off, not less: a move can fall short by a fixed start-up slip
+/// (§5.1.2, up to 2 units under the paper's full error set), and a back-off it swallowed would leave
+/// the robot where it bumped.
+const MAX_BACKOFF: f64 = 2.0;
+/// Steps' worth of bump-free driving after which a bump counts as the first in a row again.
+const CLEAR_RUN: f64 = 2.0;
 
 impl Trace {
     pub fn new(p: TraceParams) -> Self {
@@ -98,6 +142,8 @@ impl Trace {
             last_fix_waypoint: None,
             origin_waypoint: None,
             origin_range_at_loop_start: None,
+            bumps_in_row: 0,
+            since_bump: 0.0,
         }
     }
 
@@ -189,7 +235,41 @@ impl Trace {
     async fn step_ahead(&mut self, robot: &Robot, d: f64) -> bool {
         let (reported, bumped) = robot.move_by(d).await;
         self.travelled += reported.abs();
+        if bumped {
+            self.since_bump = 0.0;
+        } else {
+            self.since_bump += reported.abs();
+            if self.since_bump >= CLEAR_RUN * self.p.step {
+                self.bumps_in_row = 0;
+            }
+        }
         bumped
+    }
+
+    /// Reverses straight back, the further the more bumps in a row ([`MAX_BACKOFF`]). A back-off
+    /// that bumps (something behind) still leaves the turn that follows it to find another way.
+    async fn back_off(&mut self, robot: &Robot) {
+        let extra = 0.5 * f64::from(self.bumps_in_row.saturating_sub(1));
+        robot
+            .move_by(-self.p.standoff * (1.0 + extra).min(MAX_BACKOFF))
+            .await;
+    }
+
+    /// After a bump while following: back off and turn away from the object, so the next step
+    /// meets the contour somewhere else (Table 5's concave-corner response, lines 46–57, which is
+    /// what a bump means: the contour turned across the path closer than the sonars showed). Each
+    /// bump in a row (without [`CLEAR_RUN`] steps of clear driving between) backs off half a
+    /// stand-off further (see [`MAX_BACKOFF`]), and turns one more
+    /// [`TraceParams::max_turn_deg`], up to a right angle: at a sharp tip the beams slip past, a
+    /// glancing turn can bring the robot back onto the same tip, and a wider one clears it. The
+    /// back-off is not counted as travel along the loop.
+    async fn recover_from_bump(&mut self, robot: &Robot) {
+        self.bumps_in_row = self.bumps_in_row.saturating_add(1);
+        self.back_off(robot).await;
+        let turn = (self.p.max_turn_deg * f64::from(self.bumps_in_row))
+            .min(90.0)
+            .to_radians();
+        robot.rotate_by(-turn).await;
     }
 }
 
@@ -253,6 +333,11 @@ impl Trace {
             }
             Some(r) => {
                 if self.step_ahead(robot, (r - d).min(3.0 * self.p.step)).await {
+                    // It met the object before its front sonar showed it within the stand-off (a
+                    // tip between the beams): back off before turning, so that following starts
+                    // clear of it, and re-approach as after any bump.
+                    self.bumps_in_row = 1;
+                    self.back_off(robot).await;
                     self.begin_following(robot).await;
                 }
             }
@@ -289,8 +374,11 @@ impl Trace {
             robot.rotate_by(-max_turn).await;
         } else if l.is_none_or(|l| l > 3.0 * d) && fl.is_none_or(|fl| fl > 3.0 * d) {
             // Convex corner: the object fell away on the left; swing round it.
-            self.step_ahead(robot, self.p.step).await;
-            robot.rotate_by(max_turn).await;
+            if self.step_ahead(robot, self.p.step).await {
+                self.recover_from_bump(robot).await;
+            } else {
+                robot.rotate_by(max_turn).await;
+            }
         } else {
             // Eq. 42: the edge runs from A (left echo) to B (front-left echo).
             let mut turn = 0.0;
@@ -307,11 +395,18 @@ impl Trace {
             if let Some(g) = gap {
                 turn += (self.p.gain_deg * (g - d)).to_radians();
             }
-            let turn = turn.clamp(-max_turn, max_turn);
+            let mut turn = turn.clamp(-max_turn, max_turn);
+            if self.bumps_in_row > 0 {
+                // Re-approaching after a bump: the echoes that steered it into the contour would
+                // steer it back there, so it turns only away until it has driven clear.
+                turn = turn.min(0.0);
+            }
             if turn.abs() > 1f64.to_radians() {
                 robot.rotate_by(turn).await;
             }
-            self.step_ahead(robot, self.p.step).await;
+            if self.step_ahead(robot, self.p.step).await {
+                self.recover_from_bump(robot).await;
+            }
         }
         let start = self.loop_start.expect("set when following begins");
         let here = robot.pose();
