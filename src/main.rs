@@ -115,7 +115,8 @@ enum Command {
         /// Map cells per side of the 100 × 100 world.
         #[arg(long, default_value_t = 200)]
         cells: u32,
-        /// TDT used for the correction: linear, linear-positions, stepped, scaled-stepped, log.
+        /// TDT used for the correction: linear, linear-positions, stepped, scaled-stepped, log,
+        /// traction.
         #[arg(long, default_value = "linear")]
         tdt: String,
     },

@@ -127,6 +127,8 @@ impl FuzzConfig {
                 depth: d.0,
             }),
             echo_half_thickness: self.echo_half_thickness.0,
+            // The painter never reads it.
+            traction: None,
         }
     }
 }

@@ -16,8 +16,8 @@ use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::robot_id::RobotId;
 use mdl_core::tdt::TdtKind;
 use mdl_core::{
-    ActionReaction, GlobalMap, GridSpec, LocalMap, Mds, Position, RobotSpec, SpecError, Time,
-    WaypointAnswer,
+    ActionReaction, EnvRegister, GlobalMap, GridSpec, LocalMap, Mds, Position, RobotSpec,
+    SpecError, Time, WaypointAnswer,
 };
 use mdl_sim::radio::Destination;
 use mdl_sim::{Message, Reading};
@@ -303,12 +303,16 @@ impl MappingAgent {
     }
 
     fn record_at_epoch(&mut self, clock: f64, pose: Pose, ar: ActionReaction, epoch: u64) -> usize {
-        self.pose_epochs.push(epoch);
         let mds = Mds::new(
             Time(clock),
             Position::pose(pose.x, pose.y, pose.heading),
             ar,
         );
+        self.record_statement(mds, epoch)
+    }
+
+    fn record_statement(&mut self, mds: Mds, epoch: u64) -> usize {
+        self.pose_epochs.push(epoch);
         let i = self
             .log
             .append(mds)
@@ -373,19 +377,30 @@ impl MappingAgent {
     ) -> (f64, bool) {
         self.counters.moves += 1;
         let Reading::Moved {
-            reported, bumped, ..
+            reported,
+            bumped,
+            traction,
+            ..
         } = reading
         else {
             return (0.0, false);
         };
-        self.record(
-            clock,
-            at,
+        let mut mds = Mds::new(
+            Time(clock),
+            Position::pose(at.x, at.y, at.heading),
             ActionReaction::Move {
                 commanded: distance,
                 reported: Some(reported),
             },
         );
+        if let Some(t) = traction {
+            // What the traction sensor read goes with the move, for the `traction` TDT.
+            mds.brush.environment.push(EnvRegister {
+                name: TdtKind::TRACTION_REGISTER.to_string(),
+                value: t,
+            });
+        }
+        self.record_statement(mds, self.counters.commands - 1);
         if bumped {
             self.counters.bumps += 1;
             // The contact sensor fired when the body stopped: record it there and then, where the

@@ -62,6 +62,10 @@ pub struct Body {
     pub sonars: usize,
     pub beam_width_deg: f64,
     pub max_range: f64,
+    /// A traction sensor with this relative error, in `[0, 1]` ([`mdl_core::TractionMount`]);
+    /// none when not given (the dissertation's robot).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub traction_noise: Option<f64>,
 }
 
 impl Default for Body {
@@ -71,6 +75,7 @@ impl Default for Body {
             sonars: 8,
             beam_width_deg: 30.0,
             max_range: 30.0,
+            traction_noise: None,
         }
     }
 }
@@ -123,12 +128,17 @@ impl RobotEntry {
 
     pub fn robot_spec(&self) -> RobotSpec {
         self.spec.clone().unwrap_or_else(|| {
-            RobotSpec::ring_robot(
+            let mut spec = RobotSpec::ring_robot(
                 self.body.radius,
                 self.body.sonars,
                 self.body.beam_width_deg.to_radians(),
                 self.body.max_range,
-            )
+            );
+            spec.configs[0].traction = self
+                .body
+                .traction_noise
+                .map(|noise| mdl_core::TractionMount { noise });
+            spec
         })
     }
 }
@@ -222,7 +232,7 @@ pub struct Scenario {
     /// ([`mdl_sim::SimConfig::substep`]).
     #[serde(default = "default_substep")]
     pub substep: f64,
-    /// Name of the TDT engine: linear, linear-positions, stepped, scaled-stepped, log.
+    /// Name of the TDT engine: linear, linear-positions, stepped, scaled-stepped, log, traction.
     #[serde(default = "default_tdt")]
     pub tdt: String,
     pub world: WorldSpec,
@@ -532,6 +542,11 @@ impl Scenario {
                     "must be a finite number in (0, 180)".into(),
                 ));
             }
+            if let Some(noise) = b.traction_noise {
+                Bound::from(0.0, 1.0)
+                    .check(noise)
+                    .map_err(|why| invalid("traction_noise", noise, why))?;
+            }
         }
         self.program.validate()?;
         // The simulator checks the world, robots, errors, radio and waypoints.
@@ -621,6 +636,7 @@ impl Scenario {
                 sonars: 8,
                 beam_width_deg: 30.0,
                 max_range: 20.0,
+                traction_noise: None,
             },
             ..RobotEntry::paper(20.0, 70.0, 0.0)
         };

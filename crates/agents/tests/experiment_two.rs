@@ -203,3 +203,32 @@ fn experiment_two_ends_on_the_coverage_cut_off_or_its_own_completion_with_every_
     );
     assert_eq!(placed_all, 10, "every waypoint placed before the end");
 }
+
+#[test]
+fn on_a_slippery_band_the_traction_tdt_puts_the_statements_nearer_than_scaled_stepped() {
+    use mdl_agents::stats::mean_ci;
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/slippery-band.toml");
+    let base = Scenario::from_file(&path).unwrap();
+    let (mut nearer, mut sensed) = (Vec::new(), 0usize);
+    for seed in 300..330 {
+        let mut s = base.clone();
+        s.seed = seed;
+        let mut r = run(&s).unwrap();
+        sensed += r
+            .robots
+            .iter()
+            .flat_map(|x| x.log.statements())
+            .filter(|m| m.brush.register(TdtKind::TRACTION_REGISTER).is_some())
+            .count();
+        r.recorrect(&TdtKind::ScaledStepped).unwrap();
+        let scaled = r.mean_position_error(PaintMode::Corrected).unwrap();
+        r.recorrect(&TdtKind::traction()).unwrap();
+        let traction = r.mean_position_error(PaintMode::Corrected).unwrap();
+        nearer.push(scaled - traction);
+    }
+    assert!(sensed > 1000, "{sensed} moves sensed");
+    let (m, ci) = mean_ci(&nearer);
+    println!("traction nearer than scaled-stepped by {m:.4} ± {ci:.4}");
+    assert!(m - ci > 0.0, "{m:.4} ± {ci:.4}");
+}

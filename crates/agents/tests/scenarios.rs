@@ -41,6 +41,32 @@ fn every_scenario_file_parses_and_validates() {
 }
 
 #[test]
+fn every_grid_file_parses_and_its_base_loads() {
+    use mdl_agents::sweep::GridFile;
+    let dir = repo_path("scenarios").join(files::GRIDS);
+    let grids: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    assert!(grids.len() >= 2, "{} grid files", grids.len());
+    for path in grids {
+        let grid = GridFile::parse(&read(&path), &path.display().to_string())
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        // A base is a preset's name or a path beside the grid file.
+        let beside = dir.join(&grid.base);
+        let base = if beside.is_file() {
+            Scenario::load(beside.to_str().unwrap())
+        } else {
+            Scenario::load(&grid.base)
+        };
+        let base = base.unwrap_or_else(|e| panic!("{}: base {}: {e}", path.display(), grid.base));
+        assert!(grid.job_count(2) >= 2, "{}", path.display());
+        assert!(!base.robots.is_empty());
+    }
+}
+
+#[test]
 fn exp1_files_equal_paper_experiment_one() {
     for (file, shape) in [
         ("exp1-rectangle.toml", PaperShape::Rectangle),

@@ -31,7 +31,9 @@ pub mod tdt;
 pub use grid::{
     GlobalMap, GridError, GridSpec, LabelTable, LocalMap, MapView, Tag, TruthGrid, FREE, OCCUPIED,
 };
-pub use spec::{ConfigSpec, ContactMount, LaserMount, RobotSpec, SonarMount, SpecError};
+pub use spec::{
+    ConfigSpec, ContactMount, LaserMount, RobotSpec, SonarMount, SpecError, TractionMount,
+};
 pub use statement::{
     ActionReaction, Brush, BrushCorrection, BrushKind, ConfigId, CorFac, EnvRegister, LabelId,
     Location, Mds, PoseCorrection, Position, ReactionCorrection, Time, WaypointAnswer,

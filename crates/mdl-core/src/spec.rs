@@ -50,6 +50,18 @@ pub struct ContactMount {
     pub depth: f64,
 }
 
+/// A traction sensor (a wheel-slip detector): each move reports the traction factor of the
+/// ground it started on — the factor a terrain patch multiplies the distance part of the move's
+/// loss by (Eq. 41), 1 on plain ground — off by up to `noise` of it either way. The robot learns
+/// where the ground is slippery, which a terrain-weighted TDT can use (§3.2.2, §4.7).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TractionMount {
+    /// The reading's relative error range: it is the true factor times `1 + noise·(2u − 1)`, `u`
+    /// uniform in `[0, 1)`; in `[0, 1]`.
+    pub noise: f64,
+}
+
 /// One configuration of the robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -70,6 +82,9 @@ pub struct ConfigSpec {
     /// an arc thinner than one cell, so every cell the arc passes through is marked.
     #[serde(default)]
     pub echo_half_thickness: f64,
+    /// The traction sensor; `None` (the dissertation's robot) when this configuration has none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traction: Option<TractionMount>,
 }
 
 /// Everything the painter needs about one robot. Configuration `ConfigId(i)` is `configs[i]`; a
@@ -136,6 +151,7 @@ impl RobotSpec {
                     depth: 1.0,
                 }),
                 echo_half_thickness: 0.5,
+                traction: None,
             }],
         }
     }
@@ -200,6 +216,13 @@ impl RobotSpec {
             if let Some(k) = &c.contact {
                 check(format!("{p}.contact.width"), k.width, Bound::LENGTH)?;
                 check(format!("{p}.contact.depth"), k.depth, Bound::LENGTH)?;
+            }
+            if let Some(t) = &c.traction {
+                check(
+                    format!("{p}.traction.noise"),
+                    t.noise,
+                    Bound::from(0.0, 1.0),
+                )?;
             }
         }
         Ok(())

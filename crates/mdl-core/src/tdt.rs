@@ -36,7 +36,7 @@ pub enum TdtError {
     BadCurve(String),
     /// [`TdtKind::from_name`] does not know the name given.
     #[error(
-        "unknown TDT `{0}`; valid names are: linear, linear-positions, stepped, scaled-stepped, log"
+        "unknown TDT `{0}`; valid names are: linear, linear-positions, stepped, scaled-stepped, log, traction"
     )]
     UnknownName(String),
 }
@@ -149,13 +149,28 @@ impl TdtKind {
     };
 
     /// The short names accepted by [`TdtKind::from_name`].
-    pub const NAMES: [&'static str; 5] = [
+    pub const NAMES: [&'static str; 6] = [
         "linear",
         "linear-positions",
         "stepped",
         "scaled-stepped",
         "log",
+        "traction",
     ];
+
+    /// The environment register a traction sensor records on each move (its reading, the
+    /// ground's traction factor), which the `traction` engine weighs moves by.
+    pub const TRACTION_REGISTER: &'static str = "traction";
+
+    /// The `traction` engine: each move weighs its distance times the traction factor its robot
+    /// sensed (1, plain ground, where it sensed none), so a move on slippery ground takes more of
+    /// the blame (§4.7's terrain-aware weighting, with what the robot can know).
+    pub fn traction() -> TdtKind {
+        TdtKind::Weighted(Weighting::Register {
+            name: Self::TRACTION_REGISTER.to_string(),
+            default: 1.0,
+        })
+    }
 
     /// Looks up an engine by the short names used on the command line and in Python.
     pub fn from_name(name: &str) -> Result<TdtKind, TdtError> {
@@ -167,6 +182,7 @@ impl TdtKind {
             "stepped" => TdtKind::Stepped,
             "scaled-stepped" => TdtKind::ScaledStepped,
             "log" => TdtKind::Weighted(Weighting::LogCurve { sharpness: 9.0 }),
+            "traction" => TdtKind::traction(),
             other => return Err(TdtError::UnknownName(other.to_string())),
         })
     }
@@ -321,6 +337,11 @@ impl Tdt for TdtKind {
             TdtKind::Stepped => "stepped",
             TdtKind::ScaledStepped => "scaled-stepped",
             TdtKind::Weighted(Weighting::LogCurve { .. }) => "log",
+            TdtKind::Weighted(Weighting::Register { name, default })
+                if name == TdtKind::TRACTION_REGISTER && *default == 1.0 =>
+            {
+                "traction"
+            }
             TdtKind::Weighted(_) => "weighted",
         }
     }

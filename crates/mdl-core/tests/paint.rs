@@ -29,6 +29,7 @@ fn one_sonar_robot(width_deg: f64) -> RobotSpec {
             lasers: vec![],
             contact: None,
             echo_half_thickness: 0.5,
+            traction: None,
         }],
     }
 }

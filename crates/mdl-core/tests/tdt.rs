@@ -3,7 +3,7 @@
 
 use mdl_core::log::{FixedPose, MdlLog};
 use mdl_core::tdt::{check_fractions, RampUnit, Tdt, TdtKind, Weighting};
-use mdl_core::{ActionReaction, LabelId, Mds, PoseCorrection, Position, Time};
+use mdl_core::{ActionReaction, EnvRegister, LabelId, Mds, PoseCorrection, Position, Time};
 use proptest::prelude::*;
 
 fn scan(t: u64, x: f64, y: f64) -> Mds {
@@ -179,6 +179,55 @@ fn terrain_weights_put_the_blame_on_slippery_ground() {
         default: 1.0,
     });
     assert_eq!(fractions(&engine, &block), vec![0.0, 0.0, 0.25, 1.0]);
+}
+
+#[test]
+fn the_traction_engine_weighs_each_move_by_the_traction_its_robot_sensed() {
+    // Moves of 2, 2 and 4; the second sensed traction 3 (slippery), the others none (1): weights
+    // 2, 6 and 4 of 12. Scaled-stepped would give 2, 2 and 4 of 8.
+    let sensed = |mut m: Mds, t: f64| {
+        m.brush.environment.push(EnvRegister {
+            name: TdtKind::TRACTION_REGISTER.into(),
+            value: t,
+        });
+        m
+    };
+    let block = vec![
+        scan(0, 0.0, 0.0),
+        mv(1, 0.0, 0.0, 2.0),
+        scan(2, 2.0, 0.0),
+        sensed(mv(3, 2.0, 0.0, 2.0), 3.0),
+        scan(4, 4.0, 0.0),
+        sensed(mv(5, 4.0, 0.0, 4.0), 1.0),
+        scan(6, 8.0, 0.0),
+    ];
+    let engine = TdtKind::from_name("traction").unwrap();
+    assert_eq!(engine.name(), "traction");
+    assert_eq!(
+        fractions(&engine, &block),
+        vec![
+            0.0,
+            0.0,
+            2.0 / 12.0,
+            2.0 / 12.0,
+            8.0 / 12.0,
+            8.0 / 12.0,
+            1.0
+        ]
+    );
+    // Without a traction reading anywhere it is scaled-stepped.
+    let plain: Vec<Mds> = block
+        .iter()
+        .cloned()
+        .map(|mut m| {
+            m.brush.environment.clear();
+            m
+        })
+        .collect();
+    assert_eq!(
+        fractions(&engine, &plain),
+        fractions(&TdtKind::ScaledStepped, &plain)
+    );
 }
 
 #[test]

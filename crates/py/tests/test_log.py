@@ -9,7 +9,7 @@ import mdlsim
 
 # The TDT names of mdl_core::tdt::TdtKind::NAMES, written out here so a renamed or dropped engine
 # fails this suite.
-TDTS = ["linear", "linear-positions", "stepped", "scaled-stepped", "log"]
+TDTS = ["linear", "linear-positions", "stepped", "scaled-stepped", "log", "traction"]
 
 
 def paper_coverage(occupancy, known, truth):

@@ -93,6 +93,10 @@ pub enum Reading {
         reported: f64,
         /// Whether the body ran into something and stopped short.
         bumped: bool,
+        /// The ground's traction factor where the move started, as the robot's traction sensor
+        /// read it; `None` without one.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        traction: Option<f64>,
     },
     /// A rotation is over.
     Rotated {

@@ -47,11 +47,13 @@ pub enum Stream {
     Radio = 7,
     /// Randomness an agent program asks for (random back-off, wander turns, …).
     Program = 8,
+    /// Traction-sensor noise.
+    Traction = 9,
 }
 
 impl Stream {
     /// Every stream, in tag order.
-    pub const ALL: [Stream; 8] = [
+    pub const ALL: [Stream; 9] = [
         Stream::Move,
         Stream::Rotate,
         Stream::Sonar,
@@ -60,6 +62,7 @@ impl Stream {
         Stream::Waypoint,
         Stream::Radio,
         Stream::Program,
+        Stream::Traction,
     ];
 
     /// The fixed tag mixed into the stream's seed.

@@ -131,6 +131,7 @@ fn long_range_robot(x: f64, y: f64) -> RobotDef {
             }],
             contact: None,
             echo_half_thickness: 0.5,
+            traction: None,
         }],
     };
     r
@@ -481,4 +482,49 @@ fn moving_obstacles_follow_their_path_in_the_physics_scene() {
     let t = sim.truth_grid(g, &truth).unwrap();
     assert_eq!(t.occupied[g.index(50, 50)], mdl_core::OCCUPIED);
     assert_eq!(t.occupied[g.index(50, 85)], 0);
+}
+
+#[test]
+fn a_traction_sensor_reads_the_ground_within_its_noise_and_changes_no_other_draw() {
+    let mut w = world(vec![]);
+    w.terrain = vec![TerrainPatch {
+        x0: 0.0,
+        y0: 0.0,
+        x1: 50.0,
+        y1: 100.0,
+        traction: 3.0,
+    }];
+    let mut sensing = robot(20.0, 50.0, 0.0);
+    sensing.spec.configs[0].traction = Some(mdl_core::TractionMount { noise: 0.1 });
+    let run = |r: RobotDef| {
+        let (mut sim, truth) =
+            Sim::new(config(w.clone(), vec![r], ErrorModel::paper(2.0, 0.25))).unwrap();
+        let readings: Vec<Option<f64>> = (0..8)
+            .map(
+                |_| match execute(&mut sim, RobotId(0), &Command::Move { distance: 8.0 }) {
+                    Reading::Moved { traction, .. } => traction,
+                    other => panic!("{other:?}"),
+                },
+            )
+            .collect();
+        (readings, sim.true_pose(RobotId(0), &truth))
+    };
+    let (sensed, pose_sensing) = run(sensing);
+    let (none, pose_plain) = run(robot(20.0, 50.0, 0.0));
+    assert!(none.iter().all(Option::is_none), "{none:?}");
+    // From x = 20 in steps of up to 8 (less the traction loss): on the patch (x < 50) at first,
+    // off it later; each reading within 10 % of the factor where the move started.
+    let sensed: Vec<f64> = sensed.into_iter().map(Option::unwrap).collect();
+    assert!(sensed[0] >= 2.7 && sensed[0] <= 3.3, "{sensed:?}");
+    assert!(sensed
+        .iter()
+        .all(|&t| (2.7..=3.3).contains(&t) || (0.9..=1.1).contains(&t)));
+    assert!(
+        sensed.iter().any(|&t| t < 1.5),
+        "it left the patch: {sensed:?}"
+    );
+    // Noisy, not the exact factor.
+    assert!(sensed.iter().any(|&t| t != 3.0 && t != 1.0));
+    // The sensor draws from a stream of its own: the robot goes exactly where it went without.
+    assert_eq!(pose_sensing, pose_plain);
 }

@@ -52,6 +52,7 @@ fn moved(reading: &Reading) -> (f64, f64, bool) {
             commanded,
             reported,
             bumped,
+            ..
         } => (commanded, reported, bumped),
         ref other => panic!("not a move: {other:?}"),
     }

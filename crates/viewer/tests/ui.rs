@@ -396,7 +396,14 @@ fn statement_instants(r: &MissionResult) -> Vec<f64> {
 }
 
 /// The keys of the TDTs, in the order of the TDT buttons.
-const DIGITS: [Key; 5] = [Key::Num1, Key::Num2, Key::Num3, Key::Num4, Key::Num5];
+const DIGITS: [Key; 6] = [
+    Key::Num1,
+    Key::Num2,
+    Key::Num3,
+    Key::Num4,
+    Key::Num5,
+    Key::Num6,
+];
 
 /// Presses `key` and runs one frame.
 fn press(h: &mut Harness<'static, ViewerApp>, key: Key) {

@@ -91,6 +91,7 @@ struct Streams {
     sonar: StreamRng,
     laser: StreamRng,
     waypoint: StreamRng,
+    traction: StreamRng,
 }
 
 struct RobotState {
@@ -123,6 +124,8 @@ struct Motion {
     /// sub-stepped one.
     resolved: Option<(f64, bool)>,
     bumped: bool,
+    /// What the robot's traction sensor read at the start, if it has one.
+    sensed_traction: Option<f64>,
 }
 
 /// What a robot is doing, and when it will be done.
@@ -245,6 +248,7 @@ fn initial_state(i: usize, r: &RobotDef, config: &SimConfig) -> RobotState {
             sonar: StreamRng::new(seed, id, Stream::Sonar),
             laser: StreamRng::new(seed, id, Stream::Laser),
             waypoint: StreamRng::new(seed, id, Stream::Waypoint),
+            traction: StreamRng::new(seed, id, Stream::Traction),
         },
     }
 }

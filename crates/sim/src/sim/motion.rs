@@ -32,6 +32,7 @@ impl Motion {
             commanded: self.commanded,
             reported,
             bumped: self.bumped,
+            traction: self.sensed_traction,
         }
     }
 }
@@ -50,10 +51,19 @@ impl Sim {
             self.config.world.traction_at(r.x, r.y)
         };
         let radius = self.radius(i);
+        let sensor = self.config.robots[i]
+            .spec
+            .config(Some(self.robots[i].config))
+            .and_then(|c| c.traction);
         let r = &mut self.robots[i];
         let loss = r
             .errors
             .movement_loss(&mut r.streams.movement, distance.abs(), traction);
+        // Drawn from a stream of its own, so a sensor changes no other draw.
+        let sensed_traction = sensor.map(|s| {
+            let u = r.streams.traction.next_f64();
+            traction * (1.0 + s.noise * (2.0 * u - 1.0))
+        });
         let target = moved_distance(distance, loss).abs();
         let sign = if distance < 0.0 { -1.0 } else { 1.0 };
         let (sin, cos) = math::sin_cos(r.heading);
@@ -70,6 +80,7 @@ impl Sim {
             moved: 0.0,
             resolved: None,
             bumped: false,
+            sensed_traction,
         };
         if self.alone_on(i, &motion) {
             let hit = if target > 0.0 {
