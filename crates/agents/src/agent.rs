@@ -28,20 +28,30 @@ use mdl_core::math;
 /// A planar pose: position and heading (radians, counter-clockwise from +x).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Pose {
+    /// x of the body's centre, world units.
     pub x: f64,
+    /// y of the body's centre, world units.
     pub y: f64,
+    /// Radians, counter-clockwise from +x; not wrapped (turns add up).
     pub heading: f64,
 }
 
 /// Counts of what the agent did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct AgentCounters {
+    /// Commands given, of every kind (waits and idles included).
     pub commands: u64,
+    /// Moves given, whether or not they bumped.
     pub moves: u64,
+    /// Rotations given.
     pub rotations: u64,
+    /// Sonar rings fired.
     pub scans: u64,
+    /// Moves that ended against something (the contact sensor fired as the body stopped).
     pub bumps: u64,
+    /// Waypoint queries given, answered or not.
     pub waypoint_queries: u64,
+    /// Fixes applied to the log ([`MappingAgent::apply_fix`]).
     pub fixes: u64,
     /// Waypoints dropped.
     pub deployed: u64,
@@ -73,6 +83,10 @@ struct Team {
     tunnels: Vec<Tunnel>,
 }
 
+/// One robot's mapping agent: its MDL log (each statement with its pose epoch), the raw and the
+/// corrected local map painted from that log, its dead-reckoned pose, the TDT it corrects with at
+/// registry points, and what it knows of its team (received maps, the fused global map, the
+/// tunnel queue).
 pub struct MappingAgent {
     id: u32,
     team: Team,
@@ -125,6 +139,7 @@ impl MappingAgent {
         })
     }
 
+    /// The robot's id: its index in the scenario's robots, which stamps the maps it sends.
     pub fn id(&self) -> u32 {
         self.id
     }
@@ -256,9 +271,11 @@ impl MappingAgent {
         self.team.fusion = std::mem::take(&mut self.team.fusion).exclude(RobotId(robot));
     }
 
+    /// The robot's body and sensors, every configuration of them.
     pub fn spec(&self) -> &RobotSpec {
         &self.spec
     }
+    /// The MDL log: every statement recorded so far, with the correction factors of every fix.
     pub fn log(&self) -> &MdlLog {
         &self.log
     }
@@ -268,15 +285,20 @@ impl MappingAgent {
     pub fn pose_epochs(&self) -> &[u64] {
         &self.pose_epochs
     }
+    /// The local map painted from the statements exactly as recorded (pure dead reckoning).
     pub fn raw_map(&self) -> &LocalMap {
         &self.raw
     }
+    /// The local map painted from the statements with every correction applied: the map this
+    /// agent broadcasts and fuses.
     pub fn corrected_map(&self) -> &LocalMap {
         &self.corrected
     }
+    /// What the agent has done so far.
     pub fn counters(&self) -> AgentCounters {
         self.counters
     }
+    /// The TDT engine the agent corrects its log with at each fix.
     pub fn tdt(&self) -> &TdtKind {
         &self.tdt
     }

@@ -9,6 +9,8 @@
 //! the viewer or the Python module, nor on anything that prints or draws (progress bars,
 //! `anyhow`): front ends get typed errors and a progress callback.
 
+#![warn(missing_docs)]
+
 pub mod agent;
 pub mod limits;
 pub mod overrides;

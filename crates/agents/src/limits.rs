@@ -93,6 +93,7 @@ impl Default for Limits {
 }
 
 impl Limits {
+    /// Whether every limit is its default: a scenario written as TOML then leaves `[limits]` out.
     pub fn is_default(&self) -> bool {
         *self == Limits::default()
     }
@@ -118,6 +119,8 @@ pub struct MemoryEstimate {
 }
 
 impl MemoryEstimate {
+    /// The estimate for `scenario` on a map grid of `cells` cells, in bytes, from its robots, its
+    /// time limit, its exchange period and its radio's latency.
     pub fn of(scenario: &Scenario, cells: u64) -> MemoryEstimate {
         let robots = scenario.robots.len() as u128;
         let cells = u128::from(cells);
@@ -146,6 +149,7 @@ impl MemoryEstimate {
         }
     }
 
+    /// The whole estimate, bytes: what [`Limits::memory_mib`] is checked against.
     pub fn total(&self) -> u128 {
         self.own_maps + self.received_maps + self.history + self.scratch
     }

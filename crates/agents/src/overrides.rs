@@ -78,6 +78,7 @@ pub(crate) mod seed_toml {
 /// other front ends (Python) build their own from the fields.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum OverrideError {
+    /// The override does not parse, or the scenario it gives does not validate.
     #[error("--set {}: {why}", blame(arg, with))]
     Invalid {
         /// The override to blame, as given (`key=value`).
@@ -117,7 +118,9 @@ fn blame(arg: &str, with: &[String]) -> String {
 pub struct Override {
     /// The argument as given, for error messages.
     pub arg: String,
+    /// The dotted key split at its dots: table keys, and array indices as decimal text.
     pub path: Vec<String>,
+    /// The value to put there.
     pub value: Value,
 }
 

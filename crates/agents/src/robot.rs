@@ -16,6 +16,8 @@ use mdl_sim::Command;
 use crate::agent::{MappingAgent, Pose};
 use crate::shell::RobotShell;
 
+/// A robot as its program drives it: the mapping agent that records every command, and the
+/// port ([`RobotShell`]) the commands go through.
 pub struct Robot {
     agent: RefCell<MappingAgent>,
     shell: RobotShell,
@@ -25,6 +27,7 @@ pub struct Robot {
 }
 
 impl Robot {
+    /// A robot with `agent` and a fresh port, not deploying.
     pub fn new(agent: MappingAgent) -> Self {
         Robot {
             agent: RefCell::new(agent),
@@ -43,6 +46,7 @@ impl Robot {
         self.agent.borrow_mut()
     }
 
+    /// The agent, once the mission is over (the runner scores it).
     pub fn into_agent(self) -> MappingAgent {
         self.agent.into_inner()
     }
@@ -57,6 +61,7 @@ impl Robot {
         self.deploying.set(deploying);
     }
 
+    /// The port between the program and the mission runner.
     pub fn shell(&self) -> &RobotShell {
         &self.shell
     }

@@ -17,50 +17,78 @@ use crate::limits::{Limits, MAX_TIME_LIMIT};
 use crate::programs::spacefill::SpaceFillParams;
 use crate::programs::{ProgramName, ProgramSpec};
 
+/// Why a scenario was refused, or a mission on it did not run to its end.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ScenarioError {
+    /// The text is not TOML or does not fit the scenario format: the parser's message with its
+    /// line, and the nearest valid key when a key is unknown.
     #[error("{0}")]
     Parse(String),
+    /// A value is outside what its key accepts.
     #[error("{field} is {value}: {why}")]
     Invalid {
+        /// The key at fault, as a path (`program.trace.step`, `faults[0].robot`); for a mission
+        /// result being re-corrected, the part of it at fault (`truth.spec`).
         field: String,
+        /// The value it holds, as text.
         value: String,
+        /// What the key accepts, or what is wrong with the value.
         why: String,
     },
+    /// The simulator refused the scenario (its world, robots, error models, radio or waypoints)
+    /// or a request of the runner's.
     #[error(transparent)]
     Sim(#[from] mdl_sim::SimError),
     /// The scenario is larger than a limit ([`crate::limits`]).
     #[error("{what} is {size}, more than the limit of {limit}; {raise}")]
     TooLarge {
+        /// What is too large (`the scenario text`, the mission's estimated memory, …).
         what: String,
+        /// Its size, with its unit (`17000000 bytes`).
         size: String,
+        /// The limit it exceeds, with its unit.
         limit: String,
         /// How to raise the limit.
         raise: String,
     },
     /// A scenario file could not be read.
     #[error("cannot read scenario file {path}: {why}")]
-    Read { path: String, why: String },
+    Read {
+        /// The path as given.
+        path: String,
+        /// The operating system's error message.
+        why: String,
+    },
     /// [`Scenario::load`] found neither a preset nor a file of that name.
     #[error("`{name}` is neither a preset ({presets}) nor a scenario file{hint}")]
     NotFound {
+        /// The name or path as given.
         name: String,
+        /// Every preset's name, comma-separated.
         presets: String,
         /// "; did you mean `…`?" naming the nearest preset, when one is close; else empty.
         hint: String,
     },
     /// [`crate::runner::run_until`] was told to stop before the mission ended.
     #[error("the mission was stopped at {at} s of simulated time, before its end")]
-    Stopped { at: f64 },
+    Stopped {
+        /// The mission clock when it stopped, seconds (0 for a sweep job that never started).
+        at: f64,
+    },
 }
 
 /// A ring robot described by its few numbers (the dissertation's robot by default).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Body {
+    /// Radius of the disc, world units.
     pub radius: f64,
+    /// Sonar transducers, equally spaced on the rim, the first pointing ahead (0 to
+    /// [`MAX_SENSORS`]).
     pub sonars: usize,
+    /// Full opening angle of each sonar cone, degrees, in (0, 180).
     pub beam_width_deg: f64,
+    /// Longest sonar range, world units; the ring robot's front laser reaches twice as far.
     pub max_range: f64,
     /// A traction sensor with this relative error, in `[0, 1]` ([`mdl_core::TractionMount`]);
     /// none when not given (the dissertation's robot).
@@ -84,11 +112,13 @@ impl Default for Body {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotEntry {
+    /// The ring robot's few numbers; unused when `spec` is given.
     #[serde(default)]
     pub body: Body,
     /// A full robot spec (several configurations, lasers, …); replaces `body` when given.
     #[serde(default)]
     pub spec: Option<RobotSpec>,
+    /// Where the robot is at the mission's start; its agent takes this pose as exact (§4.9).
     pub start: StartPose,
     /// World units per second.
     #[serde(default = "one")]
@@ -99,8 +129,11 @@ pub struct RobotEntry {
     /// Seconds each other command takes.
     #[serde(default)]
     pub times: CommandTimes,
+    /// Waypoints the robot carries to deploy (only space-fill deploys them).
     #[serde(default)]
     pub waypoints: u32,
+    /// This robot's own error model, replacing the mission's `errors` as a whole; `None` uses
+    /// the mission's.
     #[serde(default)]
     pub errors: Option<ErrorModel>,
 }
@@ -113,6 +146,9 @@ fn ninety() -> f64 {
 }
 
 impl RobotEntry {
+    /// The dissertation's robot (the default body, 1 unit/s, 90°/s, the default command times, no
+    /// waypoints, the mission's error model) starting at (`x`, `y`), world units, facing
+    /// `heading_deg` degrees counter-clockwise from +x.
     pub fn paper(x: f64, y: f64, heading_deg: f64) -> Self {
         RobotEntry {
             body: Body::default(),
@@ -126,6 +162,8 @@ impl RobotEntry {
         }
     }
 
+    /// The robot's full spec: `spec` when given, else a one-configuration ring robot built from
+    /// `body` (with a traction sensor when `body.traction_noise` is set).
     pub fn robot_spec(&self) -> RobotSpec {
         self.spec.clone().unwrap_or_else(|| {
             let mut spec = RobotSpec::ring_robot(
@@ -147,6 +185,7 @@ impl RobotEntry {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MapConfig {
+    /// Cells per world unit along each axis, finite and > 0; a cell's side is its inverse.
     pub cells_per_unit: f64,
 }
 
@@ -173,10 +212,16 @@ pub enum Completion {
     /// most `fraction` of an empty map's. An empty map's Cov counts every free cell; `fraction`
     /// is the share of that disagreement the map may keep, its errors and its unknown free cells
     /// alike.
-    Coverage { fraction: f64 },
+    Coverage {
+        /// The share of an empty map's Cov the global map may keep, in (0, 1].
+        fraction: f64,
+    },
     /// This project's cut-off (before 2026-12-20 the presets' default): when some live robot's
     /// global map knows at least `free_known` of the truly free cells, deploying or not.
-    FreeKnown { free_known: f64 },
+    FreeKnown {
+        /// The share of the truly free cells the global map must know, in (0, 1].
+        free_known: f64,
+    },
 }
 
 /// Things that go wrong on purpose.
@@ -184,13 +229,24 @@ pub enum Completion {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Fault {
     /// Robot `robot` dies `at` seconds into the mission.
-    Kill { robot: u32, at: f64 },
+    Kill {
+        /// The robot's index.
+        robot: u32,
+        /// When, seconds of mission time, in [0, 10⁶].
+        at: f64,
+    },
     /// Robot `robot` is declared defective `at` seconds into the mission: every robot drops its
     /// data from the global map at the next fusion.
-    Exclude { robot: u32, at: f64 },
+    Exclude {
+        /// The robot's index.
+        robot: u32,
+        /// When, seconds of mission time, in [0, 10⁶].
+        at: f64,
+    },
 }
 
 impl Fault {
+    /// The robot the fault strikes, by index.
     pub fn robot(&self) -> u32 {
         match *self {
             Fault::Kill { robot, .. } | Fault::Exclude { robot, .. } => robot,
@@ -218,11 +274,18 @@ impl Default for TeamConfig {
     }
 }
 
+/// A mission's whole description: the world, the robots and the program they run, the error
+/// model, the radio, the waypoints, the map grid, when the mission ends, planned faults, the map
+/// exchange and the size limits.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
+    /// A label for reports; not used otherwise.
     #[serde(default)]
     pub name: String,
+    /// The mission seed: every robot's every component (movement, rotation, sonar, laser,
+    /// waypoint ranging, radio, program) draws from its own stream derived from it, so the same
+    /// scenario and seed give the same mission bit for bit.
     #[serde(default, with = "crate::overrides::seed_toml")]
     pub seed: u64,
     /// Seconds of simulated time after which the mission stops whatever else happens.
@@ -235,21 +298,32 @@ pub struct Scenario {
     /// Name of the TDT engine: linear, linear-positions, stepped, scaled-stepped, log, traction.
     #[serde(default = "default_tdt")]
     pub tdt: String,
+    /// The world: its bounds, wall, obstacles, terrain and moving obstacles.
     pub world: WorldSpec,
+    /// The robots, at least one; robot `i` is the `i`-th entry.
     pub robots: Vec<RobotEntry>,
+    /// The program every robot runs, with its parameters.
     pub program: ProgramSpec,
+    /// The error model of every robot without one of its own (§5.2.1); no error by default.
     #[serde(default)]
     pub errors: ErrorModel,
+    /// The radio the robots exchange maps and tunnels over.
     #[serde(default)]
     pub radio: RadioConfig,
+    /// The waypoints' range and ranging error, the origin and any surveyed ones; none by
+    /// default.
     #[serde(default)]
     pub waypoints: WaypointConfig,
+    /// The local maps' resolution (the grid covers the world).
     #[serde(default)]
     pub map: MapConfig,
+    /// When the mission ends, besides its time limit.
     #[serde(default)]
     pub completion: Completion,
+    /// Faults scheduled on purpose, in any order; none by default.
     #[serde(default)]
     pub faults: Vec<Fault>,
+    /// The map exchange between the robots.
     #[serde(default)]
     pub team: TeamConfig,
     /// How big the scenario may be ([`crate::limits`]).
@@ -386,6 +460,8 @@ impl Scenario {
             .unwrap_or_else(|e| format!("# this scenario cannot be written as TOML: {e}\n"))
     }
 
+    /// The TDT engine `tdt` names; an unknown name is refused with the valid names and the
+    /// nearest one.
     pub fn tdt_kind(&self) -> Result<TdtKind, ScenarioError> {
         TdtKind::from_name(&self.tdt).map_err(|_: TdtError| ScenarioError::Invalid {
             field: "tdt".into(),

@@ -32,6 +32,7 @@ pub struct RobotShell {
 }
 
 impl RobotShell {
+    /// A port with nothing pending, the clock at 0 and no command given yet.
     pub fn new() -> Self {
         Self::default()
     }

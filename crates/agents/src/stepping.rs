@@ -54,7 +54,9 @@ pub struct StepperConfig {
 /// One driven robot as a pause finds it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Observation {
+    /// The robot's index in the scenario.
     pub robot: u32,
+    /// Whether it is held (ready for an action), busy, finished or dead.
     pub status: RobotStatus,
     /// The mission clock, seconds, at the pause.
     pub time: f64,
@@ -64,15 +66,18 @@ pub struct Observation {
     pub last: Outcome,
     /// The most sonar mounts any of its configurations has: the longest `ranges` can be.
     pub sonar_mounts: u32,
-    /// Known free cells of its corrected local map and of its global map.
+    /// Known free cells of its corrected local map.
     pub known_free_local: u64,
+    /// Known free cells of its global map.
     pub known_free_global: u64,
-    /// Statements in its log and fixes applied so far.
+    /// Statements in its log so far.
     pub statements: u64,
+    /// Fixes applied to its log so far.
     pub fixes: u64,
-    /// Maps it has received from teammates and broadcast so far (the team's exchange: messages
-    /// are the runner's, at the scenario's period, not a controller's).
+    /// Maps it has received from teammates and used so far (the team's exchange: messages are
+    /// the runner's, at the scenario's period, not a controller's).
     pub maps_received: u64,
+    /// Maps it has broadcast so far, by the same exchange.
     pub maps_sent: u64,
     /// With [`StepperConfig::maps`]: the corrected local map's and the global map's b1 and b2
     /// bands, row-major as the grid stores them.
@@ -82,9 +87,13 @@ pub struct Observation {
 /// Copies of a robot's maps at a pause.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObservedMaps {
+    /// The corrected local map's b1 band: 0 free … 255 occupied, one byte a cell.
     pub local_occupancy: Vec<u8>,
+    /// The corrected local map's b2 band: 1 known, 0 unknown.
     pub local_known: Vec<u8>,
+    /// The global map's b1 band: the fused occupancy, 0 free … 255 occupied.
     pub global_occupancy: Vec<u8>,
+    /// The global map's b2 band: 1 where some contributing robot knew the cell, else 0.
     pub global_known: Vec<u8>,
 }
 

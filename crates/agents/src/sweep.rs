@@ -29,35 +29,52 @@ use crate::scenario::{Scenario, ScenarioError};
 /// Why a sweep or a grid file was refused or failed.
 #[derive(Debug, Error)]
 pub enum SweepError {
+    /// An override (`--set`) was refused.
     #[error(transparent)]
     Override(#[from] OverrideError),
+    /// A scenario was refused, or a mission failed or was stopped.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// A TDT name of the grid is not a TDT.
     #[error(transparent)]
     Tdt(#[from] TdtError),
     /// A grid point's overrides do not give a valid scenario.
     #[error("grid point {point}")]
     GridPoint {
+        /// The point's index, in [`GridFile::points`] order.
         point: usize,
+        /// Why its overrides were refused.
         #[source]
         source: OverrideError,
     },
     /// A grid file that does not parse or is inconsistent; `why` names the line or the key.
     #[error("grid file {file}: {why}")]
-    GridFile { file: String, why: String },
+    GridFile {
+        /// The grid file as the user named it.
+        file: String,
+        /// What is wrong, naming the line or the key.
+        why: String,
+    },
     /// A front end's [`MissionHook`] failed on a job's mission.
     #[error("job {job} (cell {cell}, seed {seed}): {why}")]
     Hook {
+        /// The job's number.
         job: usize,
+        /// The job's cell (paper sweep) or grid point.
         cell: usize,
+        /// The job's seed.
         seed: u64,
+        /// The hook's message.
         why: String,
     },
     /// A range of jobs that is empty, reversed or reaches past the sweep's last job.
     #[error("jobs {start}..{end}: the sweep has jobs 0..{total}; a range must lie inside it and hold at least one")]
     JobRange {
+        /// The first job asked for.
         start: usize,
+        /// One past the last job asked for.
         end: usize,
+        /// How many jobs the sweep has.
         total: usize,
     },
 }
@@ -67,6 +84,7 @@ pub enum SweepError {
 pub struct Progress {
     /// Missions finished so far (in no particular order of calls across threads).
     pub done: usize,
+    /// Missions this run will finish: the jobs of the range being run.
     pub total: usize,
 }
 
@@ -77,8 +95,11 @@ pub fn no_progress(_: Progress) {}
 /// `index / seeds` at seed `index % seeds`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Job {
+    /// The job's number in the whole sweep, from 0.
     pub index: usize,
+    /// Its cell (paper sweep) or grid point: `index / seeds`.
     pub cell: usize,
+    /// Its seed: `index % seeds`.
     pub seed: u64,
 }
 
@@ -117,7 +138,9 @@ pub fn keep_nothing(_: Job, _: &MissionResult) -> Result<(), String> {
 pub struct JobRunner<'a> {
     /// Worker threads (0 counts as 1); the rows do not depend on it.
     pub threads: usize,
+    /// Told of every finished mission, from the worker threads.
     pub progress: &'a (dyn Fn(Progress) + Sync),
+    /// Shown every mission as it ran: what a front end keeps of it.
     pub keep: MissionHook<'a>,
     /// Asked before every job and at every instant of every mission (a front end's Ctrl-C); once
     /// it says so, no job starts and running missions end with [`ScenarioError::Stopped`].
@@ -141,14 +164,17 @@ impl JobRunner<'static> {
 }
 
 impl<'a> JobRunner<'a> {
+    /// The same runner, reporting each finished mission to `progress`.
     pub fn with_progress(self, progress: &'a (dyn Fn(Progress) + Sync)) -> Self {
         JobRunner { progress, ..self }
     }
 
+    /// The same runner, showing every mission to `keep`.
     pub fn keeping(self, keep: MissionHook<'a>) -> Self {
         JobRunner { keep, ..self }
     }
 
+    /// The same runner, stopped once `stop` says so.
     pub fn stopping(self, stop: &'a (dyn Fn() -> bool + Sync)) -> Self {
         JobRunner { stop, ..self }
     }
@@ -219,6 +245,7 @@ pub struct Score {
     pub duration: f64,
     /// Paper coverage (Eq. 36) of the raw local maps, mean over the robots.
     pub cov_raw: f64,
+    /// Paper coverage of the corrected local maps, mean over the robots.
     pub cov_corrected: f64,
     /// `cov_raw − cov_corrected`.
     pub gain_abs: f64,
@@ -227,6 +254,7 @@ pub struct Score {
     /// Position error of the raw statements (world units), mean over the robots that recorded
     /// any ([`mdl_core::metrics::position_error`]).
     pub pos_err_raw: Option<f64>,
+    /// The same for the corrected statements: what the TDT achieved.
     pub pos_err_corrected: Option<f64>,
 }
 
@@ -250,13 +278,23 @@ impl Score {
 /// One paper-sweep mission under one TDT.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRow {
+    /// The dissertation's experiment: 1 (object trace, §5.2.1) or 2 (space-fill, §5.2.2).
     pub experiment: u8,
+    /// Experiment one's object (`rectangle`, `potato`, `triangle`, `ellipse`), or
+    /// `three-objects` for experiment two.
     pub shape: String,
+    /// Robots in the mission: 1 in experiment one, 2 or 3 in experiment two.
     pub robots: usize,
+    /// Both the position error range (world units) and the rotation error range (degrees): 0 or
+    /// 2, the dissertation's "Pos/Rot" 0/0 and 2/2.
     pub pos_rot_error: f64,
+    /// Movement error `M`, the traction loss per unit moved (one of [`MOVEMENT_LEVELS`]).
     pub movement_error: f64,
+    /// The mission seed.
     pub seed: u64,
+    /// The TDT the score is corrected with: `linear`, `stepped` or `scaled-stepped`.
     pub tdt: String,
+    /// How the mission scored under that TDT.
     #[serde(flatten)]
     pub score: Score,
 }
@@ -479,7 +517,9 @@ pub struct GridFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Axis {
+    /// A scenario key, dotted as for `--set` (`errors.movement_error`); not `seed`.
     pub key: String,
+    /// The values it takes, in order; at least one.
     pub values: Vec<toml::Value>,
 }
 
@@ -577,11 +617,15 @@ pub fn value_text(v: &toml::Value) -> String {
 /// One mission of a grid under one TDT.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GridRow {
+    /// The grid point's index, in [`GridFile::points`] order.
     pub point: usize,
     /// The value of each axis, in the grid file's order.
     pub values: Vec<toml::Value>,
+    /// The mission seed.
     pub seed: u64,
+    /// The TDT the score is corrected with: one of the grid's `tdts`, or the scenario's own.
     pub tdt: String,
+    /// How the mission scored under that TDT.
     pub score: Score,
 }
 

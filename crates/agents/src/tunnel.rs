@@ -26,8 +26,9 @@ const MESSAGE_LEN: usize = 4 + 4 + 8 + 8 + 8 + 8 + 4;
 pub struct Tunnel {
     /// The robot that found it.
     pub finder: u32,
-    /// The narrowest place on the way through (world units).
+    /// x of the narrowest place on the way through, world units.
     pub x: f64,
+    /// y of the narrowest place on the way through, world units.
     pub y: f64,
     /// Estimated free width there in the finder's map (world units). Sonar smear narrows
     /// passages on a map, so the true passage is usually wider.
@@ -50,6 +51,8 @@ impl Tunnel {
         radius < self.finder_radius
     }
 
+    /// The tunnel as a radio message (the layout in the module docs), which [`Tunnel::decode`]
+    /// reads back.
     pub fn encode(&self) -> Vec<u8> {
         let mut out = Vec::with_capacity(MESSAGE_LEN);
         out.extend_from_slice(&TUNNEL_MAGIC);

@@ -18,11 +18,20 @@ pub enum Action {
     /// Wait the robot's idle time.
     Idle,
     /// Wait `seconds`.
-    Wait { seconds: f64 },
+    Wait {
+        /// How long to wait, seconds (clamped by the simulator to [1 ms, 10⁶ s]).
+        seconds: f64,
+    },
     /// Drive `distance` ahead (negative: back up), world units.
-    Move { distance: f64 },
+    Move {
+        /// How far to drive, world units; negative backs up.
+        distance: f64,
+    },
     /// Turn in place by `angle` radians, counter-clockwise positive.
-    Rotate { angle: f64 },
+    Rotate {
+        /// How far to turn, radians, counter-clockwise positive.
+        angle: f64,
+    },
     /// Fire the sonar ring.
     Sonar,
     /// Read the contact sensor.
@@ -51,27 +60,41 @@ pub enum Outcome {
     Waited,
     /// What the encoders counted, and whether the body bumped into something on the way.
     Moved {
+        /// The distance the encoders counted, world units (negative backing up; 0 when the
+        /// move was refused).
         reported: f64,
+        /// Whether the body ran into something and stopped short.
         bumped: bool,
     },
     /// The angle the robot reports having turned.
     Rotated {
+        /// The angle the encoders counted, radians, counter-clockwise positive (0 when the
+        /// rotation was refused).
         reported: f64,
     },
     /// One range per sonar mount; `None` is no echo.
     Sonar {
+        /// Noisy ranges, world units, in the order of the configuration's sonar mounts (empty
+        /// when the scan was refused).
         ranges: Vec<Option<f64>>,
     },
+    /// The contact sensor's answer.
     Contact {
+        /// Whether the body, moved straight ahead by the sensor's depth, would touch something
+        /// (false when the reading was refused).
         hit: bool,
     },
     /// The waypoint's answer, if one answered, and whether it was taken as a fix.
     Waypoint {
+        /// The nearest locked waypoint in range and line of sight; `None` when none answered.
         answer: Option<WaypointAnswer>,
+        /// Whether the answer corrected the log: only for [`Action::Fix`], and only when the fix
+        /// was applied.
         fixed: bool,
     },
     /// The id of the waypoint dropped; `None` when the robot carries none.
     Deployed {
+        /// The new waypoint's id, as later waypoint answers name it; `None` when none was dropped.
         waypoint: Option<u32>,
     },
 }
@@ -89,6 +112,7 @@ pub struct External<C> {
 }
 
 impl<C: Controller> External<C> {
+    /// A program driven by `controller`, which first sees [`Outcome::Start`].
     pub fn new(controller: C) -> Self {
         External {
             controller,

@@ -24,11 +24,18 @@ pub type StepFuture<'a> = Pin<Box<dyn Future<Output = ProgramStatus> + 'a>>;
 /// Whether a program wants more iterations.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ProgramStatus {
+    /// The program goes on: the runner gives it another iteration.
     Running,
+    /// The program has ended: it gets no more iterations, and its robot stays where it is, its
+    /// radio on.
     Done,
 }
 
+/// A robot program: a deterministic state machine that the mission runner drives one iteration at
+/// a time, seeing the world only through its [`Robot`].
 pub trait Program {
+    /// The program's name: the scenario's `program.name` for a built-in program (`trace`,
+    /// `wander`, `attracted_wander`, `space_fill`), `external` for one a controller decides.
     fn name(&self) -> &'static str;
     /// One iteration of the program's loop (a pass through Table 5's `while`). An iteration that
     /// gives no command is followed by the robot's idle wait, so time always moves on.
@@ -54,16 +61,21 @@ pub enum ProgramName {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProgramSpec {
+    /// The program every robot of the scenario runs.
     pub name: ProgramName,
+    /// Object trace's parameters (`[program.trace]`).
     #[serde(default)]
     pub trace: trace::TraceParams,
+    /// Wander's and attracted wander's parameters (`[program.wander]`).
     #[serde(default)]
     pub wander: wander::WanderParams,
+    /// Space-fill's parameters (`[program.space_fill]`).
     #[serde(default)]
     pub space_fill: spacefill::SpaceFillParams,
 }
 
 impl ProgramSpec {
+    /// The program `name` with every program's default parameters.
     pub fn new(name: ProgramName) -> Self {
         ProgramSpec {
             name,
@@ -127,6 +139,9 @@ impl ProgramSpec {
         Ok(())
     }
 
+    /// The named program, with its parameters, for robot `robot` of a mission of seed `seed`:
+    /// wander and space-fill draw their random choices from a stream of their own derived from
+    /// the two, so those choices never disturb the world's noise.
     pub fn build(&self, seed: u64, robot: u32) -> Box<dyn Program> {
         match self.name {
             ProgramName::Trace => Box::new(trace::Trace::new(self.trace.clone())),

@@ -103,6 +103,8 @@ fn sonar_at(n: usize, deg: f64) -> usize {
     ((deg / 360.0 * n as f64).round() as isize).rem_euclid(n as isize) as usize
 }
 
+/// Object trace (Table 5): one robot follows one object's contour once round, counter-clockwise,
+/// and stops back at its start.
 pub struct Trace {
     p: TraceParams,
     phase: Phase,
@@ -132,6 +134,9 @@ const MAX_BACKOFF: f64 = 2.0;
 const CLEAR_RUN: f64 = 2.0;
 
 impl Trace {
+    /// A trace with parameters `p`, not yet started: its first iteration takes the origin's
+    /// registry point and turns to [`TraceParams::approach_heading_deg`], along which it then
+    /// looks for the object.
     pub fn new(p: TraceParams) -> Self {
         Trace {
             p,

@@ -12,12 +12,13 @@ use crate::agent::MappingAgent;
 use crate::robot::Robot;
 use mdl_core::math;
 
+/// Parameters of wander and attracted wander (`[program.wander]`), world units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WanderParams {
     /// Length of one move.
     pub step: f64,
-    /// Turn away when something is this close ahead.
+    /// Turn instead of moving when the front sonar shows something this close ahead.
     pub clearance: f64,
 }
 
@@ -30,6 +31,11 @@ impl Default for WanderParams {
     }
 }
 
+/// Wander or attracted wander. Each iteration fires the sonar ring and, unless the front sonar
+/// shows something within [`WanderParams::clearance`], moves one step. Blocked or bumped, it
+/// turns: wander a uniformly random angle in [−π, π), attracted wander towards the open sonar
+/// direction whose line leads into the most unknown cells of its raw local map within 30 units
+/// (or about, when none is open). Neither ever finishes by itself.
 pub struct Wander {
     p: WanderParams,
     attracted: bool,
@@ -38,6 +44,8 @@ pub struct Wander {
 }
 
 impl Wander {
+    /// Wander with parameters `p` (attracted wander when `attracted`); its random turns come from
+    /// its own stream of the mission seed `seed` for robot `robot`.
     pub fn new(p: WanderParams, attracted: bool, seed: u64, robot: u32) -> Self {
         Wander {
             p,

@@ -92,6 +92,7 @@ pub enum RobotStatus {
 pub struct Pause<'p> {
     /// The mission clock, seconds.
     pub time: f64,
+    /// Every robot of the mission, by index.
     pub robots: &'p [Robot],
     /// By robot index.
     pub status: &'p [RobotStatus],

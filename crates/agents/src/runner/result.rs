@@ -72,7 +72,9 @@ pub enum FaultKind {
 /// kill of a robot already dead and a repeated exclusion change nothing and are not reported.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FaultReport {
+    /// What the fault did.
     pub kind: FaultKind,
+    /// The robot it struck, by index.
     pub robot: u32,
     /// When the runner applied it, seconds: the first instant the runner stopped at on or after
     /// the fault's `at` (it stops at every fault's), before anything else happened then.
@@ -82,28 +84,40 @@ pub struct FaultReport {
 /// One robot's share of a mission result.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RobotResult {
+    /// The robot's body and sensors.
     pub spec: RobotSpec,
-    /// This robot's fused global map and its last, best one.
+    /// This robot's fused global map at the end.
     pub global: GlobalMap,
+    /// The global map with the most known cells this robot fused over the mission (§5.3.2's
+    /// "last, best" map).
     pub last_best: GlobalMap,
+    /// `global` scored against ground truth.
     pub metrics_global: MapMetrics,
+    /// The local map painted from the log as recorded (pure dead reckoning).
     pub raw: LocalMap,
+    /// The local map painted from the log with every correction applied.
     pub corrected: LocalMap,
+    /// The robot's MDL log, with the correction factors of its fixes.
     pub log: MdlLog,
     /// Where the robot truly was at each statement of `log` (ground truth, for scoring).
     pub true_locations: Vec<[f64; 2]>,
+    /// `raw` scored against ground truth.
     pub metrics_raw: MapMetrics,
+    /// `corrected` scored against ground truth.
     pub metrics_corrected: MapMetrics,
     /// Mean distance from each statement's recorded location to its true one, world units
     /// ([`position_error`]); `None` for an empty log.
     pub position_error_raw: Option<f64>,
     /// The same with every correction applied: what the TDT achieved.
     pub position_error_corrected: Option<f64>,
+    /// What the robot's agent did over the mission.
     pub counters: AgentCounters,
     /// Where the robot really ended (ground truth, for reports).
     pub true_pose: TruePose,
     /// Where it believed it ended, corrected.
     pub believed_pose: Pose,
+    /// Whether its program ran to its end
+    /// ([`ProgramStatus::Done`](crate::programs::ProgramStatus::Done)) before the mission ended.
     pub finished: bool,
     /// When the robot was killed, seconds, if it was: it stopped where it was and did nothing from
     /// then on, and its maps and log are what it had then.
@@ -122,7 +136,9 @@ pub struct RobotResult {
 /// Where a robot really was and where it believed it was, at `time` seconds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PathSample {
+    /// The mission clock, seconds.
     pub time: f64,
+    /// Where the robot really was (ground truth).
     pub true_pose: TruePose,
     /// The agent's pose belief, corrected by every fix so far.
     pub believed: Pose,
@@ -138,17 +154,27 @@ impl RobotResult {
     }
 }
 
+/// Everything a mission came to: how and when it ended, the ground truth the maps are scored
+/// against, each robot's result, and the radio's record.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MissionResult {
+    /// What ended the mission.
     pub end: EndReason,
     /// The mission's simulated duration, seconds: the clock when the mission ended (the time
     /// limit, or the instant it completed, reached its coverage cut-off or lost its last robot).
     /// The closing exchange round (every live robot's final map to every other) takes no time.
     pub duration: f64,
+    /// The scenario's seed.
     pub seed: u64,
+    /// Name of the TDT the logs are corrected with: the scenario's `tdt`, or the engine of the
+    /// last [`MissionResult::recorrect`].
     pub tdt: String,
+    /// The world rasterised on the map grid at the mission's end: the ground truth every map is
+    /// scored against.
     pub truth: TruthGrid,
+    /// Every robot's result, by robot index.
     pub robots: Vec<RobotResult>,
+    /// How many messages the radio carried, lost and damaged over the mission.
     pub radio: RadioCounters,
     /// Every radio event of the mission, in order (the counters' itemised record).
     pub radio_events: Vec<RadioEvent>,

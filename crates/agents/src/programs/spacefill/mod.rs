@@ -116,6 +116,8 @@ impl Phase {
     }
 }
 
+/// Multi-agent space-fill (Table 6): deployment, space-fill and collision handling, and the
+/// tunnel queue, in the phases of the module docs.
 pub struct SpaceFill {
     p: SpaceFillParams,
     phase: Phase,
@@ -218,6 +220,9 @@ fn known_free_at(view: &MapView<'_>, x: f64, y: f64) -> bool {
 }
 
 impl SpaceFill {
+    /// Space-fill with parameters `p`, starting with deployment unless `p.deploy_moves` is 0. Its
+    /// random choices (a collision's back-off and wait) come from its own stream of the mission
+    /// seed `seed` for robot `robot`.
     pub fn new(p: SpaceFillParams, seed: u64, robot: u32) -> Self {
         let phase = if p.deploy_moves > 0 {
             Phase::Deploy
