@@ -22,6 +22,7 @@ use mdl_core::{
 use mdl_sim::radio::Destination;
 use mdl_sim::{Message, Reading};
 
+use crate::notes::{self, Note};
 use crate::tunnel::{is_tunnel_message, Tunnel};
 use mdl_core::math;
 
@@ -67,6 +68,16 @@ pub struct AgentCounters {
     pub tunnels_found: u64,
     /// Tunnels first learnt of from another robot's broadcast.
     pub tunnels_heard: u64,
+    /// Notes its program sent the team ([`crate::notes`]).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub notes_sent: u64,
+    /// Notes received intact from teammates.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub notes_received: u64,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 /// What an agent knows of its team (§3.2.4, Fig. 24): the newest local map received from each
@@ -81,6 +92,10 @@ struct Team {
     version: u32,
     /// The team's tunnel queue as this agent knows it, in the order it learnt of them.
     tunnels: Vec<Tunnel>,
+    /// Notes the program queued, to go out with the next broadcast.
+    outbox: Vec<Vec<u8>>,
+    /// Notes heard and not yet read by the program.
+    inbox: Vec<Note>,
 }
 
 /// One robot's mapping agent: its MDL log (each statement with its pose epoch), the raw and the
@@ -126,6 +141,8 @@ impl MappingAgent {
                 global,
                 version: 0,
                 tunnels: Vec::new(),
+                outbox: Vec::new(),
+                inbox: Vec::new(),
             },
             corrected: raw.clone(),
             raw,
@@ -180,7 +197,26 @@ impl MappingAgent {
         for t in self.team.tunnels.iter().filter(|t| t.finder == self.id) {
             out.push((Destination::Broadcast, t.encode()));
         }
+        for note in self.team.outbox.drain(..) {
+            out.push((Destination::Broadcast, note));
+        }
         out
+    }
+
+    /// Queues a note to the team, to go out with the next broadcast ([`crate::notes`]); false
+    /// when the text is longer than [`notes::MAX_NOTE_BYTES`] (nothing is queued).
+    pub fn post_note(&mut self, text: &str) -> bool {
+        let Some(bytes) = notes::encode(self.id, text) else {
+            return false;
+        };
+        self.team.outbox.push(bytes);
+        self.counters.notes_sent += 1;
+        true
+    }
+
+    /// The notes heard since the last call, in the order they were heard.
+    pub fn take_notes(&mut self) -> Vec<Note> {
+        std::mem::take(&mut self.team.inbox)
     }
 
     /// The team's tunnels this agent knows of.
@@ -206,6 +242,21 @@ impl MappingAgent {
     /// where a tile was damaged), and that is all fusion needs.
     pub fn hear(&mut self, messages: Vec<Message>) {
         for m in messages {
+            if notes::is_note_message(&m.payload) {
+                match notes::decode(&m.payload) {
+                    Some((from, text)) if from != self.id => {
+                        self.counters.notes_received += 1;
+                        self.team.inbox.push(Note {
+                            from,
+                            sent_at: m.sent_at,
+                            text,
+                        });
+                    }
+                    Some(_) => {}
+                    None => self.counters.messages_unreadable += 1,
+                }
+                continue;
+            }
             if is_tunnel_message(&m.payload) {
                 match Tunnel::decode(&m.payload) {
                     Some(t) if t.finder != self.id => {

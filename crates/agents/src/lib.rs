@@ -13,6 +13,7 @@
 
 pub mod agent;
 pub mod limits;
+pub mod notes;
 pub mod overrides;
 pub mod presets;
 pub mod programs;

@@ -30,6 +30,7 @@ use serde::{Deserialize, Serialize};
 use mdl_sim::clock::{duration_micros, micros, seconds};
 
 use crate::agent::Pose;
+use crate::notes::Note;
 use crate::programs::external::{Action, Controller, External, Outcome};
 use crate::programs::Program;
 use crate::robot::Robot;
@@ -74,11 +75,13 @@ pub struct Observation {
     pub statements: u64,
     /// Fixes applied to its log so far.
     pub fixes: u64,
-    /// Maps it has received from teammates and used so far (the team's exchange: messages are
-    /// the runner's, at the scenario's period, not a controller's).
+    /// Maps it has received from teammates and used so far (the team's exchange, at the
+    /// scenario's period).
     pub maps_received: u64,
     /// Maps it has broadcast so far, by the same exchange.
     pub maps_sent: u64,
+    /// The notes from teammates heard since the robot was last observed ([`crate::notes`]).
+    pub messages: Vec<Note>,
     /// With [`StepperConfig::maps`]: the corrected local map's and the global map's b1 and b2
     /// bands, row-major as the grid stores them.
     pub maps: Option<ObservedMaps>,
@@ -395,6 +398,7 @@ pub fn observation(
     last: &Outcome,
     maps: bool,
 ) -> Observation {
+    let messages = robot.agent_mut().take_notes();
     let agent = robot.agent();
     Observation {
         robot: agent.id(),
@@ -415,6 +419,7 @@ pub fn observation(
         fixes: agent.counters().fixes,
         maps_received: agent.counters().maps_received,
         maps_sent: agent.counters().maps_sent,
+        messages,
         maps: maps.then(|| ObservedMaps {
             local_occupancy: agent.corrected_map().occupancy().to_vec(),
             local_known: agent.corrected_map().known().to_vec(),

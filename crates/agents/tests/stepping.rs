@@ -310,3 +310,39 @@ fn an_interrupted_stepper_ends_stopped_at_the_next_instant() {
     };
     assert!(at < 86_400.0, "{at}");
 }
+
+#[test]
+fn a_note_sent_goes_out_with_the_next_exchange_and_reaches_the_teammate() {
+    let (mut stepper, _) = start(two_robots(6), vec![0, 1], 1.0);
+    let send = |text: &str| Some(Action::Send { text: text.into() });
+    let mut obs = paused(
+        stepper
+            .step(vec![send("frontier at (40, 60)"), None])
+            .unwrap(),
+    );
+    assert_eq!(obs[0].last, Outcome::Sent { queued: true });
+    // Too long: nothing is queued, and the program is told.
+    let long = "x".repeat(mdl_agents::notes::MAX_NOTE_BYTES + 1);
+    obs = paused(stepper.step(vec![send(&long), None]).unwrap());
+    assert_eq!(obs[0].last, Outcome::Sent { queued: false });
+    let mut heard = Vec::new();
+    for _ in 0..30 {
+        obs = paused(stepper.step(vec![None, None]).unwrap());
+        assert!(
+            obs[0].messages.is_empty(),
+            "a robot does not hear its own note"
+        );
+        heard.extend(obs[1].messages.clone());
+    }
+    // The exchange every 10 s carried it; it is delivered once.
+    assert_eq!(heard.len(), 1, "{heard:?}");
+    assert_eq!(
+        (heard[0].from, heard[0].text.as_str()),
+        (0, "frontier at (40, 60)")
+    );
+    assert!(
+        heard[0].sent_at >= 10.0 && heard[0].sent_at < 11.0,
+        "{}",
+        heard[0].sent_at
+    );
+}

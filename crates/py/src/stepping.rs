@@ -48,9 +48,14 @@ fn command(name: &str, amount: Option<f64>, shown: &str) -> PyResult<Action> {
         "fix" => Action::Fix,
         "deploy" => Action::Deploy,
         "finish" => Action::Finish,
+        "send" => {
+            return Err(input_error(format!(
+                "action {shown}: `send` takes a text, as (\"send\", \"…\")"
+            )))
+        }
         _ => {
             return Err(input_error(format!(
-                "action {shown}: no command `{name}`; the commands are {}",
+                "action {shown}: no command `{name}`; the commands are {}, and (\"send\", text)",
                 COMMANDS.join(", ")
             )))
         }
@@ -84,13 +89,54 @@ fn finite(value: &Bound<'_, PyAny>, shown: &str) -> PyResult<f64> {
     }
 }
 
+/// A note's text from Python: a str (or UTF-8 bytes).
+fn note_text(value: &Bound<'_, PyAny>, shown: &str) -> PyResult<Action> {
+    let text: String = match value.extract::<String>() {
+        Ok(t) => t,
+        Err(_) => {
+            let bytes: Vec<u8> = value.extract().map_err(|_| {
+                input_error(format!(
+                    "action {shown}: `send` takes a text, as (\"send\", \"…\")"
+                ))
+            })?;
+            String::from_utf8(bytes)
+                .map_err(|_| input_error(format!("action {shown}: a note's bytes must be UTF-8")))?
+        }
+    };
+    Ok(Action::Send { text })
+}
+
 /// One action from Python: `None` (none: the robot waits), a command name (`"sonar"`), a pair
-/// (`("move", 4.0)`), or the environment's dict `{"command": index or name, "amount": value}`.
+/// (`("move", 4.0)`, `("send", "text")`), or the environment's dict `{"command": index or name,
+/// "amount": value}` (`{"command": "send", "text": …}`).
 pub(crate) fn action_of(value: &Bound<'_, PyAny>) -> PyResult<Option<Action>> {
     if value.is_none() {
         return Ok(None);
     }
     let shown = repr(value);
+    // `send` carries a text, not an amount.
+    if let Ok(t) = value.cast::<PyTuple>() {
+        if t.len() == 2
+            && t.get_item(0)?
+                .extract::<String>()
+                .is_ok_and(|n| n == "send")
+        {
+            return note_text(&t.get_item(1)?, &shown).map(Some);
+        }
+    }
+    if let Ok(d) = value.cast::<PyDict>() {
+        let named_send = d
+            .get_item("command")?
+            .is_some_and(|c| c.extract::<String>().is_ok_and(|n| n == "send"));
+        if named_send {
+            let Some(text) = d.get_item("text")? else {
+                return Err(input_error(format!(
+                    "action {shown}: `send` needs a `text`"
+                )));
+            };
+            return note_text(&text, &shown).map(Some);
+        }
+    }
     if value.is_instance_of::<PyString>() {
         let name: String = value.extract()?;
         return command(&name.to_ascii_lowercase(), None, &shown).map(Some);

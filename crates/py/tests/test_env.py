@@ -173,7 +173,8 @@ def test_a_python_program_is_a_mapping_agent_like_the_others():
     # Nothing of ground truth: the observation is the robot's own belief and counts.
     assert set(seen[0]) == {
         "robot", "status", "time", "pose", "last", "sonar_mounts", "known_free_local",
-        "known_free_global", "statements", "fixes", "maps_received", "maps_sent", "maps",
+        "known_free_global", "statements", "fixes", "maps_received", "maps_sent", "messages",
+        "maps",
     }
     # Robot 0 ran the scenario's program as usual and the two exchanged maps, which the
     # program saw arrive.
@@ -223,3 +224,33 @@ def test_random_agents_map_some_of_experiment_two():
         env, totals = random_agents.run(seed, steps=1000)
         # Measured 0.25-0.49 of the free cells in each agent's own map after 1,000 s.
         assert min(totals.values()) / free > 0.15, (seed, totals)
+
+
+def test_a_note_one_python_program_sends_reaches_the_other():
+    heard = []
+
+    def talker(obs):
+        return ("send", "meet at the triangle") if obs["statements"] == 0 and obs["last"]["outcome"] == "start" else "finish"
+
+    def listener(obs):
+        heard.extend(obs["messages"])
+        return ("wait", 5.0) if obs["time"] < 60 else "finish"
+
+    res = mdlsim.preset("exp2-2robots-full").run(programs={0: talker, 1: listener})
+    assert [(m["from"], m["text"]) for m in heard] == [(0, "meet at the triangle")]
+    assert res.robots[0].metrics["counters"]["notes_sent"] == 1
+    assert res.robots[1].metrics["counters"]["notes_received"] == 1
+
+
+def test_the_environment_carries_notes_between_agents():
+    env = MappingEnv("exp2-2robots-full")
+    env.reset(seed=2)
+    _, _, _, _, infos = env.step({"robot_0": ("send", "hello"), "robot_1": None})
+    assert infos["robot_0"]["observation"]["last"] == {"outcome": "sent", "queued": True}
+    got = []
+    for _ in range(25):
+        _, _, _, _, infos = env.step({a: None for a in env.agents})
+        got += infos["robot_1"]["observation"]["messages"]
+    assert [m["text"] for m in got] == ["hello"]
+    with pytest.raises(mdlsim.InputError, match="send"):
+        env.step({"robot_0": "send"})

@@ -12,7 +12,7 @@ use super::{Program, ProgramStatus, StepFuture};
 use crate::robot::Robot;
 
 /// A command as a controller gives it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "command", rename_all = "snake_case")]
 pub enum Action {
     /// Wait the robot's idle time.
@@ -42,6 +42,12 @@ pub enum Action {
     Fix,
     /// Drop a waypoint here.
     Deploy,
+    /// Queue a note to the team, to go out with the next map broadcast ([`crate::notes`]); it
+    /// takes the robot's idle time.
+    Send {
+        /// What it says: UTF-8, at most [`crate::notes::MAX_NOTE_BYTES`] bytes.
+        text: String,
+    },
     /// Hold at this instant until the mission's pause hook has run, then decide again
     /// ([`Robot::hold`]). Only a stepping front end, which has a pause hook, needs it.
     Hold,
@@ -91,6 +97,11 @@ pub enum Outcome {
         /// Whether the answer corrected the log: only for [`Action::Fix`], and only when the fix
         /// was applied.
         fixed: bool,
+    },
+    /// A note was queued (false: it was too long and nothing was sent).
+    Sent {
+        /// Whether the note was queued.
+        queued: bool,
     },
     /// The id of the waypoint dropped; `None` when the robot carries none.
     Deployed {
@@ -186,6 +197,11 @@ impl<C: Controller> External<C> {
             Action::Deploy => Outcome::Deployed {
                 waypoint: robot.deploy_waypoint().await,
             },
+            Action::Send { text } => {
+                let queued = robot.agent_mut().post_note(&text);
+                robot.idle().await;
+                Outcome::Sent { queued }
+            }
         };
         ProgramStatus::Running
     }

@@ -199,10 +199,12 @@ class Scenario:
         command, a callable is called with the robot's observation (a dict: ``robot``, ``time``,
         ``pose`` ``{x, y, heading}``, ``last`` — what its last command perceived, ``known_free_local``,
         ``known_free_global``, ``statements``, ``fixes``, ``maps_received``, ``maps_sent``,
-        ``sonar_mounts``; see docs/python.md) and
+        ``messages`` — the teammates' notes heard since the last call —, ``sonar_mounts``; see
+        docs/python.md) and
         returns an action: ``"sonar"``, ``"contact"``, ``"query"``, ``"fix"`` (query, and take an
         answer as a fix), ``"deploy"``, ``"idle"``, ``"finish"``, ``("move", distance)``,
-        ``("rotate", radians)``, ``("wait", seconds)``, or ``None`` (idle). Every command becomes
+        ``("rotate", radians)``, ``("wait", seconds)``, ``("send", text)`` (a note to the team,
+        out with the next map exchange), or ``None`` (idle). Every command becomes
         a statement of the robot's log and the robot exchanges maps like the others; nothing of
         ground truth reaches the callable. An exception it raises ends the mission and is
         raised here.

@@ -21,7 +21,9 @@ drive run the scenario's own program meanwhile, and the map exchange goes on as 
 **Actions** are dicts ``{"command": i, "amount": [value]}`` with ``i`` indexing
 :data:`mdlsim.COMMANDS` — idle, wait (seconds), move (world units), rotate (radians), sonar,
 contact, query, fix (query and take an answer as a fix), deploy, finish — or any form
-:meth:`mdlsim.Scenario.run`'s programs may return (``"sonar"``, ``("move", 4.0)``, ``None``).
+:meth:`mdlsim.Scenario.run`'s programs may return (``"sonar"``, ``("move", 4.0)``, ``None``),
+including ``("send", "text")``: a note to the team, which goes out with the next map exchange
+and arrives in the teammates' ``infos[agent]["observation"]["messages"]``.
 
 **Observations** are what the robot itself knows (never ground truth): its believed ``pose``
 ``[x, y, heading]``, the ``ranges`` of its latest sonar scan (``inf``: no echo, or none yet),
@@ -63,6 +65,7 @@ OUTCOMES: Tuple[str, ...] = (
     "contact",
     "waypoint",
     "deployed",
+    "sent",
 )
 
 #: The largest ``amount`` the action space samples (world units, radians or seconds).
