@@ -32,5 +32,5 @@ fn experiment_one_rectangle_full_error_set_seed_0() {
 fn experiment_two_three_robots_full_error_set_seed_0() {
     let s = Scenario::paper_experiment_two(3, 2.0, 0.25, "linear", 0);
     let got = mission_hash(&s);
-    assert_eq!(got, 0x915b_00bb_8bf2_a1f1, "got {got:#018x}");
+    assert_eq!(got, 0x3d7b_b3a1_d185_40ef, "got {got:#018x}");
 }

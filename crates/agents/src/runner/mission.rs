@@ -440,6 +440,12 @@ impl<'a> Mission<'a> {
     /// Ends the event loop: a command still under way is cut off where its robot is, and the
     /// programs' tasks are dropped (they borrow the robots). Returns the world and the notes.
     pub(super) fn stop(self) -> (Sim, Vec<RobotRecord>, Vec<FaultReport>) {
+        let mut this = self;
+        // The path's last sample is where each robot was when the mission ended, also when that
+        // was in the middle of a command.
+        for i in 0..this.robots.len() {
+            this.sample(i);
+        }
         let Mission {
             sim,
             truth_access,
@@ -447,7 +453,7 @@ impl<'a> Mission<'a> {
             mut records,
             faults,
             ..
-        } = self;
+        } = this;
         for (i, record) in records.iter_mut().enumerate() {
             if sim.is_busy(id(i)) {
                 // A command still under way when the mission ended is cut off where the robot is.
@@ -455,6 +461,7 @@ impl<'a> Mission<'a> {
                 record.after_commands.push([p.x, p.y]);
             }
         }
+
         drop(tasks);
         (sim, records, faults)
     }
