@@ -6,6 +6,8 @@
 //! binding over `mdl-agents` and `mdl-core` and must never be a dependency of them; bad input from
 //! Python becomes `mdlsim.InputError` (a `ValueError`), never a panic.
 
+#![warn(missing_docs)]
+
 mod stepping;
 mod sweep;
 
