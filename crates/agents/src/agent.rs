@@ -197,10 +197,18 @@ impl MappingAgent {
         for t in self.team.tunnels.iter().filter(|t| t.finder == self.id) {
             out.push((Destination::Broadcast, t.encode()));
         }
-        for note in self.team.outbox.drain(..) {
-            out.push((Destination::Broadcast, note));
-        }
+        out.extend(self.queued_notes());
         out
+    }
+
+    /// The notes the program queued, as broadcasts, taken: a finished robot sends these even
+    /// though it sends no more maps.
+    pub fn queued_notes(&mut self) -> Vec<(Destination, Vec<u8>)> {
+        self.team
+            .outbox
+            .drain(..)
+            .map(|note| (Destination::Broadcast, note))
+            .collect()
     }
 
     /// Queues a note to the team, to go out with the next broadcast ([`crate::notes`]); false

@@ -54,6 +54,7 @@ pub fn action_summary(m: &Mds) -> String {
     }
 }
 
+/// The brush kind's name as the inspector's brush column shows it.
 pub fn brush_name(kind: BrushKind) -> &'static str {
     match kind {
         BrushKind::Laser => "laser",
@@ -77,6 +78,7 @@ pub fn position_summary(m: &Mds) -> String {
     format!("{loc} {rot}")
 }
 
+/// A pose correction as text: "none" for zero, else dx and dy in world units and dθ in degrees.
 pub fn correction_summary(c: PoseCorrection) -> String {
     if c == PoseCorrection::ZERO {
         "none".into()
@@ -115,12 +117,15 @@ pub fn footprint(
 /// One statement that painted a cell.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PaintedBy {
+    /// The statement's index in the robot's log.
     pub index: usize,
     /// The statement's time, seconds.
     pub time: f64,
     /// The b1 value it wrote (0 free, 255 occupied).
     pub value: u8,
+    /// The pose correction it was painted with ([`correction_of`]); `None` when painted raw.
     pub correction: Option<PoseCorrection>,
+    /// Its action and reaction, as [`action_summary`] gives them.
     pub summary: String,
 }
 

@@ -8,6 +8,8 @@
 //! never depend on the CLI (`mdlsim`) or the Python module, nor need threads or a file system to
 //! work (the browser has neither), and nothing in the workspace may depend on it.
 
+#![warn(missing_docs)]
+
 pub mod app;
 pub mod inspect;
 pub mod mission;

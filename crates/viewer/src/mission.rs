@@ -15,7 +15,9 @@ use mdl_sim::world::TerrainPatch;
 /// One robot as the viewer sees it.
 #[derive(Debug, Clone)]
 pub struct RobotTrack {
+    /// The robot's spec from the scenario: its configurations and sensor mounts.
     pub spec: RobotSpec,
+    /// The painter built from `spec`, which paints the robot's statements into its maps.
     pub painter: Painter,
     /// The whole log with the corrections of the mission's TDT and every registry point.
     pub log: MdlLog,
@@ -52,11 +54,15 @@ impl RobotTrack {
 pub struct Mission {
     /// Where it came from, for the title bar (a preset name, a file name).
     pub source: String,
+    /// The scenario the mission ran (for a recording, the one it carries).
     pub scenario: Scenario,
+    /// The scenario's map grid: the truth and every map shown are on it.
     pub grid: GridSpec,
+    /// The ground truth on `grid`: the environment panel and what coverage is scored against.
     pub truth: TruthGrid,
     /// The TDT the mission ran with.
     pub tdt: TdtKind,
+    /// Every robot, in the order of its index.
     pub robots: Vec<RobotTrack>,
     /// How long the mission ran, seconds of mission clock: the scrubber runs from 0 to this.
     pub duration: f64,
@@ -132,6 +138,7 @@ impl Mission {
         })
     }
 
+    /// The scenario world's terrain patches, drawn over the environment.
     pub fn terrain(&self) -> &[TerrainPatch] {
         &self.scenario.world.terrain
     }

@@ -11,8 +11,11 @@ const fn colour([r, g, b]: Rgb) -> Color32 {
     Color32::from_rgb(r, g, b)
 }
 
+/// A cell the map does not know.
 pub const UNKNOWN: Color32 = colour(palette::UNKNOWN);
+/// A known free cell (and free truth).
 pub const FREE: Color32 = colour(palette::FREE);
+/// A known occupied cell (and occupied truth).
 pub const OCCUPIED_COLOUR: Color32 = colour(palette::OCCUPIED_COLOUR);
 /// Coverage map: the map agrees with the truth.
 pub const AGREE: Color32 = colour(palette::AGREE);

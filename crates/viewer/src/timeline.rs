@@ -44,6 +44,8 @@ struct Canvas {
 }
 
 impl TimedMap {
+    /// A map at zero statements, painted in `mode` with `tdt`; `map`, blank, is the canvas shown
+    /// (its grid is the one every statement is painted on).
     pub fn new(map: LocalMap, tdt: TdtKind, mode: PaintMode) -> Self {
         TimedMap {
             tdt,
@@ -62,6 +64,9 @@ impl TimedMap {
         }
     }
 
+    /// The shown map: exactly the target once [`TimedMap::is_settled`]. Before that, new
+    /// statements are painted onto it directly; anything else is repainted in a back buffer that
+    /// replaces it when complete.
     pub fn map(&self) -> &LocalMap {
         &self.shown.map
     }
@@ -71,10 +76,13 @@ impl TimedMap {
         &self.log
     }
 
+    /// Bumped every time the shown map changes, so textures and coverage rows know when to
+    /// refresh.
     pub fn version(&self) -> u64 {
         self.version
     }
 
+    /// Whether the map is painted raw or corrected (the last mode asked for).
     pub fn mode(&self) -> PaintMode {
         self.mode
     }

@@ -392,14 +392,18 @@ impl<'a> Mission<'a> {
             let mut agent = robot.agent_mut();
             // A finished robot keeps its radio on and keeps the newest map of each robot (what the
             // closing round fuses), so nothing piles up in its inbox however long the others go
-            // on; it no longer fuses or sends. Table 6, lines 51–52: read what arrived, fuse,
+            // on; it no longer fuses or sends maps. Table 6, lines 51–52: read what arrived, fuse,
             // broadcast.
             agent.hear(self.sim.io(id(i)).receive());
-            if !record.finished {
+            let outgoing = if record.finished {
+                // What its program said before it finished still goes out.
+                agent.queued_notes()
+            } else {
                 agent.fuse();
-                for (to, bytes) in agent.share(now) {
-                    self.sim.io(id(i)).send(to, bytes);
-                }
+                agent.share(now)
+            };
+            for (to, bytes) in outgoing {
+                self.sim.io(id(i)).send(to, bytes);
             }
         }
     }

@@ -10,16 +10,25 @@ use crate::mission::Mission;
 
 /// What to load.
 pub enum LoadRequest {
+    /// A scenario already parsed (a preset, or a file the path field named), to run.
     Scenario {
+        /// Where it came from, for the status line and [`Mission::source`] (a preset name, a path).
         source: String,
+        /// The scenario to run.
         scenario: Box<Scenario>,
     },
+    /// A scenario file's TOML text (a `.toml` opened or dropped), to parse and run.
     ScenarioText {
+        /// The file's name, for the status line, errors and [`Mission::source`].
         source: String,
+        /// The file's contents.
         text: String,
     },
+    /// A recording's bytes (a `.mcap` opened or dropped), to read.
     Recording {
+        /// The file's name, for the status line, errors and [`Mission::source`].
         source: String,
+        /// The whole MCAP file.
         bytes: Vec<u8>,
     },
 }

@@ -22,9 +22,14 @@ pub(super) const SCORE_CELL_COST: u64 = 3;
 /// Coverage numbers of one robot's local map at the scrubbed time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CoverageRow {
+    /// The [`TimedMap::version`] of the map scored: the row is stale once the map's differs.
     pub version: u64,
+    /// The dissertation's coverage Cov (mdl-core's `metrics::paper_coverage`): 0 for a perfect
+    /// map, lower is better; NaN if mdl-core could not score the map.
     pub paper_coverage: f64,
+    /// Cells the map knows.
     pub known_cells: usize,
+    /// Known cells whose value agrees with the truth (black on the coverage map).
     pub agreeing_cells: usize,
     /// The statements' position error (mdl-core's `metrics::position_error`) of the log as it
     /// stands at the scrubbed time, in the shown mode: mean distance, world units, from where the

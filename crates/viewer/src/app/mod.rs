@@ -52,10 +52,16 @@ const COVERAGE_SHARE_OF_BUDGET: u64 = SCORE_CELL_COST;
 /// Which panels are shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Panels {
+    /// The truth with terrain, waypoints and every robot's true and believed path.
     pub environment: bool,
+    /// The chosen robot's local map at the scrubbed time, raw or corrected.
     pub local: bool,
+    /// The chosen robot's global map: at the mission's end its own, before it the fusion of the
+    /// local maps of the robots it had heard from. Off at first.
     pub global: bool,
+    /// The chosen robot's coverage map against the truth (Fig. 46).
     pub coverage: bool,
+    /// The statement inspector: the chosen robot's statements with their corrections.
     pub statements: bool,
     /// The plots over time, below the maps. Off at first: their series are only computed once
     /// they are shown.
@@ -94,6 +100,7 @@ pub struct ViewerApp {
     speed: f64,
     corrections: bool,
     tdt_name: String,
+    /// Which panels are shown (the Panels checkboxes).
     pub panels: Panels,
     local_robot: usize,
     global_robot: usize,
@@ -178,15 +185,21 @@ impl ViewerApp {
         self
     }
 
+    /// Sets the cell writes the painter may spend per frame over all robots (at least 1; the
+    /// default is [`DEFAULT_PAINT_BUDGET`]); the coverage rows' and plots' shares follow from it.
     pub fn with_paint_budget(mut self, budget: u64) -> Self {
         self.paint_budget = budget.max(1);
         self
     }
 
+    /// The mission shown, `None` until one has been installed; a load under way or failed leaves
+    /// the previous one shown.
     pub fn mission(&self) -> Option<&Mission> {
         self.loaded.as_ref().map(|l| &l.mission)
     }
 
+    /// Whether a requested load has not finished yet (running on a worker thread, or waiting for
+    /// the next frame).
     pub fn is_loading(&self) -> bool {
         self.pending.is_some() || self.deferred.is_some()
     }
@@ -196,6 +209,8 @@ impl ViewerApp {
         self.time
     }
 
+    /// Whether playback is moving the time on (the Play button, the space bar); it stops at the
+    /// mission's end.
     pub fn is_playing(&self) -> bool {
         self.playing
     }
@@ -266,6 +281,9 @@ impl ViewerApp {
         TdtKind::from_name(&self.tdt_name).unwrap_or(TdtKind::LINEAR)
     }
 
+    /// Starts loading `request`: on a worker thread when loads run in the background (native),
+    /// else at the start of the next frame. The mission is shown once loaded; an error goes to the
+    /// status line ([`ViewerApp::error`]).
     pub fn request(&mut self, request: LoadRequest) {
         self.status = Ok("Running the mission…".into());
         if self.background_loads {
