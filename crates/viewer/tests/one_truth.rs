@@ -14,11 +14,13 @@
 //! The CLI is another front end, which the viewer never depends on, so cargo does not build it for
 //! this package's tests: [`mdlsim`] asks cargo for it (a no-op when it is up to date).
 
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-use egui_kittest::kittest::{NodeT as _, Queryable};
+use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use mdl_agents::Pose;
 use mdl_core::metrics::MapMetrics;
@@ -27,6 +29,7 @@ use mdl_sim::TruePose;
 use mdl_viewer::app::CoverageRow;
 use mdl_viewer::{Mission, ViewerApp};
 use serde_json::Value;
+use support::shown;
 
 /// The scenarios, as `tests/data/<name>.toml`.
 const SCENARIOS: [&str; 4] = ["terrain", "moving", "three", "kill"];
@@ -149,17 +152,6 @@ fn open(path: &Path) -> Harness<'static, ViewerApp> {
     h.get_by_label("Plots over time").click();
     settle(&mut h);
     h
-}
-
-/// The side panel's line for robot `i`.
-fn shown(h: &Harness<'static, ViewerApp>, i: usize) -> String {
-    let prefix = format!("robot {i}: Cov ");
-    h.query_by_label_contains(&prefix)
-        .and_then(|n| {
-            let n = n.accesskit_node();
-            n.label().or_else(|| n.value())
-        })
-        .unwrap_or_else(|| panic!("no coverage line for robot {i} on screen"))
 }
 
 /// A number of the JSON (`null` is `None`).

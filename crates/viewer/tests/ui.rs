@@ -4,9 +4,11 @@
 //! independently of the viewer's code; press the keyboard shortcuts; show the plots and check
 //! their series against the mission's logs and against what the viewer shows at each instant.
 
+mod support;
+
 use egui::accesskit::Role;
 use egui::Key;
-use egui_kittest::kittest::{NodeT as _, Queryable};
+use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use mdl_agents::{MissionResult, Scenario};
 use mdl_core::metrics::{paper_coverage, position_error};
@@ -15,6 +17,7 @@ use mdl_core::tdt::TdtKind;
 use mdl_core::LocalMap;
 use mdl_viewer::app::{CoverageRow, RobotSeries};
 use mdl_viewer::ViewerApp;
+use support::shown;
 
 const PRESET: &str = "exp2-2robots-full";
 
@@ -89,18 +92,6 @@ fn settle_counting(h: &mut Harness<'static, ViewerApp>) -> usize {
         }
     }
     panic!("the viewer did not settle in 10,000 frames");
-}
-
-/// The side panel's line for robot `i` ("robot i: Cov …, known … cells, … agree, position error
-/// …").
-fn shown(h: &Harness<'static, ViewerApp>, i: usize) -> String {
-    let prefix = format!("robot {i}: Cov ");
-    h.query_by_label_contains(&prefix)
-        .and_then(|n| {
-            let n = n.accesskit_node();
-            n.label().or_else(|| n.value())
-        })
-        .unwrap_or_else(|| panic!("no coverage line for robot {i} on screen"))
 }
 
 /// Cov as the side panel prints it.
