@@ -15,20 +15,20 @@ use mdl_core::{ActionReaction, BrushKind, GridSpec, LocalMap, Mds, PoseCorrectio
 pub fn action_summary(m: &Mds) -> String {
     let deg = |r: f64| r.to_degrees();
     match &m.action_reaction {
-        None => "∅".into(),
+        None => "none".into(),
         Some(ActionReaction::Move {
             commanded,
             reported,
         }) => match reported {
-            Some(r) => format!("move {commanded:.2} → {r:.2}"),
-            None => format!("move {commanded:.2} → ∅"),
+            Some(r) => format!("move {commanded:.2} -> {r:.2}"),
+            None => format!("move {commanded:.2} -> none"),
         },
         Some(ActionReaction::Rotate {
             commanded,
             reported,
         }) => match reported {
-            Some(r) => format!("rotate {:.1}° → {:.1}°", deg(*commanded), deg(*r)),
-            None => format!("rotate {:.1}° → ∅", deg(*commanded)),
+            Some(r) => format!("rotate {:.1}° -> {:.1}°", deg(*commanded), deg(*r)),
+            None => format!("rotate {:.1}° -> none", deg(*commanded)),
         },
         Some(ActionReaction::SonarRing { ranges }) => {
             let echoes = ranges.iter().filter(|r| r.is_some()).count();
@@ -49,7 +49,7 @@ pub fn action_summary(m: &Mds) -> String {
             None => "waypoint query: none".into(),
         },
         Some(ActionReaction::System { action, status }) => {
-            format!("system {action}: {}", status.as_deref().unwrap_or("∅"))
+            format!("system {action}: {}", status.as_deref().unwrap_or("none"))
         }
     }
 }
@@ -70,11 +70,11 @@ pub fn position_summary(m: &Mds) -> String {
     let loc = m
         .position
         .location
-        .map_or("∅".to_string(), |l| format!("({:.2}, {:.2})", l.x, l.y));
+        .map_or("none".to_string(), |l| format!("({:.2}, {:.2})", l.x, l.y));
     let rot = m
         .position
         .rotation
-        .map_or("∅".to_string(), |r| format!("{:.1}°", r.to_degrees()));
+        .map_or("none".to_string(), |r| format!("{:.1}°", r.to_degrees()));
     format!("{loc} {rot}")
 }
 

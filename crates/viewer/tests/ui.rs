@@ -677,3 +677,53 @@ fn a_small_budget_spreads_the_plots_over_frames_and_ends_on_the_same_series() {
     assert!(frames > 10, "the plots took only {frames} frames");
     assert_eq!(budgeted, whole);
 }
+
+/// Every character outside ASCII in the string literals of the viewer's code (comments left out),
+/// with the file it is in.
+fn symbols_written() -> Vec<(char, String)> {
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = vec![src.clone()];
+    let mut out = Vec::new();
+    while let Some(p) = files.pop() {
+        if p.is_dir() {
+            files.extend(std::fs::read_dir(&p).unwrap().map(|e| e.unwrap().path()));
+            continue;
+        }
+        if p.extension().is_none_or(|x| x != "rs") {
+            continue;
+        }
+        for line in std::fs::read_to_string(&p).unwrap().lines() {
+            if line.trim_start().starts_with("//") {
+                continue;
+            }
+            // The odd pieces between quotes are the literals.
+            for literal in line.split('"').skip(1).step_by(2) {
+                for c in literal.chars().filter(|c| !c.is_ascii()) {
+                    out.push((c, p.display().to_string()));
+                }
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_default_fonts_draw_every_symbol_the_viewer_writes() {
+    let mut h = Harness::new_ui(|ui| {
+        ui.label("fonts");
+    });
+    h.run();
+    let font = egui::FontId::proportional(14.0);
+    let symbols = symbols_written();
+    assert!(
+        symbols.iter().any(|(c, _)| *c == '×'),
+        "the scan finds the speed's ×"
+    );
+    let missing: Vec<&(char, String)> = symbols
+        .iter()
+        .filter(|(c, _)| !h.ctx.fonts_mut(|f| f.has_glyph(&font, *c)))
+        .collect();
+    assert!(missing.is_empty(), "no glyph for {missing:?}");
+    // The check can fail: the arrow the inspector once wrote has no glyph.
+    assert!(!h.ctx.fonts_mut(|f| f.has_glyph(&font, '→')));
+}

@@ -78,7 +78,7 @@ impl ViewerApp {
                             .map_or("raw".to_string(), inspect::correction_summary);
                         let value = if e.value >= 128 { "occupied" } else { "free" };
                         let text = format!(
-                            "#{} t={} {} → {value}; CorFac {cf}",
+                            "#{} t={} {} -> {value}; CorFac {cf}",
                             e.index,
                             seconds_text(e.time),
                             e.summary
