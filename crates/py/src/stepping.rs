@@ -48,11 +48,6 @@ fn command(name: &str, amount: Option<f64>, shown: &str) -> PyResult<Action> {
         "fix" => Action::Fix,
         "deploy" => Action::Deploy,
         "finish" => Action::Finish,
-        "send" => {
-            return Err(input_error(format!(
-                "action {shown}: `send` takes a text, as (\"send\", \"…\")"
-            )))
-        }
         _ => {
             return Err(input_error(format!(
                 "action {shown}: no command `{name}`; the commands are {}, and (\"send\", text)",
@@ -114,34 +109,10 @@ pub(crate) fn action_of(value: &Bound<'_, PyAny>) -> PyResult<Option<Action>> {
         return Ok(None);
     }
     let shown = repr(value);
-    // `send` carries a text, not an amount.
-    if let Ok(t) = value.cast::<PyTuple>() {
-        if t.len() == 2
-            && t.get_item(0)?
-                .extract::<String>()
-                .is_ok_and(|n| n == "send")
-        {
-            return note_text(&t.get_item(1)?, &shown).map(Some);
-        }
-    }
-    if let Ok(d) = value.cast::<PyDict>() {
-        let named_send = d
-            .get_item("command")?
-            .is_some_and(|c| c.extract::<String>().is_ok_and(|n| n == "send"));
-        if named_send {
-            let Some(text) = d.get_item("text")? else {
-                return Err(input_error(format!(
-                    "action {shown}: `send` needs a `text`"
-                )));
-            };
-            return note_text(&text, &shown).map(Some);
-        }
-    }
-    if value.is_instance_of::<PyString>() {
-        let name: String = value.extract()?;
-        return command(&name.to_ascii_lowercase(), None, &shown).map(Some);
-    }
-    let (name, amount) = if let Ok(t) = value.cast::<PyTuple>() {
+    // The command and its argument: an amount, or for `send` a text.
+    let (name, argument) = if value.is_instance_of::<PyString>() {
+        (value.clone(), None)
+    } else if let Ok(t) = value.cast::<PyTuple>() {
         match t.len() {
             1 => (t.get_item(0)?, None),
             2 => (t.get_item(0)?, Some(t.get_item(1)?)),
@@ -157,7 +128,12 @@ pub(crate) fn action_of(value: &Bound<'_, PyAny>) -> PyResult<Option<Action>> {
                 "action {shown}: a dict action has a `command`"
             )));
         };
-        (name, d.get_item("amount")?)
+        let key = if name.extract::<String>().is_ok_and(|n| n == "send") {
+            "text"
+        } else {
+            "amount"
+        };
+        (name, d.get_item(key)?)
     } else {
         return Err(input_error(format!(
             "action {shown}: an action is None, a command name, (command, amount) or \
@@ -179,7 +155,15 @@ pub(crate) fn action_of(value: &Bound<'_, PyAny>) -> PyResult<Option<Action>> {
             .map_err(|_| input_error(format!("action {shown}: the command is a name or an index")))?
             .to_ascii_lowercase()
     };
-    let amount = amount.map(|a| finite(&a, &shown)).transpose()?;
+    if name == "send" {
+        let Some(text) = argument else {
+            return Err(input_error(format!(
+                "action {shown}: `send` takes a text, as (\"send\", \"…\")"
+            )));
+        };
+        return note_text(&text, &shown).map(Some);
+    }
+    let amount = argument.map(|a| finite(&a, &shown)).transpose()?;
     command(&name, amount, &shown).map(Some)
 }
 

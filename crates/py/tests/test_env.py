@@ -205,7 +205,8 @@ def test_a_python_programs_exception_ends_the_mission_and_is_raised():
 def test_the_wall_follower_maps_experiment_two():
     wall_follower = example("wall_follower")
     shares = [wall_follower.free_known(wall_follower.run(seed)) for seed in SEEDS]
-    # Measured 0.942-0.965 (the cut-off stops most runs at 0.95).
+    # Measured 0.942-1.0 (most runs go on to the time limit: their maps are too noisy for the
+    # coverage cut-off).
     assert min(shares) > 0.90, shares
 
 
@@ -213,7 +214,7 @@ def test_the_frontier_explorer_maps_experiment_two():
     frontier_explorer = example("frontier_explorer")
     free_known = example("wall_follower").free_known
     shares = [free_known(frontier_explorer.run(seed)[1]) for seed in SEEDS]
-    # Measured 0.82-0.95, mean 0.90.
+    # Measured 0.82-0.97, mean 0.90.
     assert min(shares) > 0.75 and np.mean(shares) > 0.85, shares
 
 

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use mdl_agents::sweep::columns::columns;
+use mdl_agents::sweep::columns::{columns, Column};
 use mdl_agents::sweep::{value_text, GridFile, GridRow, RunRow, Score};
 
 /// The score columns of a `runs.json` row (serde_json sorts an object's keys).
@@ -21,17 +21,13 @@ fn score_json(score: &Score) -> Result<serde_json::Map<String, serde_json::Value
 pub fn write_outputs(dir: &Path, rows: &[RunRow], tables: &str) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut csv = String::new();
-    for (k, r) in rows.iter().enumerate() {
-        let cols = columns(r)?;
-        if k == 0 {
-            let names: Vec<String> = cols.iter().map(|(n, _)| csv_field(n.clone())).collect();
-            let _ = writeln!(csv, "{}", names.join(","));
-        }
-        let values: Vec<String> = cols.iter().map(|(_, v)| csv_field(v.csv_text())).collect();
+    let _ = writeln!(csv, "{}", names(columns(&header_row())?).join(","));
+    for r in rows {
+        let values: Vec<String> = columns(r)?
+            .into_iter()
+            .map(|(_, v)| csv_field(v.csv_text()))
+            .collect();
         let _ = writeln!(csv, "{}", values.join(","));
-    }
-    if rows.is_empty() {
-        csv.push_str(&empty_header()?);
     }
     let write = |name: &str, text: &str| {
         let path = dir.join(name);
@@ -43,9 +39,14 @@ pub fn write_outputs(dir: &Path, rows: &[RunRow], tables: &str) -> Result<()> {
     Ok(())
 }
 
-/// The header of a `runs.csv` with no rows: a row's columns, whatever its values.
-fn empty_header() -> Result<String> {
-    let example = RunRow {
+/// The names of a row's columns, CSV-quoted where they need it.
+fn names(columns: Vec<Column>) -> Vec<String> {
+    columns.into_iter().map(|(n, _)| csv_field(n)).collect()
+}
+
+/// A row whose values do not matter: its columns name the CSV's, with or without rows.
+fn header_row() -> RunRow {
+    RunRow {
         experiment: 0,
         shape: String::new(),
         robots: 0,
@@ -54,9 +55,7 @@ fn empty_header() -> Result<String> {
         seed: 0,
         tdt: String::new(),
         score: score_example(),
-    };
-    let names: Vec<String> = columns(&example)?.into_iter().map(|(n, _)| n).collect();
-    Ok(format!("{}\n", names.join(",")))
+    }
 }
 
 fn score_example() -> Score {
@@ -94,11 +93,7 @@ pub fn write_grid_outputs(
         csv.push(',');
     }
     csv.push_str("seed,tdt,");
-    let score_names: Vec<String> = columns(&score_example())?
-        .into_iter()
-        .map(|(n, _)| n)
-        .collect();
-    csv.push_str(&score_names.join(","));
+    csv.push_str(&names(columns(&score_example())?).join(","));
     csv.push('\n');
     let mut json = Vec::new();
     for r in rows {

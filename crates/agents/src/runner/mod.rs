@@ -127,10 +127,10 @@ pub fn run_with(
     }
     let (sim, truth_access) = Sim::new(scenario.sim_config())?;
     let robots = build_robots(scenario, grid, &tdt);
-    own.resize_with(robots.len().max(own.len()), || None);
+    // Past the robots there are only `None`s (checked above).
+    own.resize_with(robots.len(), || None);
     let mut programs: Vec<Box<dyn Program>> = own
         .into_iter()
-        .take(robots.len())
         .enumerate()
         .map(|(i, p)| p.unwrap_or_else(|| scenario.program.build(scenario.seed, i as u32)))
         .collect();
