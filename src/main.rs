@@ -306,7 +306,7 @@ fn sweep_command(
     outln!("{tables}")?;
     outln!(
         "{} missions in {:.1} s on {threads} threads ({cores} cores); every run in {}",
-        rows.len() / 3,
+        mdl_agents::sweep_job_count(seeds),
         started.elapsed().as_secs_f64(),
         out.join("runs.csv").display()
     )?;

@@ -38,10 +38,10 @@ fn sweep_outputs_do_not_depend_on_the_thread_count() {
         );
         let csv = std::fs::read(dir.join("runs.csv")).unwrap();
         let json = std::fs::read(dir.join("runs.json")).unwrap();
-        // 60 cells × 2 seeds × 3 TDTs, plus the header.
+        // 60 cells × 2 seeds × (5 engines + the true-poses reference), plus the header.
         assert_eq!(
             String::from_utf8_lossy(&csv).lines().count(),
-            1 + 60 * 2 * 3
+            1 + 60 * 2 * 6
         );
         outputs.push((csv, json));
     }
@@ -127,7 +127,7 @@ fn sweep_writes_the_svg_plots() {
                 .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "svg"))
         })
         .count();
-    assert_eq!(svgs, 17);
+    assert_eq!(svgs, 19);
     // (file, our series, of which the dissertation has values for): each series is drawn once
     // and once in the legend, ours solid and the dissertation's dashed.
     for (file, series, paper) in [
@@ -149,6 +149,9 @@ fn sweep_writes_the_svg_plots() {
         ("fig53-exp2-tdts-3robots.svg", 3, 0),
         ("fig53-exp2-tdts-position.svg", 3, 0),
         ("fig53-exp2-tdts-position-3robots.svg", 3, 0),
+        // The five engines.
+        ("engines-exp1-potato.svg", 5, 0),
+        ("engines-exp2.svg", 5, 0),
     ] {
         let svg = std::fs::read_to_string(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(svg.trim_start().starts_with("<svg"), "{file}");
@@ -162,6 +165,10 @@ fn sweep_writes_the_svg_plots() {
     }
     let svg = std::fs::read_to_string(dir.join("fig53-exp2-tdts-position.svg")).unwrap();
     for tdt in ["linear", "stepped", "scaled-stepped"] {
+        assert!(svg.contains(&format!("\n{tdt}: ours\n")), "{tdt}");
+    }
+    let svg = std::fs::read_to_string(dir.join("engines-exp2.svg")).unwrap();
+    for tdt in ["scaled-stepped", "heading", "smoothing"] {
         assert!(svg.contains(&format!("\n{tdt}: ours\n")), "{tdt}");
     }
     std::fs::remove_dir_all(&dir).ok();

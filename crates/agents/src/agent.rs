@@ -16,7 +16,7 @@ use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::robot_id::RobotId;
 use mdl_core::tdt::TdtKind;
 use mdl_core::{
-    ActionReaction, EnvRegister, GlobalMap, GridSpec, LocalMap, Mds, Position, RobotSpec,
+    ActionReaction, EnvRegister, GlobalMap, GridSpec, LocalMap, Location, Mds, Position, RobotSpec,
     SpecError, Time, WaypointAnswer,
 };
 use mdl_sim::radio::Destination;
@@ -364,7 +364,9 @@ impl MappingAgent {
 
     /// The pose the robot navigates by: dead reckoning plus the correction in force.
     pub fn pose(&self) -> Pose {
-        let c = self.log.carry();
+        let c = self
+            .log
+            .carry_at(Location::xy(self.dead_reckoned.x, self.dead_reckoned.y));
         Pose {
             x: self.dead_reckoned.x + c.dx,
             y: self.dead_reckoned.y + c.dy,

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use mdl_core::bounds::{Bound, MAX_SENSORS, MIN_COMMAND_SECONDS};
-use mdl_core::tdt::{TdtError, TdtKind};
+use mdl_core::tdt::{Tdt, TdtError, TdtKind};
 use mdl_core::{GridSpec, RobotSpec};
 use mdl_sim::noise::ErrorModel;
 use mdl_sim::radio::RadioConfig;
@@ -295,7 +295,8 @@ pub struct Scenario {
     /// ([`mdl_sim::SimConfig::substep`]).
     #[serde(default = "default_substep")]
     pub substep: f64,
-    /// Name of the TDT engine: linear, linear-positions, stepped, scaled-stepped, log, traction.
+    /// Name of the TDT engine: linear, linear-positions, stepped, scaled-stepped, log, traction,
+    /// heading, smoothing.
     #[serde(default = "default_tdt")]
     pub tdt: String,
     /// The world: its bounds, wall, obstacles, terrain and moving obstacles.
@@ -461,15 +462,37 @@ impl Scenario {
     }
 
     /// The TDT engine `tdt` names; an unknown name is refused with the valid names and the
-    /// nearest one.
+    /// nearest one. The engines that fit poses carry the default odometry model here; a robot
+    /// runs the one [`Scenario::engine_for`] gives.
     pub fn tdt_kind(&self) -> Result<TdtKind, ScenarioError> {
-        TdtKind::from_name(&self.tdt).map_err(|_: TdtError| ScenarioError::Invalid {
-            field: "tdt".into(),
-            value: format!("`{}`", self.tdt),
+        self.engine_named("tdt", &self.tdt)
+    }
+
+    /// The TDT engine `name` as robot `robot` runs it: `heading` and `smoothing` weigh evidence
+    /// by what the robot knows of its errors, its own error model (else the mission's) and the
+    /// waypoints' ranging error; the other engines are the same for every robot. Every front end
+    /// that re-corrects a robot's log (CLI, Python, viewer) asks here.
+    pub fn engine_for(&self, name: &str, robot: usize) -> Result<TdtKind, ScenarioError> {
+        let kind = self.engine_named("tdt", name)?;
+        if kind.pose_engine().is_none() {
+            return Ok(kind);
+        }
+        let errors = self
+            .robots
+            .get(robot)
+            .and_then(|r| r.errors.as_ref())
+            .unwrap_or(&self.errors);
+        Ok(kind.with_odometry(errors.odometry_model(self.waypoints.ranging_error)))
+    }
+
+    fn engine_named(&self, field: &str, name: &str) -> Result<TdtKind, ScenarioError> {
+        TdtKind::from_name(name).map_err(|_: TdtError| ScenarioError::Invalid {
+            field: field.into(),
+            value: format!("`{name}`"),
             why: format!(
                 "not a TDT; valid names are {}{}",
                 TdtKind::NAMES.join(", "),
-                nearest(&self.tdt, TdtKind::NAMES)
+                nearest(name, TdtKind::NAMES)
                     .map_or(String::new(), |n| format!(" — did you mean `{n}`?"))
             ),
         })

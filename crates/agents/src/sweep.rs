@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::overrides::{apply, Override, OverrideError};
-use crate::runner::{run_until, EndReason, MissionResult};
+use crate::runner::{run_until, EndReason, MissionResult, TRUE_POSES};
 use crate::scenario::{Scenario, ScenarioError};
 
 /// Why a sweep or a grid file was refused or failed.
@@ -339,10 +339,14 @@ fn cells() -> Vec<Cell> {
     v
 }
 
-const ENGINES: [(&str, TdtKind); 3] = [
-    ("linear", TdtKind::LINEAR),
-    ("stepped", TdtKind::Stepped),
-    ("scaled-stepped", TdtKind::ScaledStepped),
+/// The engines every mission of the dissertation's sweep is corrected with: its three TDTs, then
+/// this project's heading-aware and smoothing engines (`mdl_core::pose_fit`).
+pub const ENGINES: [&str; 5] = [
+    "linear",
+    "stepped",
+    "scaled-stepped",
+    "heading",
+    "smoothing",
 ];
 
 /// Raw and corrected paper coverage, each the mean over the robots' local maps: the `cov_raw` and
@@ -356,12 +360,20 @@ fn mean_coverage(result: &MissionResult) -> (f64, f64) {
     )
 }
 
-fn rows_of(cell: &Cell, seed: u64, mut result: MissionResult) -> Result<Vec<RunRow>, SweepError> {
+fn rows_of(
+    cell: &Cell,
+    scenario: &Scenario,
+    mut result: MissionResult,
+) -> Result<Vec<RunRow>, SweepError> {
+    let seed = scenario.seed;
     let mut rows = Vec::new();
-    for (name, engine) in ENGINES {
-        // The mission ran with the linear TDT; only the other engines need a re-correction.
-        if result.tdt != name {
-            result.recorrect(&engine)?;
+    // After the engines, the reference none can beat: every statement at its true pose.
+    for name in ENGINES.into_iter().chain([TRUE_POSES]) {
+        if name == TRUE_POSES {
+            result.correct_to_truth()?;
+        } else if result.tdt != name {
+            // The mission ran with the linear TDT; only the other engines need a re-correction.
+            result.recorrect_as(scenario, name)?;
         }
         rows.push(RunRow {
             experiment: cell.experiment,
@@ -445,7 +457,7 @@ pub fn run_sweep_jobs(
     let per_job = run_jobs(&numbered, runner, |&(index, (cell, seed))| {
         let s = apply(&cell.scenario(seed), overrides)?;
         let result = runner.mission(Job::of(index, seeds), &s)?;
-        rows_of(&cell, seed, result)
+        rows_of(&cell, &s, result)
     })?;
     Ok(per_job.into_iter().flatten().collect())
 }
@@ -688,12 +700,12 @@ pub fn run_grid_jobs(
     let points = grid.points();
     check_range(&jobs, points.len() * seeds as usize)?;
     let scenarios = grid.scenarios(base, set)?;
-    let tdts: Vec<Option<(String, TdtKind)>> = if grid.tdts.is_empty() {
+    let tdts: Vec<Option<String>> = if grid.tdts.is_empty() {
         vec![None]
     } else {
         grid.tdts
             .iter()
-            .map(|t| Ok(Some((t.clone(), TdtKind::from_name(t)?))))
+            .map(|t| TdtKind::from_name(t).map(|_| Some(t.clone())))
             .collect::<Result<_, TdtError>>()?
     };
     let jobs: Vec<Job> = jobs.map(|j| Job::of(j, seeds)).collect();
@@ -711,8 +723,8 @@ pub fn run_grid_jobs(
         let mut rows = Vec::new();
         for t in &tdts {
             let name = match t {
-                Some((name, kind)) => {
-                    result.recorrect(kind)?;
+                Some(name) => {
+                    result.recorrect_as(&s, name)?;
                     name.clone()
                 }
                 None => s.tdt.clone(),

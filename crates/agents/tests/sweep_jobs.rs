@@ -20,7 +20,8 @@ fn paper_sweep_ranges_concatenate_to_the_whole_sweep() {
     let whole = run_sweep(1, 2, &no_progress, &[]).unwrap();
     // Experiment one: 4 shapes × 2 error sets × 5 movement errors; two: 2 teams × 2 × 5.
     assert_eq!(sweep_job_count(1), 60);
-    assert_eq!(whole.len(), 60 * 3);
+    // Each mission is scored under five engines and the true-poses reference.
+    assert_eq!(whole.len(), 60 * 6);
     // 38..43 crosses from experiment one's cells (40) into experiment two's.
     let mut parts = Vec::new();
     for range in [0..38, 38..43, 43..60] {

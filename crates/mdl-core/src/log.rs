@@ -12,7 +12,9 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::statement::{Mds, PoseCorrection, Time};
+use crate::math::{self, angle_diff};
+use crate::pose_fit::{self, PoseEngine};
+use crate::statement::{Location, Mds, PoseCorrection, Time};
 use crate::tdt::{check_fractions, Tdt, TdtError};
 
 /// Why a statement could not be appended, or a fix applied or reapplied.
@@ -128,14 +130,21 @@ pub struct MdlLog {
     block_start: usize,
 }
 
-/// Smallest signed difference `a − b` of two angles, in (−π, π].
-fn angle_diff(a: f64, b: f64) -> f64 {
-    let tau = std::f64::consts::TAU;
-    let d = (a - b).rem_euclid(tau);
-    if d > std::f64::consts::PI {
-        d - tau
-    } else {
-        d
+/// The correction of a statement recorded at `here` after a fix at `fix` whose correction is
+/// `total` and before the next fix: the fix's rigid motion, so a heading correction turns the path
+/// since the fix about the fix's pose. Without a heading correction it is `total` itself.
+fn carried(total: PoseCorrection, fix: Option<Location>, here: Option<Location>) -> PoseCorrection {
+    match (fix, here) {
+        (Some(f), Some(h)) if total.dtheta != 0.0 => {
+            let (s, c) = math::sin_cos(total.dtheta);
+            let (vx, vy) = (h.x - f.x, h.y - f.y);
+            PoseCorrection {
+                dx: total.dx + (c * vx - s * vy - vx),
+                dy: total.dy + (s * vx + c * vy - vy),
+                dtheta: total.dtheta,
+            }
+        }
+        _ => total,
     }
 }
 
@@ -245,6 +254,19 @@ impl MdlLog {
             .map_or(PoseCorrection::ZERO, |f| f.total)
     }
 
+    /// The correction a statement recorded at `here` after the last applied fix would get: the
+    /// carry, turned about the fix's pose when it corrects heading. What the robot's current
+    /// pose is corrected by.
+    pub fn carry_at(&self, here: Location) -> PoseCorrection {
+        self.applied.last().map_or(PoseCorrection::ZERO, |fix| {
+            carried(
+                fix.total,
+                self.statements[fix.point.at].position.location,
+                Some(here),
+            )
+        })
+    }
+
     /// The pose correction painting applies to statement `index`: its own CorFac, else the carry of
     /// the last applied fix before it, else none.
     pub fn effective_pose_correction(&self, index: usize) -> PoseCorrection {
@@ -252,8 +274,14 @@ impl MdlLog {
             return p;
         }
         let k = self.applied.partition_point(|f| f.point.at < index);
-        k.checked_sub(1)
-            .map_or(PoseCorrection::ZERO, |k| self.applied[k].total)
+        k.checked_sub(1).map_or(PoseCorrection::ZERO, |k| {
+            let fix = &self.applied[k];
+            carried(
+                fix.total,
+                self.statements[fix.point.at].position.location,
+                self.statements.get(index).and_then(|m| m.position.location),
+            )
+        })
     }
 
     /// Statements `range` paired with the pose correction painting applies to each, in order,
@@ -265,17 +293,24 @@ impl MdlLog {
         let start = range.start.min(self.statements.len());
         let end = range.end.min(self.statements.len()).max(start);
         let mut next_fix = self.applied.partition_point(|f| f.point.at < start);
+        let fix_of = |k: usize| {
+            let f = &self.applied[k];
+            (f.total, self.statements[f.point.at].position.location)
+        };
         let mut carry = next_fix
             .checked_sub(1)
-            .map_or(PoseCorrection::ZERO, |k| self.applied[k].total);
+            .map_or((PoseCorrection::ZERO, None), fix_of);
         self.statements[start..end]
             .iter()
             .enumerate()
             .map(move |(k, m)| {
                 let i = start + k;
-                let c = m.corfac.pose.unwrap_or(carry);
+                let c = m
+                    .corfac
+                    .pose
+                    .unwrap_or_else(|| carried(carry.0, carry.1, m.position.location));
                 while next_fix < self.applied.len() && self.applied[next_fix].point.at <= i {
-                    carry = self.applied[next_fix].total;
+                    carry = fix_of(next_fix);
                     next_fix += 1;
                 }
                 (m, c)
@@ -329,6 +364,9 @@ impl MdlLog {
             .location
             .ok_or(LogError::FixWithoutLocation { at })?;
         let carry = self.carry();
+        if let Some(pose_engine) = engine.pose_engine() {
+            return self.fit_poses(point, pose_engine, engine.name(), carry);
+        }
         let dtheta = match (point.fixed.rotation, m.position.rotation) {
             (Some(t), Some(r)) => angle_diff(t, r + carry.dtheta),
             _ => 0.0,
@@ -366,6 +404,69 @@ impl MdlLog {
             delta,
             total,
             block_start: start,
+        };
+        self.applied.push(applied);
+        self.block_start = at;
+        Ok(applied)
+    }
+
+    /// [`MdlLog::correct_block`] for an engine that fits poses ([`crate::pose_fit`]).
+    fn fit_poses(
+        &mut self,
+        point: RegistryPoint,
+        pose_engine: PoseEngine<'_>,
+        name: &'static str,
+        carry: PoseCorrection,
+    ) -> Result<AppliedFix, LogError> {
+        let at = point.at;
+        let tdt_err = |error| LogError::Tdt {
+            engine: name,
+            error,
+        };
+        let (first, corrections) = match pose_engine {
+            PoseEngine::Heading(model) => {
+                let start = self.block_start;
+                let block = &self.statements[start..=at];
+                let c =
+                    pose_fit::heading_block(model, block, carry, point.fixed).map_err(tdt_err)?;
+                (start, c)
+            }
+            PoseEngine::Smoothing(model) => {
+                let current: Vec<PoseCorrection> =
+                    self.corrected(0..at + 1).map(|(_, c)| c).collect();
+                // The fixes applied so far and this one: when `reapply` replays the registry,
+                // the later points are not known yet, as they were not when first applied.
+                let mut registry =
+                    self.registry[..self.applied.len().min(self.registry.len())].to_vec();
+                registry.push(point);
+                let c = pose_fit::smooth(model, &self.statements[..=at], &registry, &current)
+                    .map_err(tdt_err)?;
+                (0, c)
+            }
+        };
+        if let Some(field) = corrections
+            .iter()
+            .find(|c| !(c.dx.is_finite() && c.dy.is_finite() && c.dtheta.is_finite()))
+            .map(|_| "corfac.pose")
+        {
+            return Err(tdt_err(TdtError::BadCurve(format!(
+                "`{name}` produced a non-finite {field}"
+            ))));
+        }
+        for (m, c) in self.statements[first..=at].iter_mut().zip(&corrections) {
+            m.corfac.pose = Some(*c);
+        }
+        let total = corrections.last().copied().unwrap_or(carry);
+        let delta = PoseCorrection {
+            dx: total.dx - carry.dx,
+            dy: total.dy - carry.dy,
+            dtheta: total.dtheta - carry.dtheta,
+        };
+        let applied = AppliedFix {
+            point,
+            delta,
+            total,
+            block_start: first,
         };
         self.applied.push(applied);
         self.block_start = at;

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::math;
+use crate::pose_fit::{OdometryModel, PoseEngine};
 use crate::statement::{LabelId, Location, Mds};
 
 /// Why an engine could not produce, or produced bad, fractions.
@@ -36,7 +37,7 @@ pub enum TdtError {
     BadCurve(String),
     /// [`TdtKind::from_name`] does not know the name given.
     #[error(
-        "unknown TDT `{0}`; valid names are: linear, linear-positions, stepped, scaled-stepped, log, traction"
+        "unknown TDT `{0}`; valid names are: linear, linear-positions, stepped, scaled-stepped, log, traction, heading, smoothing"
     )]
     UnknownName(String),
 }
@@ -49,6 +50,11 @@ pub trait Tdt {
     fn name(&self) -> &'static str;
     /// Fills `out` (cleared first) with the fraction of Δ for each statement of `block`.
     fn fractions(&self, block: &[Mds], out: &mut Vec<f64>) -> Result<(), TdtError>;
+    /// `Some` for an engine that fits corrected poses itself ([`crate::pose_fit`]) instead of
+    /// spreading Δ by fractions; the log then asks it for poses and never for fractions.
+    fn pose_engine(&self) -> Option<PoseEngine<'_>> {
+        None
+    }
 }
 
 /// Verifies the engine contract; the log calls this so a user-written engine cannot corrupt a log.
@@ -140,6 +146,12 @@ pub enum TdtKind {
     ScaledStepped,
     /// Fractions from a [`Weighting`] of the block's statements.
     Weighted(Weighting),
+    /// The heading-aware engine ([`crate::pose_fit`]): a heading error ramped over the block's
+    /// rotations rotates every later move, and the location error left is spread by distance.
+    Heading(OdometryModel),
+    /// The smoothing engine ([`crate::pose_fit`]): every pose of the log fitted in least squares to
+    /// the odometry and every waypoint answer received, re-solved at each fix.
+    Smoothing(OdometryModel),
 }
 
 impl TdtKind {
@@ -149,13 +161,15 @@ impl TdtKind {
     };
 
     /// The short names accepted by [`TdtKind::from_name`].
-    pub const NAMES: [&'static str; 6] = [
+    pub const NAMES: [&'static str; 8] = [
         "linear",
         "linear-positions",
         "stepped",
         "scaled-stepped",
         "log",
         "traction",
+        "heading",
+        "smoothing",
     ];
 
     /// The environment register a traction sensor records on each move (its reading, the
@@ -183,8 +197,20 @@ impl TdtKind {
             "scaled-stepped" => TdtKind::ScaledStepped,
             "log" => TdtKind::Weighted(Weighting::LogCurve { sharpness: 9.0 }),
             "traction" => TdtKind::traction(),
+            "heading" => TdtKind::Heading(OdometryModel::default()),
+            "smoothing" => TdtKind::Smoothing(OdometryModel::default()),
             other => return Err(TdtError::UnknownName(other.to_string())),
         })
+    }
+
+    /// The engine with `model` as what the robot knows of its odometry, for the engines that use
+    /// one (`heading`, `smoothing`); any other engine is returned as it is.
+    pub fn with_odometry(self, model: OdometryModel) -> TdtKind {
+        match self {
+            TdtKind::Heading(_) => TdtKind::Heading(model),
+            TdtKind::Smoothing(_) => TdtKind::Smoothing(model),
+            other => other,
+        }
     }
 
     /// Checks the engine's parameters, naming the first bad one.
@@ -218,6 +244,7 @@ impl TdtKind {
                 }
             }
             TdtKind::Weighted(Weighting::Curve { points }) => validate_curve(points),
+            TdtKind::Heading(m) | TdtKind::Smoothing(m) => m.validate(),
             _ => Ok(()),
         }
     }
@@ -343,6 +370,16 @@ impl Tdt for TdtKind {
                 "traction"
             }
             TdtKind::Weighted(_) => "weighted",
+            TdtKind::Heading(_) => "heading",
+            TdtKind::Smoothing(_) => "smoothing",
+        }
+    }
+
+    fn pose_engine(&self) -> Option<PoseEngine<'_>> {
+        match self {
+            TdtKind::Heading(m) => Some(PoseEngine::Heading(m)),
+            TdtKind::Smoothing(m) => Some(PoseEngine::Smoothing(m)),
+            _ => None,
         }
     }
 
@@ -368,6 +405,12 @@ impl Tdt for TdtKind {
             TdtKind::Linear {
                 unit: RampUnit::Positions,
             } => position_changes(block),
+            TdtKind::Heading(_) | TdtKind::Smoothing(_) => {
+                return Err(TdtError::BadCurve(format!(
+                    "`{}` fits poses, not fractions of one error",
+                    self.name()
+                )))
+            }
             TdtKind::Stepped => weights_of(block, |m| Ok(if m.is_move() { 1.0 } else { 0.0 }))?,
             TdtKind::ScaledStepped => weights_of(block, |m| Ok(m.moved_distance().unwrap_or(0.0)))?,
             TdtKind::Weighted(Weighting::TerrainLabel { weights, default }) => {

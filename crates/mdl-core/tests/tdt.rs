@@ -288,6 +288,8 @@ fn all_engines() -> Vec<TdtKind> {
     let mut v: Vec<TdtKind> = TdtKind::NAMES
         .iter()
         .map(|n| TdtKind::from_name(n).unwrap())
+        // The engines that fit poses have no fractions (tests/pose_fit.rs).
+        .filter(|e| e.pose_engine().is_none())
         .collect();
     v.push(TdtKind::Weighted(Weighting::TerrainLabel {
         weights: vec![(LabelId(1), 2.5)],

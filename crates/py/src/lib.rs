@@ -348,7 +348,12 @@ impl PyScenario {
         let scenario = &self.inner;
         let result = interruptibly(py, |stop| mdl_agents::run_until(scenario, stop))?
             .map_err(|e| input_error(format!("scenario {}: {}", self.inner.name, chain(&e))))?;
-        PyMission::new(py, &self.inner.name, result)
+        PyMission::new(
+            py,
+            &self.inner.name,
+            result,
+            Some(Arc::new(self.inner.clone())),
+        )
     }
 
     fn __eq__(&self, other: &Self) -> bool {
@@ -401,13 +406,21 @@ struct PyRobot {
     /// shared with the `PyMission` and its other robots.
     mission: Arc<MissionResult>,
     index: usize,
+    /// The scenario the mission ran, when known: the engines that fit poses re-correct with the
+    /// robot's own error model from it ([`Scenario::engine_for`]), else with the defaults.
+    scenario: Option<Arc<Scenario>>,
     /// Metrics, counters and poses as JSON (the facade parses it once).
     #[pyo3(get)]
     summary_json: String,
 }
 
 impl PyRobot {
-    fn new(py: Python<'_>, mission: &Arc<MissionResult>, index: usize) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        mission: &Arc<MissionResult>,
+        index: usize,
+        scenario: Option<Arc<Scenario>>,
+    ) -> PyResult<Self> {
         let r = &mission.robots[index];
         let summary = mdl_report::summary::robot_summary(index, r);
         let spec = *r.raw.spec();
@@ -422,6 +435,7 @@ impl PyRobot {
             global_known: grid_array(py, &r.global.spec, r.global.known.clone())?,
             mission: Arc::clone(mission),
             index,
+            scenario,
             summary_json: json(&summary)?,
         })
     }
@@ -574,7 +588,15 @@ impl PyRobot {
     /// re-corrected statements' `position_error`. The raw record and this robot's own maps do
     /// not change.
     fn repaint<'py>(&self, py: Python<'py>, tdt: &str) -> PyResult<(Band, Band, String)> {
-        let engine = tdt_by_name(tdt)?;
+        let engine = match &self.scenario {
+            Some(s) => s.engine_for(tdt, self.index).map_err(|_| {
+                input_error(format!(
+                    "tdt = {tdt:?}: not a TDT; valid names are {}",
+                    TdtKind::NAMES.join(", ")
+                ))
+            })?,
+            None => tdt_by_name(tdt)?,
+        };
         let r = self.result();
         let mut log = r.log.clone();
         let (spec, truth, true_locations) = (&r.spec, &self.mission.truth, &r.true_locations);
@@ -620,6 +642,8 @@ struct PyMission {
     /// above are handed to numpy and cannot be turned back into a result.
     name: String,
     source: Arc<MissionResult>,
+    /// The scenario the mission ran, when known (kept in the pickle as TOML).
+    scenario: Option<Arc<Scenario>>,
 }
 
 #[pymethods]
@@ -637,23 +661,41 @@ impl PyMission {
         self.name.clone()
     }
 
-    /// A result back from [`PyMission::to_json`].
+    /// The scenario the mission ran as TOML, when known (what a pickle keeps beside the JSON).
+    fn scenario_toml(&self) -> Option<String> {
+        self.scenario.as_ref().map(|s| s.to_toml_string())
+    }
+
+    /// A result back from [`PyMission::to_json`], with its scenario's TOML when known.
     #[staticmethod]
-    fn from_json(py: Python<'_>, name: &str, text: &str) -> PyResult<Self> {
+    #[pyo3(signature = (name, text, scenario=None))]
+    fn from_json(py: Python<'_>, name: &str, text: &str, scenario: Option<&str>) -> PyResult<Self> {
         let r: MissionResult = serde_json::from_str(text)
             .map_err(|e| input_error(format!("result of {name}: not a result's JSON: {e}")))?;
-        PyMission::new(py, name, r)
+        let scenario = scenario
+            .map(|t| {
+                Scenario::from_toml_str(t).map(Arc::new).map_err(|e| {
+                    input_error(format!("result of {name}: its scenario: {}", chain(&e)))
+                })
+            })
+            .transpose()?;
+        PyMission::new(py, name, r, scenario)
     }
 }
 
 impl PyMission {
-    fn new(py: Python<'_>, name: &str, r: MissionResult) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        name: &str,
+        r: MissionResult,
+        scenario: Option<Arc<Scenario>>,
+    ) -> PyResult<Self> {
         // The facade adds the robots' own summaries (each parsed once) as `robots`.
         let summary = mdl_report::summary::team_summary(name, &r);
         let spec = r.truth.spec;
         let source = Arc::new(r);
         let robots = (0..source.robots.len())
-            .map(|i| Py::new(py, PyRobot::new(py, &source, i)?))
+            .map(|i| Py::new(py, PyRobot::new(py, &source, i, scenario.clone())?))
             .collect::<PyResult<Vec<_>>>()?;
         Ok(PyMission {
             truth: grid_array(py, &spec, source.truth.occupied.clone())?,
@@ -668,6 +710,7 @@ impl PyMission {
             summary_json: json(&summary)?,
             name: name.to_string(),
             source,
+            scenario,
         })
     }
 }

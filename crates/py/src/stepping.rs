@@ -273,7 +273,7 @@ pub(crate) fn run_with_programs(
     }
     let result =
         result.map_err(|e| input_error(format!("scenario {}: {}", scenario.name, chain(&e))))?;
-    PyMission::new(py, &scenario.name, result)
+    PyMission::new(py, &scenario.name, result, Some(Arc::new(scenario.clone())))
 }
 
 /// A mission stepped from Python, slice by slice (`mdl_agents::stepping`).
@@ -281,6 +281,8 @@ pub(crate) fn run_with_programs(
 pub(crate) struct PyStepper {
     stepper: Mutex<Stepper>,
     name: String,
+    /// The scenario stepped, for the result's re-corrections.
+    scenario: Arc<Scenario>,
     grid: GridSpec,
     /// The first pause's report, until `first` takes it.
     first: Option<Stepped>,
@@ -318,6 +320,7 @@ impl PyStepper {
         Ok(PyStepper {
             stepper: Mutex::new(stepper),
             name,
+            scenario: Arc::new(scenario.inner.clone()),
             grid,
             first: Some(first),
             result: None,
@@ -399,7 +402,15 @@ impl PyStepper {
                 match *result {
                     Ok(r) => {
                         if self.result.is_none() {
-                            self.result = Some(Py::new(py, PyMission::new(py, &self.name, r)?)?);
+                            self.result = Some(Py::new(
+                                py,
+                                PyMission::new(
+                                    py,
+                                    &self.name,
+                                    r,
+                                    Some(Arc::clone(&self.scenario)),
+                                )?,
+                            )?);
                         }
                     }
                     // Stopped: the stepper was interrupted or had ended already.

@@ -136,6 +136,10 @@ def test_a_pickled_result_holds_everything_of_the_result(team):
         # The raw record came along: re-correcting it gives the same maps.
         for x, y in zip(a.repaint("stepped"), b.repaint("stepped")):
             assert (x == y).all()
+        # The scenario came along too: smoothing re-corrects with the robots' own error models
+        # (here the full set's, not the defaults'), before and after the pickle alike.
+        for x, y in zip(a.repaint("smoothing"), b.repaint("smoothing")):
+            assert (x == y).all()
     # A robot's result pickles with its mission.
     robot = pickle.loads(pickle.dumps(team.robots[1]))
     assert robot.index == 1 and robot.metrics == team.robots[1].metrics
@@ -149,3 +153,17 @@ def test_result_metrics_are_the_cli_s_run_json(mdlsim_bin):
     cli = __import__("json").loads(out)
     assert cli.pop("wall_s") > 0 and cli.pop("real_time_factor") > 0
     assert sc.run().metrics == cli
+
+
+def test_smoothing_re_corrects_with_the_robots_own_error_model():
+    # A rotation error range five times the defaults' changes the smoothing engine's weights: a
+    # result that knows its scenario re-corrects with them, one read back without it with the
+    # defaults, and a pickle keeps the scenario.
+    sc = mdlsim.preset("exp1-potato").set("errors.rotation_error_deg", 10.0)
+    res = sc.run()
+    bare = mdlsim.Result(
+        mdlsim._native.MissionResult.from_json(res._native.name, res._native.to_json())
+    )
+    own = res.robots[0].rescore("smoothing")
+    assert own != bare.robots[0].rescore("smoothing")
+    assert pickle.loads(pickle.dumps(res)).robots[0].rescore("smoothing") == own

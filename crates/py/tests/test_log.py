@@ -9,7 +9,16 @@ import mdlsim
 
 # The TDT names of mdl_core::tdt::TdtKind::NAMES, written out here so a renamed or dropped engine
 # fails this suite.
-TDTS = ["linear", "linear-positions", "stepped", "scaled-stepped", "log", "traction"]
+TDTS = [
+    "linear",
+    "linear-positions",
+    "stepped",
+    "scaled-stepped",
+    "log",
+    "traction",
+    "heading",
+    "smoothing",
+]
 
 
 def paper_coverage(occupancy, known, truth):
@@ -109,7 +118,7 @@ def test_engines_differ_and_linear_reproduces_the_mission(potato):
     maps = {t: r.repaint(t)[0] for t in TDTS}
     assert np.array_equal(maps["linear"], r.local_map(corrected=True))
     assert np.array_equal(r.repaint("linear")[1], r.known(corrected=True))
-    assert len({m.tobytes() for m in maps.values()}) >= 3
+    assert len({m.tobytes() for m in maps.values()}) >= 5
     assert not np.array_equal(maps["stepped"], r.local_map(corrected=False))
 
 

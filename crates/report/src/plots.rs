@@ -22,11 +22,13 @@ use crate::tables::{nearer_than, paper_value, CellKey, Gain, TEAMS};
 
 /// Colours of our series; the dissertation's series use the same colour with the blue channel one
 /// lower, so they can be found in the SVG text and dashed.
-const OURS: [RGBColor; 4] = [
+const OURS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(140, 86, 75),
 ];
 
 fn paper_colour(c: RGBColor) -> RGBColor {
@@ -60,7 +62,61 @@ fn pos_rot_name(pos_rot: f64) -> &'static str {
 fn figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
     let mut figs = experiment_one_figures(rows, seeds);
     figs.extend(experiment_two_figures(rows, seeds));
+    figs.extend(engine_figures(rows, seeds));
     figs
+}
+
+/// The correction engines side by side on the statements' position error, full error set:
+/// experiment one on the potato and experiment two with 2 robots (the true-poses reference is 0
+/// here by construction, so it is left out).
+fn engine_figures(rows: &[RunRow], seeds: u64) -> Vec<Figure> {
+    let series = |key: &dyn Fn(&'static str) -> CellKey<'static>| -> Vec<Series> {
+        mdl_agents::sweep::ENGINES
+            .into_iter()
+            .map(|tdt| {
+                let k = key(tdt);
+                let ours = MOVEMENT_LEVELS
+                    .into_iter()
+                    .filter_map(|m| {
+                        let v: Vec<f64> = k
+                            .rows(rows, m)
+                            .iter()
+                            .filter_map(|r| r.score.pos_err_corrected)
+                            .collect();
+                        (!v.is_empty()).then(|| {
+                            let (mean, ci) = mdl_agents::stats::mean_ci(&v);
+                            (m, mean, ci)
+                        })
+                    })
+                    .collect();
+                Series {
+                    label: tdt.into(),
+                    ours,
+                    paper: Vec::new(),
+                }
+            })
+            .collect()
+    };
+    vec![
+        Figure {
+            file: "engines-exp1-potato.svg".into(),
+            title: format!(
+                "Correction engines: experiment one, potato, full error set ({seeds} seeds, 95 % CI)"
+            ),
+            y_desc: "mean corrected position error (world units)",
+            y_decimals: 2,
+            series: series(&|tdt| CellKey::one("potato", 2.0, tdt)),
+        },
+        Figure {
+            file: "engines-exp2.svg".into(),
+            title: format!(
+                "Correction engines: experiment two, 2 robots, full error set ({seeds} seeds, 95 % CI)"
+            ),
+            y_desc: "mean corrected position error (world units)",
+            y_decimals: 2,
+            series: series(&|tdt| CellKey::two(2, 2.0, tdt)),
+        },
+    ]
 }
 
 /// One series: our mean `gain` ± 95 % CI per movement error of the cell `key`, beside the

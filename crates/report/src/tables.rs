@@ -28,6 +28,16 @@ pub(crate) const SHAPES: [(&str, Option<u8>); 4] = [
 /// difference.
 pub(crate) const TEAMS: [usize; 2] = [2, 3];
 
+/// The correction engines the sweep compares, then the true-poses reference.
+pub(crate) const COMPARED: [&str; 6] = [
+    "linear",
+    "stepped",
+    "scaled-stepped",
+    "heading",
+    "smoothing",
+    mdl_agents::runner::TRUE_POSES,
+];
+
 /// The dissertation's value for a table cell, if it has one.
 pub(crate) fn paper_value(
     table: u8,
@@ -148,7 +158,102 @@ pub fn report(rows: &[RunRow], seeds: u64) -> String {
         table_13_position_error(&mut out, rows, robots);
     }
     normalised_gains(&mut out, rows, seeds);
+    engines_side_by_side(&mut out, rows, seeds);
     out
+}
+
+/// Every cell of the sweep under the full error set, all movement errors pooled: each engine's
+/// mean coverage gain and corrected position error; then, paired by mission, how each differs
+/// from scaled-stepped.
+fn engines_side_by_side(out: &mut String, rows: &[RunRow], seeds: u64) {
+    let cells: Vec<(String, CellKey<'_>)> = SHAPES
+        .iter()
+        .map(|&(shape, _)| (format!("one, {shape}"), CellKey::one(shape, 2.0, "")))
+        .chain(
+            TEAMS
+                .iter()
+                .map(|&n| (format!("two, {n} robots"), CellKey::two(n, 2.0, ""))),
+        )
+        .collect();
+    let missions = seeds as usize * MOVEMENT_LEVELS.len();
+    let _ = writeln!(
+        out,
+        "Correction engines side by side — full error set, the {} movement errors pooled ({missions} missions a cell): mean absolute coverage gain (cells) / mean corrected position error (world units); true-poses puts every statement where the robot truly was (a reference, not an engine)",
+        MOVEMENT_LEVELS.len()
+    );
+    let mut header = format!("{:<18}", "cell");
+    for tdt in COMPARED {
+        let _ = write!(header, " {tdt:>16}");
+    }
+    let _ = writeln!(out, "{header}");
+    // One cell's (seed, movement) → (gain, position error) under `tdt`.
+    type MissionScore = (f64, Option<f64>);
+    let by_mission = |key: &CellKey<'_>, tdt: &str| -> BTreeMap<(u64, u64), MissionScore> {
+        let key = CellKey { tdt, ..*key };
+        MOVEMENT_LEVELS
+            .iter()
+            .flat_map(|&m| {
+                key.rows(rows, m).into_iter().map(move |r| {
+                    (
+                        (r.seed, m.to_bits()),
+                        (r.score.gain_abs, r.score.pos_err_corrected),
+                    )
+                })
+            })
+            .collect()
+    };
+    for (name, key) in &cells {
+        let mut line = format!("{name:<18}");
+        for tdt in COMPARED {
+            let m = by_mission(key, tdt);
+            let gain = mean_ci(&m.values().map(|v| v.0).collect::<Vec<_>>()).0;
+            let err = mean_ci(&m.values().filter_map(|v| v.1).collect::<Vec<_>>()).0;
+            let _ = write!(line, " {gain:>8.0} / {err:>5.2}");
+        }
+        let _ = writeln!(out, "{line}");
+    }
+    out.push('\n');
+    let _ = writeln!(
+        out,
+        "Paired by mission against scaled-stepped: change of the mean corrected position error (% of scaled-stepped's) and coverage gain minus scaled-stepped's (cells), ± 95 % CI"
+    );
+    let others = ["heading", "smoothing", mdl_agents::runner::TRUE_POSES];
+    let mut header = format!("{:<18}", "cell");
+    for tdt in others {
+        let _ = write!(
+            header,
+            " {:>17} {:>15}",
+            format!("{tdt} pos %"),
+            format!("{tdt} gain")
+        );
+    }
+    let _ = writeln!(out, "{header}");
+    for (name, key) in &cells {
+        let reference = by_mission(key, "scaled-stepped");
+        let mut line = format!("{name:<18}");
+        for tdt in others {
+            let other = by_mission(key, tdt);
+            let pairs: Vec<(&MissionScore, &MissionScore)> = reference
+                .iter()
+                .filter_map(|(k, r)| Some((r, other.get(k)?)))
+                .collect();
+            let errors: Vec<(f64, f64)> = pairs
+                .iter()
+                .filter_map(|(r, o)| Some((r.1?, o.1?)))
+                .collect();
+            let base = mean_ci(&errors.iter().map(|e| e.0).collect::<Vec<_>>()).0;
+            let (d, ci) = mean_ci(&errors.iter().map(|e| e.1 - e.0).collect::<Vec<_>>());
+            let (g, gci) = mean_ci(&pairs.iter().map(|(r, o)| o.0 - r.0).collect::<Vec<_>>());
+            let _ = write!(
+                line,
+                " {:>+8.1} ± {:>5.1} {g:>+7.0} ± {gci:>5.0}",
+                100.0 * d / base,
+                100.0 * ci / base
+            );
+        }
+        let _ = writeln!(out, "{line}");
+    }
+    out.push('\n');
 }
 
 /// Tables 9–11: experiment one's % improvement of coverage with the linear TDT, per shape (and

@@ -320,6 +320,46 @@ impl ErrorModel {
     }
 }
 
+impl ErrorModel {
+    /// What a robot that knows its error model (and the waypoints' ranging error) knows of its
+    /// odometry: the spreads the `heading` and `smoothing` engines weigh evidence by
+    /// ([`mdl_core::pose_fit`]).
+    ///
+    /// The base distribution's spread and the folded `err`'s mean and spread are estimated from
+    /// 65,536 draws of a fixed stream (mission seed 0, robot 0): exact enough for weights, and the
+    /// same on every platform and in every mission.
+    pub fn odometry_model(&self, ranging_error: f64) -> mdl_core::pose_fit::OdometryModel {
+        const DRAWS: usize = 1 << 16;
+        let mut rng = StreamRng::new(0, 0, crate::rng::Stream::Program);
+        let moments = |xs: &mut dyn FnMut() -> f64| {
+            let (mut sum, mut sq) = (0.0, 0.0);
+            for _ in 0..DRAWS {
+                let x = xs();
+                sum += x;
+                sq += x * x;
+            }
+            let mean = sum / DRAWS as f64;
+            (mean, (sq / DRAWS as f64 - mean * mean).max(0.0).sqrt())
+        };
+        let (_, base_sd) = moments(&mut || self.base.sample(&mut rng));
+        let (loss_mean, loss_sd) = moments(&mut || self.base.folded(&mut rng));
+        // A uniform error of full width e has sd e/√12.
+        let uniform_sd = ranging_error / 12.0_f64.sqrt();
+        mdl_core::pose_fit::OdometryModel {
+            rotation_sd: (self.rotation_error_deg * base_sd).to_radians(),
+            move_loss_fixed: self.move_fixed_error.unwrap_or(self.position_error),
+            move_loss_per_distance: self.movement_error,
+            loss_mean,
+            loss_sd,
+            range_sd: uniform_sd,
+            // Bearings are measured exactly; a small floor keeps the weights finite.
+            bearing_sd: 0.002,
+            lock_sd: uniform_sd,
+            fix_sd: mdl_core::pose_fit::OdometryModel::default().fix_sd,
+        }
+    }
+}
+
 /// The distance a move really covers: the requested distance shortened by `loss` (from
 /// [`ErrorModel::movement_loss`]), in the requested direction, never past zero.
 ///
@@ -639,6 +679,27 @@ mod tests {
         assert_eq!(moved_distance(-1.0, 3.0), 0.0);
         assert_eq!(moved_distance(0.0, 0.7), 0.0);
         assert_eq!(moved_distance(0.1 + 0.2, 0.0), 0.1 + 0.2);
+    }
+
+    #[test]
+    fn odometry_model_of_the_full_set_matches_the_closed_form() {
+        let m = ErrorModel::paper(2.0, 0.25).odometry_model(0.1);
+        let d = mdl_core::pose_fit::OdometryModel::default();
+        // The defaults are the closed forms (a half-normal of σ = 0.4 and a gaussian of sd 0.2,
+        // both truncated to [0, 1]); 65,536 draws come within 1 %.
+        assert!(
+            (m.loss_mean - d.loss_mean).abs() < 0.01 * d.loss_mean,
+            "{m:?}"
+        );
+        assert!((m.loss_sd - d.loss_sd).abs() < 0.01 * d.loss_sd, "{m:?}");
+        assert!(
+            (m.rotation_sd - d.rotation_sd).abs() < 0.01 * d.rotation_sd,
+            "{m:?}"
+        );
+        assert_eq!((m.move_loss_fixed, m.move_loss_per_distance), (2.0, 0.25));
+        assert_eq!(m.range_sd, d.range_sd);
+        let none = ErrorModel::none().odometry_model(0.1);
+        assert_eq!((none.rotation_sd, none.move_loss_fixed), (0.0, 0.0));
     }
 
     #[test]

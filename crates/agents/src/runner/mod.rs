@@ -21,11 +21,11 @@ mod result;
 
 pub use result::{
     free_known_fraction, EndReason, FaultKind, FaultReport, MissionResult, PathSample, RobotResult,
+    TRUE_POSES,
 };
 
 use mdl_core::metrics::{position_error, MapMetrics, TruthDistances};
 use mdl_core::paint::PaintMode;
-use mdl_core::tdt::TdtKind;
 use mdl_core::{GridSpec, LocalMap};
 use mdl_sim::{Sim, TruePose};
 
@@ -103,7 +103,6 @@ pub fn run_with(
     hooks: MissionHooks<'_>,
 ) -> Result<MissionResult, ScenarioError> {
     scenario.validate()?;
-    let tdt = scenario.tdt_kind()?;
     let grid = scenario.grid()?;
     let MissionHooks {
         programs: mut own,
@@ -126,7 +125,7 @@ pub fn run_with(
         });
     }
     let (sim, truth_access) = Sim::new(scenario.sim_config())?;
-    let robots = build_robots(scenario, grid, &tdt);
+    let robots = build_robots(scenario, grid)?;
     // Past the robots there are only `None`s (checked above).
     own.resize_with(robots.len(), || None);
     let mut programs: Vec<Box<dyn Program>> = own
@@ -185,13 +184,14 @@ pub fn run_with(
 }
 
 /// Every robot of the scenario, with its mapping agent at its start pose.
-fn build_robots(scenario: &Scenario, grid: GridSpec, tdt: &TdtKind) -> Vec<Robot> {
+fn build_robots(scenario: &Scenario, grid: GridSpec) -> Result<Vec<Robot>, ScenarioError> {
     scenario
         .robots
         .iter()
         .enumerate()
         .map(|(i, r)| {
-            Robot::new(
+            let tdt = scenario.engine_for(&scenario.tdt, i)?;
+            Ok(Robot::new(
                 MappingAgent::new(
                     i as u32,
                     r.robot_spec(),
@@ -201,10 +201,10 @@ fn build_robots(scenario: &Scenario, grid: GridSpec, tdt: &TdtKind) -> Vec<Robot
                         heading: r.start.heading_deg.to_radians(),
                     },
                     grid,
-                    tdt.clone(),
+                    tdt,
                 )
                 .expect("robot specs are validated with the scenario"),
-            )
+            ))
         })
         .collect()
 }

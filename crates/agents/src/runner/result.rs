@@ -8,12 +8,12 @@ use mdl_core::log::MdlLog;
 use mdl_core::metrics::{coverage_gain_abs, position_error, MapMetrics, TruthDistances};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::{Tdt, TdtKind};
-use mdl_core::{GlobalMap, LocalMap, RobotSpec, TruthGrid};
+use mdl_core::{GlobalMap, LocalMap, PoseCorrection, RobotSpec, TruthGrid};
 use mdl_sim::radio::{RadioCounters, RadioEvent};
 use mdl_sim::TruePose;
 
 use crate::agent::{AgentCounters, Pose};
-use crate::scenario::ScenarioError;
+use crate::scenario::{Scenario, ScenarioError};
 
 /// What ended a mission.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -205,40 +205,28 @@ impl MissionResult {
     /// checked first and a part that does not fit is an error naming it; on an error the result is
     /// left as it was.
     pub fn recorrect(&mut self, tdt: &TdtKind) -> Result<(), ScenarioError> {
-        let invalid = |field: String, value: String, why: String| ScenarioError::Invalid {
-            field,
-            value,
-            why,
+        let engines = vec![tdt.clone(); self.robots.len()];
+        self.recorrect_each(&engines)
+    }
+
+    /// [`MissionResult::recorrect`] with the engine `name` as each robot of `scenario` (the one
+    /// this result came from) runs it ([`Scenario::engine_for`]): the engines that fit poses
+    /// weigh each robot's evidence by its own error model.
+    pub fn recorrect_as(&mut self, scenario: &Scenario, name: &str) -> Result<(), ScenarioError> {
+        let engines = (0..self.robots.len())
+            .map(|i| scenario.engine_for(name, i))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.recorrect_each(&engines)
+    }
+
+    /// Re-corrects robot `i` with `engines[i]`, one engine per robot.
+    fn recorrect_each(&mut self, engines: &[TdtKind]) -> Result<(), ScenarioError> {
+        let Some(tdt) = engines.first() else {
+            return Ok(());
         };
-        let grid = self.truth.spec;
-        grid.validate()
-            .map_err(|e| invalid("truth.spec".into(), format!("{grid:?}"), e.to_string()))?;
-        // Before any map is allocated on the truth's grid, so the allocation is one the truth's
-        // own data justifies.
-        if self.truth.occupied.len() != grid.cells() {
-            return Err(invalid(
-                "truth.occupied".into(),
-                format!("{} cells", self.truth.occupied.len()),
-                format!("the truth grid {grid:?} has {} cells", grid.cells()),
-            ));
-        }
-        let mut fresh = Vec::with_capacity(self.robots.len());
-        let distances = TruthDistances::new(&self.truth);
-        for (i, r) in self.robots.iter().enumerate() {
-            let painter = Painter::new(&r.spec).map_err(|e| {
-                invalid(
-                    format!("robots[{i}].spec"),
-                    "the robot spec".into(),
-                    e.to_string(),
-                )
-            })?;
-            if r.corrected.spec() != &grid {
-                return Err(invalid(
-                    format!("robots[{i}].corrected.spec"),
-                    format!("{:?}", r.corrected.spec()),
-                    format!("not the truth's grid {grid:?}"),
-                ));
-            }
+        let name = tdt.name();
+        self.repaint_with(name, |i, r| {
+            let tdt = &engines[i];
             // The log is rebuilt through its checked API (what `MdlLog::reapply` does, statement
             // by statement), so statements and registry points that never went through it are
             // refused instead of indexing past the log.
@@ -269,6 +257,87 @@ impl MissionResult {
                     ),
                 ));
             }
+            Ok(log)
+        })
+    }
+
+    /// The reference no engine can beat, for scoring only: every statement of every robot's log
+    /// corrected to where the robot truly was (its true location, and its true heading from the
+    /// path), repainted and rescored as [`MissionResult::recorrect`] does; `tdt` becomes
+    /// [`TRUE_POSES`]. The corrected logs keep no registry point.
+    pub fn correct_to_truth(&mut self) -> Result<(), ScenarioError> {
+        self.repaint_with(TRUE_POSES, |i, r| {
+            if r.true_locations.len() != r.log.len() {
+                return Err(invalid(
+                    format!("robots[{i}].true_locations"),
+                    format!("{} entries", r.true_locations.len()),
+                    format!("the log has {} statements", r.log.len()),
+                ));
+            }
+            let statements = r
+                .log
+                .statements()
+                .iter()
+                .zip(&r.true_locations)
+                .map(|(m, t)| {
+                    let mut m = m.clone();
+                    // The true pose when the statement was taken: the last path sample before it.
+                    let k = r.path.partition_point(|p| p.time <= m.time.0);
+                    let heading = k.checked_sub(1).map(|k| r.path[k].true_pose.heading);
+                    m.corfac = Default::default();
+                    if let (Some(l), Some(rot), Some(h)) =
+                        (m.position.location, m.position.rotation, heading)
+                    {
+                        m.corfac.pose = Some(PoseCorrection {
+                            dx: t[0] - l.x,
+                            dy: t[1] - l.y,
+                            dtheta: mdl_core::math::angle_diff(h, rot),
+                        });
+                    }
+                    m
+                });
+            MdlLog::from_statements(statements)
+                .map_err(|e| invalid(format!("robots[{i}].log"), "the log".into(), e.to_string()))
+        })
+    }
+
+    /// Replaces every robot's log by `build`'s, repaints the corrected maps and rescores them;
+    /// on an error the result is left as it was.
+    fn repaint_with(
+        &mut self,
+        name: &str,
+        build: impl Fn(usize, &RobotResult) -> Result<MdlLog, ScenarioError>,
+    ) -> Result<(), ScenarioError> {
+        let grid = self.truth.spec;
+        grid.validate()
+            .map_err(|e| invalid("truth.spec".into(), format!("{grid:?}"), e.to_string()))?;
+        // Before any map is allocated on the truth's grid, so the allocation is one the truth's
+        // own data justifies.
+        if self.truth.occupied.len() != grid.cells() {
+            return Err(invalid(
+                "truth.occupied".into(),
+                format!("{} cells", self.truth.occupied.len()),
+                format!("the truth grid {grid:?} has {} cells", grid.cells()),
+            ));
+        }
+        let mut fresh = Vec::with_capacity(self.robots.len());
+        let distances = TruthDistances::new(&self.truth);
+        for (i, r) in self.robots.iter().enumerate() {
+            let painter = Painter::new(&r.spec).map_err(|e| {
+                invalid(
+                    format!("robots[{i}].spec"),
+                    "the robot spec".into(),
+                    e.to_string(),
+                )
+            })?;
+            if r.corrected.spec() != &grid {
+                return Err(invalid(
+                    format!("robots[{i}].corrected.spec"),
+                    format!("{:?}", r.corrected.spec()),
+                    format!("not the truth's grid {grid:?}"),
+                ));
+            }
+            let log = build(i, r)?;
             let mut corrected = LocalMap::new(grid)
                 .map_err(|e| invalid("truth.spec".into(), format!("{grid:?}"), e.to_string()))?;
             corrected.label_table = r.corrected.label_table.clone();
@@ -291,9 +360,17 @@ impl MissionResult {
             r.metrics_corrected = metrics;
             r.position_error_corrected = position_error;
         }
-        self.tdt = tdt.name().to_string();
+        self.tdt = name.to_string();
         Ok(())
     }
+}
+
+/// The `tdt` of a result corrected to the true poses ([`MissionResult::correct_to_truth`]): a
+/// reference for the engines, not an engine.
+pub const TRUE_POSES: &str = "true-poses";
+
+fn invalid(field: String, value: String, why: String) -> ScenarioError {
+    ScenarioError::Invalid { field, value, why }
 }
 
 /// Fraction of the truly free cells a map knows (for the known-free cut-off).

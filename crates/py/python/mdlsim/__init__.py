@@ -465,9 +465,11 @@ class RobotResult:
         return f"RobotResult(index={self.index}, statements={self._summary['statements']})"
 
 
-def _result_from_json(name: str, text: str) -> "Result":
-    """A :class:`Result` from its pickle (``Result.__reduce__``)."""
-    return Result(_native.MissionResult.from_json(name, text))
+def _result_from_json(name: str, text: str, scenario: Optional[str] = None) -> "Result":
+    """A :class:`Result` from its pickle (``Result.__reduce__``): the result's JSON and the
+    scenario's TOML, which the ``heading`` and ``smoothing`` re-corrections read the robots'
+    error models from."""
+    return Result(_native.MissionResult.from_json(name, text, scenario))
 
 
 def _robot_of(result: "Result", index: int) -> "RobotResult":
@@ -494,9 +496,13 @@ class Result:
         self.metrics: Dict[str, Any] = summary
         self.grid = Grid(*native.grid)
 
-    def __reduce__(self) -> Tuple[Any, Tuple[str, str]]:
-        # Pickled as the whole Rust result in JSON, every float to the same bits.
-        return (_result_from_json, (self._native.name, self._native.to_json()))
+    def __reduce__(self) -> Tuple[Any, Tuple[str, str, Optional[str]]]:
+        # Pickled as the whole Rust result in JSON, every float to the same bits, with the
+        # scenario it ran.
+        return (
+            _result_from_json,
+            (self._native.name, self._native.to_json(), self._native.scenario_toml()),
+        )
 
     @property
     def truth(self) -> np.ndarray:

@@ -1,0 +1,611 @@
+//! Correction engines that fit poses to the record rather than spread Δ by fractions: the
+//! heading-aware engine and the smoothing engine (the `heading` and `smoothing` TDTs).
+//!
+//! The dissertation's TDTs move every statement of a block by a share of one detected location
+//! error. Two things they cannot do: correct heading — a heading error bends every later move of
+//! the block, which a translation cannot straighten — and use more than the one waypoint answer
+//! taken as the fix. The engines here compute each statement's corrected pose outright and write it
+//! as CF_P (translation and rotation), so the painter, the raw record and `reapply` work as with any
+//! TDT:
+//!
+//! - **heading** ([`heading_block`]): the block's heading error grows by one step per rotation (the
+//!   rotation error of Eq. 40 is drawn once per rotation) from the carry's to one value at the fix,
+//!   chosen with the block's moves re-integrated under it so that the path ends where the waypoint
+//!   answer, read against the corrected heading, puts the robot (a maximum a posteriori estimate
+//!   with the error model's spread as the prior). What is left of the location error is spread by
+//!   distance, as scaled-stepped spreads it.
+//! - **smoothing** ([`smooth`]): a pose graph over every pose the log records up to the fix —
+//!   each motion an odometry constraint with the error model's mean and variance (Eq. 40–41), every
+//!   waypoint answer received a range-and-bearing measurement of the pose it was taken at, every
+//!   other fix a position measurement — solved in least squares by Gauss–Newton. The poses form a
+//!   chain, so the normal equations are block tridiagonal with 3 × 3 blocks; they are solved exactly
+//!   with nalgebra's dense Cholesky on each block (block Thomas elimination), O(poses) per
+//!   iteration. Each fix re-solves the whole log, warm-started from the corrections in force, and
+//!   rewrites every statement's CF_P; `reapply` replays the fixes in order, so it rebuilds the same
+//!   corrections bit for bit.
+//!
+//! Both engines need what the robot knows of its own errors: an [`OdometryModel`], whose defaults
+//! are the dissertation's full error set (the simulator builds one from a robot's error model).
+
+use nalgebra::{Matrix2x3, Matrix3, Vector2, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::log::{FixedPose, RegistryPoint};
+use crate::math::{self, angle_diff};
+use crate::statement::{ActionReaction, Mds, PoseCorrection, WaypointAnswer};
+use crate::tdt::{Tdt, TdtError, TdtKind};
+
+/// What a robot knows of its own odometry and of waypoint answers, as spreads: the variances the
+/// heading-aware and smoothing engines weigh evidence by.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OdometryModel {
+    /// Standard deviation of one rotation's error, radians (Eq. 40: `R·(g − 1/2)`, so `R·sd(g)`).
+    pub rotation_sd: f64,
+    /// `P` of Eq. 41: the fixed part of every move's shortfall, world units.
+    pub move_loss_fixed: f64,
+    /// `M` of Eq. 41: the shortfall per unit of distance moved (times the sensed traction where a
+    /// move recorded one).
+    pub move_loss_per_distance: f64,
+    /// Mean of Eq. 41's `err`: a move falls short by `(P + M·|d|)·loss_mean` on average.
+    pub loss_mean: f64,
+    /// Standard deviation of Eq. 41's `err`.
+    pub loss_sd: f64,
+    /// Standard deviation of a waypoint's measured range, world units.
+    pub range_sd: f64,
+    /// Standard deviation of a bearing to a waypoint, radians.
+    pub bearing_sd: f64,
+    /// Standard deviation of a waypoint's locked position, per coordinate, world units.
+    pub lock_sd: f64,
+    /// Standard deviation of a fix that is not a waypoint answer (the return-to-start reasoning of
+    /// §4.9), per coordinate, world units.
+    pub fix_sd: f64,
+}
+
+impl Default for OdometryModel {
+    /// The dissertation's full error set (pos/rot 2/2, movement 0.25, gaussian base of sd 0.2) and
+    /// the default waypoints (ranging error 0.1).
+    fn default() -> Self {
+        OdometryModel {
+            // R = 2° times the sd of the base, a gaussian of sd 0.2 truncated to [0, 1]: 0.190 92.
+            rotation_sd: (2.0_f64 * 0.190_919_5).to_radians(),
+            move_loss_fixed: 2.0,
+            move_loss_per_distance: 0.25,
+            // err = 2·|g − 1/2|: a half-normal of σ = 0.4 truncated to [0, 1].
+            loss_mean: 0.308_968,
+            loss_sd: 0.224_365,
+            range_sd: 0.1 / 12.0_f64.sqrt(),
+            bearing_sd: 0.002,
+            lock_sd: 0.1 / 12.0_f64.sqrt(),
+            fix_sd: 0.5,
+        }
+    }
+}
+
+impl OdometryModel {
+    /// Checks every spread is finite and ≥ 0 (the two last must be > 0), naming the first bad one.
+    pub fn validate(&self) -> Result<(), TdtError> {
+        for (field, value, positive) in [
+            ("rotation_sd", self.rotation_sd, false),
+            ("move_loss_fixed", self.move_loss_fixed, false),
+            ("move_loss_per_distance", self.move_loss_per_distance, false),
+            ("loss_mean", self.loss_mean, false),
+            ("loss_sd", self.loss_sd, false),
+            ("range_sd", self.range_sd, false),
+            ("bearing_sd", self.bearing_sd, false),
+            ("lock_sd", self.lock_sd, false),
+            ("fix_sd", self.fix_sd, true),
+        ] {
+            if !(value.is_finite() && value >= 0.0 && (!positive || value > 0.0)) {
+                return Err(TdtError::BadWeight {
+                    field: format!("odometry.{field}"),
+                    value,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Mean and standard deviation of a move's shortfall, world units.
+    fn shortfall(&self, m: &Mds, distance: f64) -> (f64, f64) {
+        let traction = m
+            .brush
+            .register(TdtKind::TRACTION_REGISTER)
+            .filter(|t| t.is_finite() && *t >= 0.0)
+            .unwrap_or(1.0);
+        let scale = self.move_loss_fixed + self.move_loss_per_distance * distance.abs() * traction;
+        // A move cannot fall short by more than its length.
+        let mean = (scale * self.loss_mean).min(distance.abs());
+        (mean, scale * self.loss_sd)
+    }
+
+    /// Variance of a range and a bearing measured at range `r`.
+    fn answer_variances(&self, r: f64) -> (f64, f64) {
+        let lock = self.lock_sd * self.lock_sd;
+        let r = r.max(1.0);
+        (
+            self.range_sd * self.range_sd + lock,
+            self.bearing_sd * self.bearing_sd + lock / (r * r),
+        )
+    }
+}
+
+/// The engines of this module, as the log dispatches them.
+#[derive(Debug, Clone, Copy)]
+pub enum PoseEngine<'a> {
+    /// The heading-aware engine: one block at a time.
+    Heading(&'a OdometryModel),
+    /// The smoothing engine: the whole log at every fix.
+    Smoothing(&'a OdometryModel),
+}
+
+/// A pose as the engines handle it: location and heading, world units and radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Pose2 {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+}
+
+impl Pose2 {
+    fn corrected(self, c: PoseCorrection) -> Pose2 {
+        Pose2 {
+            x: self.x + c.dx,
+            y: self.y + c.dy,
+            theta: self.theta + c.dtheta,
+        }
+    }
+
+    /// The correction that takes `recorded` here.
+    fn correction_from(self, recorded: Pose2) -> PoseCorrection {
+        PoseCorrection {
+            dx: self.x - recorded.x,
+            dy: self.y - recorded.y,
+            dtheta: self.theta - recorded.theta,
+        }
+    }
+}
+
+/// The recorded pose of every statement; a statement without a location or rotation takes the
+/// last one recorded before it (the origin with heading 0 before any).
+pub(crate) fn recorded_poses(statements: &[Mds]) -> Vec<Pose2> {
+    let mut here = Pose2 {
+        x: 0.0,
+        y: 0.0,
+        theta: 0.0,
+    };
+    statements
+        .iter()
+        .map(|m| {
+            if let Some(l) = m.position.location {
+                here.x = l.x;
+                here.y = l.y;
+            }
+            if let Some(r) = m.position.rotation {
+                here.theta = r;
+            }
+            here
+        })
+        .collect()
+}
+
+/// The answer a statement holds, if it is an answered waypoint query.
+fn answer_of(m: &Mds) -> Option<&WaypointAnswer> {
+    match &m.action_reaction {
+        Some(ActionReaction::WaypointFix { answer: Some(a) }) => Some(a),
+        _ => None,
+    }
+}
+
+/// Where an answer puts the robot, read against heading `theta`.
+fn position_from(a: &WaypointAnswer, theta: f64) -> Vector2<f64> {
+    let (s, c) = math::sin_cos(theta + a.bearing);
+    Vector2::new(a.locked_x - a.range * c, a.locked_y - a.range * s)
+}
+
+fn rotate(v: Vector2<f64>, angle: f64) -> Vector2<f64> {
+    let (s, c) = math::sin_cos(angle);
+    Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+fn perp(v: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(-v.y, v.x)
+}
+
+/// The heading-aware engine on the block `block` (the block start first, the fix statement last),
+/// whose start is corrected by `carry`: returns the pose correction of each statement.
+pub(crate) fn heading_block(
+    model: &OdometryModel,
+    block: &[Mds],
+    carry: PoseCorrection,
+    fixed: FixedPose,
+) -> Result<Vec<PoseCorrection>, TdtError> {
+    model.validate()?;
+    let n = block.len();
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let rec = recorded_poses(block);
+    // Heading error ramps by rotations (stepped on rotations): g[i] counts those before i.
+    let mut g = vec![0.0; n];
+    let rotations = block[..n - 1]
+        .iter()
+        .filter(|m| matches!(m.action_reaction, Some(ActionReaction::Rotate { .. })))
+        .count();
+    if rotations > 0 {
+        let mut seen = 0usize;
+        for i in 0..n {
+            g[i] = seen as f64 / rotations as f64;
+            if i < n - 1
+                && matches!(
+                    block[i].action_reaction,
+                    Some(ActionReaction::Rotate { .. })
+                )
+            {
+                seen += 1;
+            }
+        }
+    }
+    // Each recorded step, a move's shortened by its expected shortfall (Eq. 41 is a bias: a move
+    // never goes farther than its encoders say).
+    let steps: Vec<Vector2<f64>> = rec
+        .windows(2)
+        .zip(block)
+        .map(|(w, m)| {
+            let d = Vector2::new(w[1].x - w[0].x, w[1].y - w[0].y);
+            let len = d.norm();
+            match m.moved_distance() {
+                Some(moved) if len > 0.0 => {
+                    let (mean, _) = model.shortfall(m, moved);
+                    d * ((len - mean).max(0.0) / len)
+                }
+                _ => d,
+            }
+        })
+        .collect();
+    let start = rec[0].corrected(carry);
+    let e0 = carry.dtheta;
+    // The path re-integrated under heading error ramp `e` (its end and its derivative in `e`).
+    let path_end = |e: f64| {
+        let mut q = Vector2::new(start.x, start.y);
+        let mut dq = Vector2::zeros();
+        for (i, d) in steps.iter().enumerate() {
+            let v = rotate(*d, e0 + e * g[i]);
+            q += v;
+            dq += perp(v) * g[i];
+        }
+        (q, dq)
+    };
+    let answer = answer_of(&block[n - 1]);
+    let fix_at = |e: f64| match answer {
+        Some(a) => {
+            let theta = rec[n - 1].theta + e0 + e * g[n - 1];
+            let p = position_from(a, theta);
+            let dp = -perp(Vector2::new(a.locked_x, a.locked_y) - p) * g[n - 1];
+            (p, dp)
+        }
+        None => (Vector2::new(fixed.x, fixed.y), Vector2::zeros()),
+    };
+    let moves_var: f64 = block[..n - 1]
+        .iter()
+        .filter_map(|m| m.moved_distance().map(|d| model.shortfall(m, d).1.powi(2)))
+        .sum();
+    let (range_var, _) = model.answer_variances(0.0);
+    let fix_var = if answer.is_some() {
+        range_var
+    } else {
+        model.fix_sd * model.fix_sd
+    };
+    let residual_var = (moves_var + fix_var).max(1e-12);
+    let prior_var = (rotations as f64 * model.rotation_sd * model.rotation_sd).max(0.0);
+    let e = match fixed.rotation {
+        // A fix that tells the heading leaves nothing to estimate.
+        Some(t) if rotations > 0 => angle_diff(t, rec[n - 1].theta + e0),
+        _ if rotations == 0 || prior_var == 0.0 => 0.0,
+        _ => {
+            // Gauss–Newton on the one unknown: the heading error gained over the block.
+            let mut e = 0.0;
+            for _ in 0..20 {
+                let (q, dq) = path_end(e);
+                let (f, df) = fix_at(e);
+                let r = f - q;
+                let j = df - dq;
+                let grad = j.dot(&r) / residual_var + e / prior_var;
+                let hess = j.dot(&j) / residual_var + 1.0 / prior_var;
+                let step = -grad / hess;
+                if !step.is_finite() {
+                    e = 0.0;
+                    break;
+                }
+                e = (e + step).clamp(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
+                if step.abs() < 1e-12 {
+                    break;
+                }
+            }
+            e
+        }
+    };
+    // Re-integrate under the chosen ramp, then spread what is left by distance.
+    let mut along = Vec::with_capacity(n);
+    TdtKind::ScaledStepped.fractions(block, &mut along)?;
+    let (f, _) = fix_at(e);
+    let (q_end, _) = path_end(e);
+    let left = f - q_end;
+    let mut q = Vector2::new(start.x, start.y);
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let theta = rec[i].theta + e0 + e * g[i];
+        let p = if i == n - 1 { f } else { q + left * along[i] };
+        out.push(
+            Pose2 {
+                x: p.x,
+                y: p.y,
+                theta,
+            }
+            .correction_from(rec[i]),
+        );
+        if i < n - 1 {
+            q += rotate(steps[i], e0 + e * g[i]);
+        }
+    }
+    if block.len() > 1 {
+        out[0] = carry;
+    }
+    Ok(out)
+}
+
+/// One pose of the smoothing graph: the statements recorded at it and how the robot got there.
+struct Node {
+    /// First statement recorded at this pose.
+    first: usize,
+    /// The recorded pose.
+    recorded: Pose2,
+}
+
+/// A solved 3 × 3 system block of the chain: the diagonal block and the coupling to the next pose.
+#[derive(Clone)]
+struct Blocks {
+    diag: Vec<Matrix3<f64>>,
+    upper: Vec<Matrix3<f64>>,
+    rhs: Vec<Vector3<f64>>,
+}
+
+impl Blocks {
+    fn new(n: usize) -> Self {
+        Blocks {
+            diag: vec![Matrix3::zeros(); n],
+            upper: vec![Matrix3::zeros(); n.saturating_sub(1)],
+            rhs: vec![Vector3::zeros(); n],
+        }
+    }
+
+    /// Adds a measurement of pose `k` alone: Jacobian `j` (rows × 3), residual `r`, weights `w`.
+    fn unary<const R: usize>(
+        &mut self,
+        k: usize,
+        j: &nalgebra::SMatrix<f64, R, 3>,
+        r: &nalgebra::SVector<f64, R>,
+        w: &nalgebra::SVector<f64, R>,
+    ) {
+        let jw = j.transpose() * nalgebra::SMatrix::<f64, R, R>::from_diagonal(w);
+        self.diag[k] += jw * j;
+        self.rhs[k] += jw * r;
+    }
+
+    /// Solves the block tridiagonal system (block Thomas elimination, each pivot block by Cholesky);
+    /// `None` when a pivot is not positive definite.
+    fn solve(mut self) -> Option<Vec<Vector3<f64>>> {
+        let n = self.diag.len();
+        let mut factors = Vec::with_capacity(n);
+        for k in 0..n {
+            if k > 0 {
+                let c: &nalgebra::Cholesky<f64, nalgebra::Const<3>> = &factors[k - 1];
+                let u = self.upper[k - 1];
+                let su = c.solve(&u);
+                let sr = c.solve(&self.rhs[k - 1]);
+                self.diag[k] -= u.transpose() * su;
+                self.rhs[k] -= u.transpose() * sr;
+            }
+            factors.push(self.diag[k].cholesky()?);
+        }
+        let mut x = vec![Vector3::zeros(); n];
+        for k in (0..n).rev() {
+            let mut r = self.rhs[k];
+            if k + 1 < n {
+                r -= self.upper[k] * x[k + 1];
+            }
+            x[k] = factors[k].solve(&r);
+        }
+        Some(x)
+    }
+}
+
+/// The smoothing engine over `statements` (the log up to and including the fix statement), with
+/// `registry` every registry point up to and including the new one, and `current` the pose
+/// correction in force at each statement (the warm start). Returns each statement's correction.
+pub(crate) fn smooth(
+    model: &OdometryModel,
+    statements: &[Mds],
+    registry: &[RegistryPoint],
+    current: &[PoseCorrection],
+) -> Result<Vec<PoseCorrection>, TdtError> {
+    model.validate()?;
+    let n = statements.len();
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let rec = recorded_poses(statements);
+    // Poses: a new one wherever the recorded pose changes.
+    let mut nodes: Vec<Node> = Vec::new();
+    let mut node_of = Vec::with_capacity(n);
+    for (i, p) in rec.iter().enumerate() {
+        if nodes.last().is_none_or(|nd| nd.recorded != *p) {
+            nodes.push(Node {
+                first: i,
+                recorded: *p,
+            });
+        }
+        node_of.push(nodes.len() - 1);
+    }
+    let m = nodes.len();
+    // Odometry between consecutive poses: the recorded step in the earlier pose's frame, its
+    // expected true value and variances, from the motion recorded last at the earlier pose.
+    struct Edge {
+        z: Vector3<f64>,
+        w: Vector3<f64>,
+    }
+    let edges: Vec<Edge> = (1..m)
+        .map(|k| {
+            let (a, b) = (nodes[k - 1].recorded, nodes[k].recorded);
+            let d = rotate(Vector2::new(b.x - a.x, b.y - a.y), -a.theta);
+            let dtheta = angle_diff(b.theta, a.theta);
+            let motion = &statements[nodes[k].first - 1];
+            let step = math::hypot(d.x, d.y);
+            let (z, sd) = match &motion.action_reaction {
+                Some(ActionReaction::Move { .. }) => {
+                    let (mean, sd) = model.shortfall(motion, d.x);
+                    let along = d.x - d.x.signum() * mean;
+                    (
+                        Vector3::new(along, d.y, dtheta),
+                        Vector3::new(sd + 1e-3, 1e-2 + 1e-3 * step, 1e-3),
+                    )
+                }
+                Some(ActionReaction::Rotate { .. }) => (
+                    Vector3::new(d.x, d.y, dtheta),
+                    Vector3::new(1e-2, 1e-2, model.rotation_sd + 1e-4),
+                ),
+                // A change of pose no motion explains: trust it loosely.
+                _ => (
+                    Vector3::new(d.x, d.y, dtheta),
+                    Vector3::new(
+                        0.1 * step + 1e-2,
+                        0.1 * step + 1e-2,
+                        model.rotation_sd + 1e-2,
+                    ),
+                ),
+            };
+            Edge {
+                z,
+                w: sd.map(|s| 1.0 / (s * s)),
+            }
+        })
+        .collect();
+    // Position fixes that are not waypoint answers (those are measured as answers below).
+    let fixes: Vec<(usize, FixedPose)> = registry
+        .iter()
+        .filter(|p| p.at < n && answer_of(&statements[p.at]).is_none())
+        .map(|p| (node_of[p.at], p.fixed))
+        .collect();
+    let answers: Vec<(usize, &WaypointAnswer)> = statements
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| answer_of(s).map(|a| (node_of[i], a)))
+        .collect();
+    // Warm start: the corrections in force.
+    let mut x: Vec<Vector3<f64>> = nodes
+        .iter()
+        .map(|nd| {
+            let p = nd.recorded.corrected(current[nd.first]);
+            Vector3::new(p.x, p.y, p.theta)
+        })
+        .collect();
+    let start = Vector3::new(rec[0].x, rec[0].y, rec[0].theta);
+    let mut converged = false;
+    for _ in 0..15 {
+        let mut sys = Blocks::new(m);
+        // The log's start is accurate (§4.7).
+        let r0 = Vector3::new(
+            start.x - x[0].x,
+            start.y - x[0].y,
+            angle_diff(start.z, x[0].z),
+        );
+        sys.unary(0, &Matrix3::identity(), &r0, &Vector3::repeat(1e6));
+        for (k, e) in edges.iter().enumerate() {
+            let (a, b) = (x[k], x[k + 1]);
+            let (s, c) = math::sin_cos(a.z);
+            let delta = Vector2::new(b.x - a.x, b.y - a.y);
+            let h = Vector3::new(
+                c * delta.x + s * delta.y,
+                -s * delta.x + c * delta.y,
+                b.z - a.z,
+            );
+            let r = Vector3::new(e.z.x - h.x, e.z.y - h.y, angle_diff(e.z.z, h.z));
+            let rt = nalgebra::Matrix2::new(c, s, -s, c);
+            let drt = Vector2::new(-s * delta.x + c * delta.y, -c * delta.x - s * delta.y);
+            let mut ja = Matrix3::zeros();
+            let mut jb = Matrix3::zeros();
+            ja.fixed_view_mut::<2, 2>(0, 0).copy_from(&(-rt));
+            ja[(0, 2)] = drt.x;
+            ja[(1, 2)] = drt.y;
+            ja[(2, 2)] = -1.0;
+            jb.fixed_view_mut::<2, 2>(0, 0).copy_from(&rt);
+            jb[(2, 2)] = 1.0;
+            let wd = Matrix3::from_diagonal(&e.w);
+            sys.diag[k] += ja.transpose() * wd * ja;
+            sys.diag[k + 1] += jb.transpose() * wd * jb;
+            sys.upper[k] += ja.transpose() * wd * jb;
+            sys.rhs[k] += ja.transpose() * wd * r;
+            sys.rhs[k + 1] += jb.transpose() * wd * r;
+        }
+        for &(k, a) in &answers {
+            let p = x[k];
+            let d = Vector2::new(a.locked_x - p.x, a.locked_y - p.y);
+            let r2 = d.norm_squared();
+            if r2 < 1e-12 {
+                continue;
+            }
+            let rr = r2.sqrt();
+            let (vr, vb) = model.answer_variances(a.range);
+            let res = nalgebra::Vector2::new(
+                a.range - rr,
+                angle_diff(a.bearing, math::atan2(d.y, d.x) - p.z),
+            );
+            let j = Matrix2x3::new(-d.x / rr, -d.y / rr, 0.0, d.y / r2, -d.x / r2, -1.0);
+            sys.unary(k, &j, &res, &Vector2::new(1.0 / vr, 1.0 / vb.max(1e-12)));
+        }
+        for &(k, f) in &fixes {
+            let w = 1.0 / (model.fix_sd * model.fix_sd);
+            let res = Vector2::new(f.x - x[k].x, f.y - x[k].y);
+            let j = Matrix2x3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
+            sys.unary(k, &j, &res, &Vector2::new(w, w));
+            if let Some(t) = f.rotation {
+                let res = nalgebra::Vector1::new(angle_diff(t, x[k].z));
+                let j = nalgebra::Matrix1x3::new(0.0, 0.0, 1.0);
+                sys.unary(k, &j, &res, &nalgebra::Vector1::new(w));
+            }
+        }
+        let Some(step) = sys.solve() else {
+            return Err(TdtError::BadCurve(
+                "smoothing: the pose graph's normal equations are singular".into(),
+            ));
+        };
+        let mut biggest: f64 = 0.0;
+        for (xk, dk) in x.iter_mut().zip(&step) {
+            *xk += dk;
+            biggest = biggest.max(dk.amax());
+        }
+        if !biggest.is_finite() {
+            return Err(TdtError::BadCurve(
+                "smoothing: the solution is not finite".into(),
+            ));
+        }
+        if biggest < 1e-9 {
+            converged = true;
+            break;
+        }
+    }
+    // Not converging in 15 Gauss–Newton steps only means the last step still moved a pose by
+    // more than 1e-9; the estimate is still the best found, so it is used.
+    let _ = converged;
+    Ok((0..n)
+        .map(|i| {
+            let p = x[node_of[i]];
+            Pose2 {
+                x: p.x,
+                y: p.y,
+                theta: p.z,
+            }
+            .correction_from(rec[i])
+        })
+        .collect())
+}
