@@ -8,13 +8,14 @@
 //! as CF_P (translation and rotation), so the painter, the raw record and `reapply` work as with any
 //! TDT:
 //!
-//! - **heading** ([`heading_block`]): the block's heading error grows by one step per rotation (the
+//! - **heading**: the block's heading error grows by one step per rotation (the
 //!   rotation error of Eq. 40 is drawn once per rotation) from the carry's to one value at the fix,
-//!   chosen with the block's moves re-integrated under it so that the path ends where the waypoint
+//!   chosen with the block's moves (each shortened by its expected shortfall: Eq. 41 only ever
+//!   shortens a move) re-integrated under it so that the path ends where the waypoint
 //!   answer, read against the corrected heading, puts the robot (a maximum a posteriori estimate
 //!   with the error model's spread as the prior). What is left of the location error is spread by
 //!   distance, as scaled-stepped spreads it.
-//! - **smoothing** ([`smooth`]): a pose graph over every pose the log records up to the fix —
+//! - **smoothing**: a pose graph over every pose the log records up to the fix —
 //!   each motion an odometry constraint with the error model's mean and variance (Eq. 40–41), every
 //!   waypoint answer received a range-and-bearing measurement of the pose it was taken at, every
 //!   other fix a position measurement — solved in least squares by Gauss–Newton. The poses form a

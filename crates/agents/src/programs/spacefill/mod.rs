@@ -141,6 +141,8 @@ pub struct SpaceFill {
     /// Iterations still to wait after a back-off.
     wait: u32,
     last_fix_waypoint: Option<u32>,
+    /// Where the robot believed it was at its last fix.
+    last_fix_at: Option<(f64, f64)>,
     /// Iterations spent waiting for tunnels with nothing left to map (over the mission).
     tunnel_waited: u32,
     /// Narrow places of the tunnels this robot has gone to look at (or could not reach).
@@ -245,6 +247,7 @@ impl SpaceFill {
             backoffs: 0,
             wait: 0,
             last_fix_waypoint: None,
+            last_fix_at: None,
             tunnel_waited: 0,
             visited_tunnels: Vec::new(),
             tunnel_cell: None,
@@ -254,14 +257,29 @@ impl SpaceFill {
     }
 
     /// FindRegistryPoint (Table 6, lines 2–12): a close waypoint other than the last one used
-    /// fixes the position. Returns the answer, if any.
+    /// fixes the position (or the last one again, `refix_distance` after its fix). Returns the
+    /// answer, if any.
     async fn registry_point(&mut self, robot: &Robot) -> Option<WaypointAnswer> {
         let (at, answer) = robot.query_waypoint().await?;
-        if answer.range <= self.p.fix_range && self.last_fix_waypoint != Some(answer.waypoint) {
+        let moved_on = |here: (f64, f64)| {
+            self.p.refix_distance > 0.0
+                && self.last_fix_at.is_some_and(|(x, y)| {
+                    math::hypot(here.0 - x, here.1 - y) >= self.p.refix_distance
+                })
+        };
+        let here = {
+            let p = robot.agent().pose();
+            (p.x, p.y)
+        };
+        if answer.range <= self.p.fix_range
+            && (self.last_fix_waypoint != Some(answer.waypoint) || moved_on(here))
+        {
             let mut agent = robot.agent_mut();
             let fixed = agent.position_from(&answer);
             if agent.apply_fix(at, fixed).is_ok() {
                 self.last_fix_waypoint = Some(answer.waypoint);
+                let p = agent.pose();
+                self.last_fix_at = Some((p.x, p.y));
             }
         }
         Some(answer)

@@ -19,6 +19,11 @@ pub struct SpaceFillParams {
     pub deploy_clearance: f64,
     /// A waypoint this close (by its measured range) is used as a registry point.
     pub fix_range: f64,
+    /// The waypoint of the last fix is used again once the robot believes it has moved at least
+    /// this far since that fix; 0 (Table 6's FindRegistryPoint) only ever fixes on a waypoint
+    /// other than the last one. This project's option: without it, a robot mapping out of reach
+    /// of any other waypoint takes no fix at all after its last one.
+    pub refix_distance: f64,
     /// Space-fill move ahead, in robot radii (Table 6: 4).
     pub fill_step_radii: f64,
     /// Space-fill sideways shift of the boustrophedon, in robot radii (Table 6: 3).
@@ -64,6 +69,7 @@ impl Default for SpaceFillParams {
             deploy_step: 8.0,
             deploy_clearance: 5.0,
             fix_range: 15.0,
+            refix_distance: 0.0,
             fill_step_radii: 4.0,
             fill_shift_radii: 3.0,
             gap: 1.0,
@@ -94,6 +100,7 @@ impl SpaceFillParams {
             ("deploy_step", self.deploy_step, Bound::LENGTH),
             ("deploy_clearance", self.deploy_clearance, Bound::LENGTH),
             ("fix_range", self.fix_range, Bound::LENGTH),
+            ("refix_distance", self.refix_distance, Bound::LENGTH_OR_ZERO),
             ("fill_step_radii", self.fill_step_radii, Bound::FACTOR),
             ("fill_shift_radii", self.fill_shift_radii, Bound::FACTOR),
             ("gap", self.gap, Bound::LENGTH),
