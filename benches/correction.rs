@@ -120,7 +120,11 @@ fn bench_fix(c: &mut Criterion) {
             group.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
                 b.iter_batched(
                     || log.clone(),
-                    |mut log| black_box(log.apply_fix(at, fixed, &engine).unwrap()),
+                    // The log is handed back so that dropping it is not timed.
+                    |mut log| {
+                        black_box(log.apply_fix(at, fixed, &engine).unwrap());
+                        log
+                    },
                     BatchSize::LargeInput,
                 )
             });

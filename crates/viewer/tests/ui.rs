@@ -386,14 +386,18 @@ fn statement_instants(r: &MissionResult) -> Vec<f64> {
     instants
 }
 
-/// The keys of the TDTs, in the order of the TDT buttons.
-const DIGITS: [Key; 6] = [
+/// The keys of the TDTs, in the order of the TDT buttons: the first `TdtKind::NAMES.len()` of
+/// these (the viewer has keys for up to nine).
+const DIGITS: [Key; 9] = [
     Key::Num1,
     Key::Num2,
     Key::Num3,
     Key::Num4,
     Key::Num5,
     Key::Num6,
+    Key::Num7,
+    Key::Num8,
+    Key::Num9,
 ];
 
 /// Presses `key` and runs one frame.
@@ -434,7 +438,10 @@ fn keyboard_shortcuts_play_step_pick_the_tdt_toggle_corrections_and_plots_and_sh
 
     // The digits pick the TDT in the order of the buttons (from the last, as the first is on).
     assert_eq!(h.state().tdt_name(), TdtKind::NAMES[0]);
-    assert_eq!(TdtKind::NAMES.len(), DIGITS.len());
+    assert!(
+        TdtKind::NAMES.len() <= DIGITS.len(),
+        "more TDTs than digit keys"
+    );
     for (key, name) in DIGITS.into_iter().zip(TdtKind::NAMES).rev() {
         press(&mut h, key);
         assert_eq!(h.state().tdt_name(), name, "{key:?}");
