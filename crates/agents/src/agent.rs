@@ -117,6 +117,8 @@ pub struct MappingAgent {
     dead_reckoned: Pose,
     tdt: TdtKind,
     counters: AgentCounters,
+    /// Waypoints the robot set out with (what it knows it carries).
+    waypoints_carried: u32,
 }
 
 impl MappingAgent {
@@ -153,7 +155,20 @@ impl MappingAgent {
             dead_reckoned: start,
             tdt,
             counters: AgentCounters::default(),
+            waypoints_carried: 0,
         })
+    }
+
+    /// The agent of a robot that sets out carrying `n` waypoints to deploy.
+    pub fn carrying(mut self, n: u32) -> Self {
+        self.waypoints_carried = n;
+        self
+    }
+
+    /// Waypoints the robot still carries: those it set out with less those it has deployed.
+    pub fn waypoints_left(&self) -> u32 {
+        self.waypoints_carried
+            .saturating_sub(self.counters.deployed.min(u32::MAX as u64) as u32)
     }
 
     /// The robot's id: its index in the scenario's robots, which stamps the maps it sends.

@@ -180,3 +180,44 @@ fn space_fill_parameters_are_named_checked_and_round_trip() {
     let e = Scenario::from_toml_str(&typo).unwrap_err().to_string();
     assert!(e.contains("did you mean `deploy_spacing`"), "{e}");
 }
+
+#[test]
+fn waypoints_left_after_a_short_deployment_are_placed_while_mapping() {
+    // Two deployment iterations leave most of the six waypoints each robot carries; with
+    // `deploy_while_filling` they are dropped while mapping (each where a locked one answers from
+    // the deploy spacing, so it can lock), without it they stay aboard.
+    let (mut placed, mut kept, mut answered_by_late) = (0, 0, 0);
+    for seed in 1..=3 {
+        let mut a = RobotEntry::paper(15.0, 15.0, 0.0);
+        let mut b = RobotEntry::paper(15.0, 35.0, 90.0);
+        a.waypoints = 6;
+        b.waypoints = 6;
+        let mut s = fill(vec![a, b], 2.0, 0.25, seed);
+        s.waypoints.origin = Some([15.0, 25.0]);
+        s.program.space_fill.deploy_moves = 2;
+        let mut off = s.clone();
+        off.program.space_fill.deploy_while_filling = false;
+        let on = run(&s).unwrap();
+        let off = run(&off).unwrap();
+        let deployed =
+            |r: &MissionResult| r.robots.iter().map(|x| x.counters.deployed).sum::<u64>();
+        placed += deployed(&on);
+        kept += deployed(&off);
+        // Answers from waypoints dropped after the deployment phase: ids above those the short
+        // deployment placed (ids count up from 1 in dropping order).
+        let first_late = deployed(&off) as u32 + 1;
+        answered_by_late += on
+            .robots
+            .iter()
+            .flat_map(|robot| robot.log.statements())
+            .filter(|m| {
+                matches!(
+                    &m.action_reaction,
+                    Some(ActionReaction::WaypointFix { answer: Some(a) }) if a.waypoint >= first_late
+                )
+            })
+            .count();
+    }
+    assert!(placed > kept + 6, "placed {placed} with, {kept} without");
+    assert!(answered_by_late > 0, "the late waypoints never answered");
+}

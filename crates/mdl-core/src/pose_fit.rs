@@ -369,6 +369,8 @@ struct Blocks {
     diag: Vec<Matrix3<f64>>,
     upper: Vec<Matrix3<f64>>,
     rhs: Vec<Vector3<f64>>,
+    /// Σ w·r² over every measurement added: the cost the step lowers.
+    cost: f64,
 }
 
 impl Blocks {
@@ -377,6 +379,7 @@ impl Blocks {
             diag: vec![Matrix3::zeros(); n],
             upper: vec![Matrix3::zeros(); n.saturating_sub(1)],
             rhs: vec![Vector3::zeros(); n],
+            cost: 0.0,
         }
     }
 
@@ -391,6 +394,20 @@ impl Blocks {
         let jw = j.transpose() * nalgebra::SMatrix::<f64, R, R>::from_diagonal(w);
         self.diag[k] += jw * j;
         self.rhs[k] += jw * r;
+        self.cost += r.component_mul(r).dot(w);
+    }
+
+    /// The system with every diagonal entry scaled by `1 + lambda`.
+    fn damped(&self, lambda: f64) -> Blocks {
+        let mut b = self.clone();
+        if lambda > 0.0 {
+            for d in &mut b.diag {
+                for i in 0..3 {
+                    d[(i, i)] *= 1.0 + lambda;
+                }
+            }
+        }
+        b
     }
 
     /// Solves the block tridiagonal system (block Thomas elimination, each pivot block by Cholesky);
@@ -511,8 +528,8 @@ pub(crate) fn smooth(
         })
         .collect();
     let start = Vector3::new(rec[0].x, rec[0].y, rec[0].theta);
-    let mut converged = false;
-    for _ in 0..15 {
+    // The normal equations at `x` and the weighted squared residuals there.
+    let linearise = |x: &[Vector3<f64>]| -> Blocks {
         let mut sys = Blocks::new(m);
         // The log's start is accurate (§4.7).
         let r0 = Vector3::new(
@@ -575,29 +592,47 @@ pub(crate) fn smooth(
                 sys.unary(k, &j, &res, &nalgebra::Vector1::new(w));
             }
         }
-        let Some(step) = sys.solve() else {
-            return Err(TdtError::BadCurve(
-                "smoothing: the pose graph's normal equations are singular".into(),
-            ));
+        sys
+    };
+    // Levenberg–Marquardt: Gauss–Newton steps, damped (each diagonal scaled by 1 + λ) only when a
+    // step would not lower the cost or the system cannot be factored. A pose the evidence pins
+    // in one direction only (a waypoint's range, little else) leaves its block nearly singular,
+    // and an undamped step along the free direction can overshoot far.
+    let mut sys = linearise(&x);
+    let mut lambda = 0.0_f64;
+    for _ in 0..40 {
+        let Some(step) = sys.damped(lambda).solve() else {
+            lambda = if lambda == 0.0 { 1e-6 } else { lambda * 10.0 };
+            if lambda > 1e8 {
+                break;
+            }
+            continue;
         };
-        let mut biggest: f64 = 0.0;
-        for (xk, dk) in x.iter_mut().zip(&step) {
-            *xk += dk;
-            biggest = biggest.max(dk.amax());
-        }
-        if !biggest.is_finite() {
-            return Err(TdtError::BadCurve(
-                "smoothing: the solution is not finite".into(),
-            ));
-        }
-        if biggest < 1e-9 {
-            converged = true;
-            break;
+        let trial: Vec<Vector3<f64>> = x.iter().zip(&step).map(|(xk, dk)| xk + dk).collect();
+        let next = linearise(&trial);
+        if next.cost.is_finite() && next.cost <= sys.cost {
+            let biggest = step.iter().fold(0.0_f64, |m, d| m.max(d.amax()));
+            x = trial;
+            sys = next;
+            lambda = if lambda <= 1e-6 { 0.0 } else { lambda / 10.0 };
+            if biggest < 1e-9 {
+                break;
+            }
+        } else {
+            lambda = if lambda == 0.0 { 1e-6 } else { lambda * 10.0 };
+            if lambda > 1e8 {
+                break;
+            }
         }
     }
-    // Not converging in 15 Gauss–Newton steps only means the last step still moved a pose by
-    // more than 1e-9; the estimate is still the best found, so it is used.
-    let _ = converged;
+    if sys.cost.is_nan()
+        || x.iter()
+            .any(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()))
+    {
+        return Err(TdtError::BadCurve(
+            "smoothing: the solution is not finite".into(),
+        ));
+    }
     Ok((0..n)
         .map(|i| {
             let p = x[node_of[i]];

@@ -203,7 +203,8 @@ fn build_robots(scenario: &Scenario, grid: GridSpec) -> Result<Vec<Robot>, Scena
                     grid,
                     tdt,
                 )
-                .expect("robot specs are validated with the scenario"),
+                .expect("robot specs are validated with the scenario")
+                .carrying(r.waypoints),
             ))
         })
         .collect()

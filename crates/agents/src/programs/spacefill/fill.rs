@@ -27,7 +27,13 @@ impl SpaceFill {
     /// One space-fill iteration (Table 6, lines 2–49).
     pub(super) async fn fill_step(&mut self, robot: &Robot) -> ProgramStatus {
         let radius = robot.agent().spec().configs[0].radius;
-        self.registry_point(robot).await;
+        let answer = self.registry_point(robot).await;
+        if self.p.deploy_while_filling
+            && robot.agent().waypoints_left() > 0
+            && answer.is_some_and(|a| a.range >= self.p.deploy_spacing)
+        {
+            robot.deploy_waypoint().await;
+        }
         let ranges = robot.sonar().await;
         let step = self.p.fill_step_radii * radius;
         let front = Self::range_at(&ranges, 0.0);

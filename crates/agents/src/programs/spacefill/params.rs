@@ -13,6 +13,11 @@ pub struct SpaceFillParams {
     pub deploy_spacing: f64,
     /// Iterations of the deployment phase at most; 0 skips it.
     pub deploy_moves: u32,
+    /// Waypoints still carried when the deployment phase ends are dropped while mapping, each
+    /// where the nearest locked waypoint answers from at least `deploy_spacing` (so it can lock
+    /// to it): this project's, so that the mapped area stays within waypoint range where the
+    /// deployment phase could not place them all. False keeps them.
+    pub deploy_while_filling: bool,
     /// Length of one deployment move.
     pub deploy_step: f64,
     /// While deploying, turn away from anything the front sonars show this close.
@@ -66,6 +71,7 @@ impl Default for SpaceFillParams {
         SpaceFillParams {
             deploy_spacing: 18.0,
             deploy_moves: 30,
+            deploy_while_filling: true,
             deploy_step: 8.0,
             deploy_clearance: 5.0,
             fix_range: 15.0,
