@@ -97,3 +97,28 @@ fn experiment_two_smoothing_is_nearer_than_heading_nearer_than_scaled_stepped() 
         "smoothing − scaled-stepped gain {gain} ± {ci}"
     );
 }
+
+#[test]
+fn smoothing_stays_sane_on_long_missions_in_a_larger_world() {
+    // Long chains with poses a waypoint's range pins in one direction only: an undamped
+    // Gauss–Newton step once sent a pose 10⁶ units away on one of these seeds (keeping the
+    // waypoints aboard makes fixes rarer and chains longer).
+    let mut s = Scenario::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/large-world.toml"
+    ))
+    .unwrap();
+    s.program.space_fill.deploy_while_filling = false;
+    for seed in 0..30 {
+        s.seed = seed;
+        let mut r = run(&s).unwrap();
+        r.recorrect_as(&s, "scaled-stepped").unwrap();
+        let scaled = scores(&r).0;
+        r.recorrect_as(&s, "smoothing").unwrap();
+        let smooth = scores(&r).0;
+        assert!(
+            smooth < scaled,
+            "seed {seed}: smoothing {smooth}, scaled-stepped {scaled}"
+        );
+    }
+}
