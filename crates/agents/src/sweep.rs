@@ -349,6 +349,10 @@ pub const ENGINES: [&str; 5] = [
     "smoothing",
 ];
 
+/// Rows each mission of the dissertation's sweep gives: one per engine of [`ENGINES`], then the
+/// true-poses reference ([`crate::runner::TRUE_POSES`]).
+pub const PAPER_ROWS_PER_JOB: usize = ENGINES.len() + 1;
+
 /// Raw and corrected paper coverage, each the mean over the robots' local maps: the `cov_raw` and
 /// `cov_corrected` of a sweep row.
 fn mean_coverage(result: &MissionResult) -> (f64, f64) {

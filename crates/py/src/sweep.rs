@@ -113,7 +113,7 @@ impl Plan {
     /// Rows per job: one per TDT every mission is scored with.
     fn rows_per_job(&self) -> usize {
         match self {
-            Plan::Paper { .. } => 3,
+            Plan::Paper { .. } => mdl_agents::sweep::PAPER_ROWS_PER_JOB,
             Plan::Grid { grid, .. } => grid.tdts.len().max(1),
         }
     }

@@ -67,7 +67,7 @@ def test_grid_on_ray_writes_the_cli_s_files_byte_for_byte(cluster, tmp_path, mdl
 
 def test_the_paper_sweep_on_ray_writes_the_cli_s_tables_and_figures(cluster, tmp_path, mdlsim_bin):
     want = cli_files(mdlsim_bin, tmp_path / "cli", "--seeds", "2")
-    assert len([n for n in want if n.endswith(".svg")]) == 17
+    assert len([n for n in want if n.endswith(".svg")]) == 19
     mdlsim.sweep(seeds=2, backend="ray", out=tmp_path / "ray", progress=False)
     got = files(tmp_path / "ray")
     assert got.keys() == want.keys()

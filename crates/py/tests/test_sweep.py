@@ -66,8 +66,8 @@ def test_grid_as_text_dict_and_path_agree(tmp_path):
 def test_paper_sweep_equals_the_cli(tmp_path, mdlsim_bin):
     csv_rows, json_rows = cli_sweep(mdlsim_bin, tmp_path, "--seeds", "1")
     rows = mdlsim.sweep(seeds=1, threads=2)
-    # 60 cells × 1 seed × 3 TDTs.
-    assert len(rows) == len(json_rows) == len(csv_rows) == 180
+    # 60 cells × 1 seed × (5 engines + the true-poses reference).
+    assert len(rows) == len(json_rows) == len(csv_rows) == 360
     assert rows == json_rows
     for ours, c in zip(rows, csv_rows):
         for k in NUMBERS + ["pos_rot_error", "movement_error"]:
