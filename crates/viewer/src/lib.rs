@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod app;
+pub mod colours;
 pub mod inspect;
 pub mod mission;
 pub mod pictures;

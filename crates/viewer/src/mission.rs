@@ -3,7 +3,15 @@
 //! at any time and re-corrected with any TDT), its paths, and the ground truth (the truth grid and,
 //! when known, where each robot truly was at each statement).
 
-use mdl_agents::{MissionResult, PathSample, Pose, Scenario};
+use std::future::Future;
+use std::pin::Pin;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+use std::task::{Context, Poll};
+
+use mdl_agents::programs::{Program, StepFuture};
+use mdl_agents::robot::Robot;
+use mdl_agents::{MissionHooks, MissionResult, PathSample, Pose, Scenario, ScenarioError};
 use mdl_core::log::MdlLog;
 use mdl_core::paint::Painter;
 use mdl_core::tdt::TdtKind;
@@ -73,7 +81,45 @@ pub struct Mission {
 impl Mission {
     /// Runs `scenario` to its end in this process.
     pub fn run(source: &str, scenario: Scenario) -> Result<Mission, String> {
-        let result = mdl_agents::run(&scenario).map_err(|e| e.to_string())?;
+        Mission::run_controlled(source, scenario, &Arc::new(RunControl::default()))
+    }
+
+    /// Runs `scenario` in this process, reporting the mission clock to `control` as it goes and
+    /// stopping, with an error saying so, soon after [`RunControl::cancel`] (at the next instant
+    /// the mission clock stops at). A mission not cancelled is [`Mission::run`]'s, bit for bit.
+    pub fn run_controlled(
+        source: &str,
+        scenario: Scenario,
+        control: &Arc<RunControl>,
+    ) -> Result<Mission, String> {
+        control
+            .limit_bits
+            .store(scenario.time_limit.to_bits(), Ordering::Relaxed);
+        // mdl-agents reports no progress, so each robot runs the scenario's own program wrapped
+        // in one that notes the clock whenever the runner resumes it: the programs are the ones
+        // the runner would have built, so the mission is the same.
+        let programs = (0..scenario.robots.len())
+            .map(|i| {
+                let own = scenario.program.build(scenario.seed, i as u32);
+                Some(Box::new(Reporting {
+                    program: own,
+                    control: Arc::clone(control),
+                }) as Box<dyn Program>)
+            })
+            .collect();
+        let stop = || control.is_cancelled();
+        let hooks = MissionHooks {
+            programs,
+            pause: None,
+            stop: &stop,
+        };
+        let result = match mdl_agents::run_with(&scenario, hooks) {
+            Ok(result) => result,
+            Err(ScenarioError::Stopped { at }) => {
+                return Err(format!("{source}: cancelled at {at:.3} s of mission clock"))
+            }
+            Err(e) => return Err(e.to_string()),
+        };
         Mission::from_result(source, scenario, result)
     }
 
@@ -177,6 +223,88 @@ impl Mission {
     }
 }
 
+/// How far a mission running on another thread has got, and the request to stop it: shared by
+/// the viewer's UI thread and the thread running [`Mission::run_controlled`].
+#[derive(Debug, Default)]
+pub struct RunControl {
+    /// The latest mission clock a robot's program was resumed at, seconds, as `f64` bits.
+    clock_bits: AtomicU64,
+    /// The scenario's time limit, seconds, as `f64` bits; 0 until the run starts.
+    limit_bits: AtomicU64,
+    cancelled: AtomicBool,
+}
+
+impl RunControl {
+    /// The mission clock the run has reached, seconds (0 before it starts).
+    pub fn clock(&self) -> f64 {
+        f64::from_bits(self.clock_bits.load(Ordering::Relaxed))
+    }
+
+    /// The time limit of the scenario being run, seconds: where the clock would stop if no robot
+    /// finished first. `None` until the run has started.
+    pub fn time_limit(&self) -> Option<f64> {
+        let limit = f64::from_bits(self.limit_bits.load(Ordering::Relaxed));
+        (limit > 0.0).then_some(limit)
+    }
+
+    /// Asks the run to stop; it does at the next instant the mission clock stops at.
+    pub fn cancel(&self) {
+        self.cancelled.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`RunControl::cancel`] was called.
+    pub fn is_cancelled(&self) -> bool {
+        self.cancelled.load(Ordering::Relaxed)
+    }
+
+    fn reached(&self, clock: f64) {
+        // Robots are resumed in turn at one instant and the clock never runs back, so the
+        // largest is the latest; `fetch_max` on the bits orders non-negative floats rightly.
+        if clock.is_finite() && clock >= 0.0 {
+            self.clock_bits
+                .fetch_max(clock.to_bits(), Ordering::Relaxed);
+        }
+    }
+}
+
+/// A robot's program that notes the mission clock in a [`RunControl`] each time the runner
+/// resumes it, and otherwise is the program it wraps.
+struct Reporting {
+    program: Box<dyn Program>,
+    control: Arc<RunControl>,
+}
+
+impl Program for Reporting {
+    fn name(&self) -> &'static str {
+        self.program.name()
+    }
+
+    fn step<'a>(&'a mut self, robot: &'a Robot) -> StepFuture<'a> {
+        Box::pin(ReportingStep {
+            step: self.program.step(robot),
+            robot,
+            control: &self.control,
+        })
+    }
+}
+
+/// One iteration of a [`Reporting`] program: the wrapped program's, noting the clock at each poll
+/// (the runner polls a program when its command completes).
+struct ReportingStep<'a> {
+    step: StepFuture<'a>,
+    robot: &'a Robot,
+    control: &'a RunControl,
+}
+
+impl Future for ReportingStep<'_> {
+    type Output = mdl_agents::programs::ProgramStatus;
+
+    fn poll(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Self::Output> {
+        self.control.reached(self.robot.clock());
+        self.step.as_mut().poll(cx)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,5 +340,81 @@ mod tests {
         truth.truth.occupied.truncate(3);
         let err = refused(Mission::from_result("truth", scenario, truth));
         assert!(err.contains("the truth has 3 cells"), "{err}");
+    }
+
+    #[test]
+    fn a_run_reporting_its_clock_is_the_plain_run_bit_for_bit() {
+        let scenario = mdl_agents::preset("exp1-potato").unwrap().unwrap();
+        let plain = mdl_agents::run(&scenario).unwrap();
+        let control = Arc::new(RunControl::default());
+        let reported = Mission::run_controlled("reported", scenario.clone(), &control).unwrap();
+        assert_eq!(reported.duration, plain.duration);
+        assert_eq!(reported.robots.len(), plain.robots.len());
+        for (i, (a, b)) in reported.robots.iter().zip(&plain.robots).enumerate() {
+            assert!(a.log == b.log, "robot {i}'s log differs");
+            assert!(a.path == b.path, "robot {i}'s path differs");
+            assert_eq!(a.true_locations.as_deref(), Some(&b.true_locations[..]));
+        }
+        // The clock was reported, up to the mission's end and no further.
+        assert!(control.clock() > 0.0, "no clock reported");
+        assert!(control.clock() <= plain.duration, "{}", control.clock());
+        assert_eq!(control.time_limit(), Some(scenario.time_limit));
+        assert!(!control.is_cancelled());
+    }
+
+    /// A long mission: the stress scenario (8 robots on a 1000 × 1000 grid) with its robots
+    /// wandering, which never ends a program, so it runs to its 20,000 s time limit.
+    fn long_scenario() -> Scenario {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../scenarios/stress-8robots-1000.toml"
+        );
+        let mut scenario = Scenario::load(path).unwrap();
+        scenario.program.name = mdl_agents::programs::ProgramName::Wander;
+        scenario
+    }
+
+    #[test]
+    fn a_cancelled_run_stops_within_two_seconds_with_an_error_saying_so() {
+        use std::time::{Duration, Instant};
+        let control = Arc::new(RunControl::default());
+        let (tx, rx) = std::sync::mpsc::channel();
+        let worker = Arc::clone(&control);
+        std::thread::spawn(move || {
+            let _ = tx.send(Mission::run_controlled("long", long_scenario(), &worker));
+        });
+        // Let it get going: the clock moves.
+        let started = Instant::now();
+        while control.clock() < 1.0 {
+            assert!(
+                started.elapsed() < Duration::from_secs(120),
+                "the mission clock did not move in 2 minutes"
+            );
+            if let Ok(r) = rx.try_recv() {
+                panic!(
+                    "the long mission ended before it was cancelled: {:?}",
+                    r.err()
+                );
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let before = control.clock();
+        std::thread::sleep(Duration::from_millis(300));
+        assert!(
+            control.clock() > before,
+            "the clock stood still at {before} s"
+        );
+        let cancelled = Instant::now();
+        control.cancel();
+        let result = rx
+            .recv_timeout(Duration::from_secs(2))
+            .expect("the run did not stop within 2 s of being cancelled");
+        let waited = cancelled.elapsed();
+        let err = refused(result);
+        assert!(err.starts_with("long: cancelled at "), "{err}");
+        eprintln!(
+            "stopped {waited:?} after the cancel, at {} s",
+            control.clock()
+        );
     }
 }

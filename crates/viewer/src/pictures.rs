@@ -1,32 +1,16 @@
-//! Map pictures for the screen, in the CLI's colours ([`mdl_core::palette`]): grey unknown, white
-//! free, black occupied; the coverage map of Fig. 46 black where the map agrees with the truth,
+//! Map pictures for the screen, in the CLI's colours ([`mdl_core::palette`], through
+//! [`crate::colours`]): grey unknown, white free, black occupied; the coverage map of Fig. 46 black where the map agrees with the truth,
 //! light green where it disagrees, dark grey where it does not know. Rows are flipped so north is
 //! up.
 
 use egui::{Color32, ColorImage};
-use mdl_core::palette::{self, Rgb};
+use mdl_core::palette;
 use mdl_core::{MapView, TruthGrid};
 
-const fn colour([r, g, b]: Rgb) -> Color32 {
-    Color32::from_rgb(r, g, b)
-}
-
-/// A cell the map does not know.
-pub const UNKNOWN: Color32 = colour(palette::UNKNOWN);
-/// A known free cell (and free truth).
-pub const FREE: Color32 = colour(palette::FREE);
-/// A known occupied cell (and occupied truth).
-pub const OCCUPIED_COLOUR: Color32 = colour(palette::OCCUPIED_COLOUR);
-/// Coverage map: the map agrees with the truth.
-pub const AGREE: Color32 = colour(palette::AGREE);
-/// Coverage map: the map disagrees with the truth.
-pub const DISAGREE: Color32 = colour(palette::DISAGREE);
-/// Coverage map: the map does not know the cell.
-pub const COVERAGE_UNKNOWN: Color32 = colour(palette::COVERAGE_UNKNOWN);
-/// Cells the selected statement painted.
-pub const HIGHLIGHT: Color32 = Color32::from_rgba_premultiplied(200, 40, 200, 200);
-/// Terrain patches over the environment.
-pub const TERRAIN: Color32 = Color32::from_rgba_premultiplied(120, 80, 10, 70);
+use crate::colours::from_palette as colour;
+pub use crate::colours::{
+    AGREE, COVERAGE_UNKNOWN, DISAGREE, FREE, HIGHLIGHT, OCCUPIED_COLOUR, TERRAIN, UNKNOWN,
+};
 
 /// One pixel per cell, row 0 of the picture at the top of the grid.
 fn from_cells(width: usize, height: usize, colour: impl Fn(usize) -> Color32) -> ColorImage {

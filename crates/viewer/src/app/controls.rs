@@ -5,12 +5,12 @@
 //! They are separate from the map panels and the inspector because they only set the viewer's
 //! state and print numbers already computed; they draw no map.
 
-use egui::{Color32, Sense, Stroke, Vec2};
+use egui::{Sense, Stroke, Vec2};
 use mdl_core::tdt::TdtKind;
 
-use super::style::robot_colour;
+use super::style::{robot_colour, seconds_text};
 use super::ViewerApp;
-use crate::pictures;
+use crate::colours::{self, Swatch, LEGEND};
 use crate::timeline::TimedMap;
 
 impl ViewerApp {
@@ -56,10 +56,57 @@ impl ViewerApp {
                 self.help = !self.help;
             }
         });
-        match &self.status {
-            Ok(s) => ui.label(s),
-            Err(e) => ui.colored_label(Color32::from_rgb(200, 30, 30), format!("Error: {e}")),
-        };
+        // One line of widgets' height whatever it shows, so the maps do not move as it changes.
+        ui.horizontal(|ui| {
+            ui.set_min_height(ui.spacing().interact_size.y);
+            if self.pending.is_some() {
+                self.load_progress_ui(ui);
+                return;
+            }
+            match &self.status {
+                Ok(s) => ui.label(s),
+                Err(e) => ui.colored_label(colours::ERROR_TEXT, format!("Error: {e}")),
+            };
+        });
+    }
+
+    /// The load under way: a mission's clock against its time limit as a bar, or what is being
+    /// read; and the Cancel button.
+    fn load_progress_ui(&mut self, ui: &mut egui::Ui) {
+        let source = self.pending.as_ref().map_or("", |p| p.source.as_str());
+        match self.load_progress() {
+            Some((clock, Some(limit))) => {
+                ui.label(format!("Running {source}"));
+                // The time limit is the only end known in advance: many missions end sooner,
+                // when every robot is done, so the bar can jump to the end.
+                let text = format!(
+                    "{} of at most {} of mission clock",
+                    seconds_text(clock),
+                    seconds_text(limit)
+                );
+                ui.add(
+                    egui::ProgressBar::new((clock / limit).clamp(0.0, 1.0) as f32)
+                        .desired_width(360.0)
+                        .text(text),
+                )
+                .on_hover_text(
+                    "Many missions end before their time limit, when every robot is done",
+                );
+            }
+            Some((_, None)) => {
+                ui.label(format!("Starting {source}…"));
+            }
+            None => {
+                ui.label(format!("Reading {source}…"));
+            }
+        }
+        if ui
+            .button("Cancel")
+            .on_hover_text("Stop the run; the mission shown stays")
+            .clicked()
+        {
+            self.cancel_load();
+        }
     }
 
     pub(super) fn time_ui(&mut self, ui: &mut egui::Ui) {
@@ -96,8 +143,11 @@ impl ViewerApp {
                 .iter()
                 .map(TimedMap::progress)
                 .fold((0, 0), |a, p| (a.0 + p.0, a.1 + p.1));
+            // Always a line, so the maps below do not move when a repaint starts or ends.
             if done < want {
                 ui.weak(format!("repainting {done} / {want} statements…"));
+            } else {
+                ui.weak("every map shows this time");
             }
         }
     }
@@ -111,6 +161,8 @@ impl ViewerApp {
         ui.checkbox(&mut self.panels.statements, "Statements");
         ui.checkbox(&mut self.panels.plots, "Plots over time")
             .on_hover_text("Known cells, fixes, Cov and position error of every robot (P)");
+        ui.checkbox(&mut self.linked_views, "Link pan and zoom")
+            .on_hover_text("Every map pans and zooms together");
         ui.separator();
         ui.heading("Coverage at this time");
         let mode = if self.corrections {
@@ -154,14 +206,22 @@ impl ViewerApp {
     }
 }
 
-fn swatch(ui: &mut egui::Ui, colour: Color32, text: &str) {
+/// A legend square for `swatch` and its name. The square is outlined in the theme's strongest text
+/// colour so it stands out from the panel in the dark and the light theme alike (a black square on
+/// the dark panel, a white one on the light panel); a translucent class is shown over what the map
+/// draws it over, so it looks as it does there.
+fn swatch(ui: &mut egui::Ui, swatch: Swatch, text: &str) {
     ui.horizontal(|ui| {
-        let (rect, _) = ui.allocate_exact_size(Vec2::splat(12.0), Sense::hover());
-        ui.painter().rect_filled(rect, 2.0, colour);
-        ui.painter().rect_stroke(
+        let (rect, _) = ui.allocate_exact_size(Vec2::splat(14.0), Sense::hover());
+        let painter = ui.painter();
+        if let Some(under) = swatch.drawn_over() {
+            painter.rect_filled(rect, 2.0, under);
+        }
+        painter.rect_filled(rect, 2.0, swatch.colour());
+        painter.rect_stroke(
             rect,
             2.0,
-            Stroke::new(1.0, Color32::GRAY),
+            Stroke::new(1.5, colours::swatch_outline(ui.visuals())),
             egui::StrokeKind::Inside,
         );
         ui.label(text);
@@ -169,22 +229,11 @@ fn swatch(ui: &mut egui::Ui, colour: Color32, text: &str) {
 }
 
 fn legend(ui: &mut egui::Ui) {
-    ui.label("Local, global maps");
-    swatch(ui, pictures::FREE, "free");
-    swatch(
-        ui,
-        pictures::OCCUPIED_COLOUR,
-        "occupied (fused: grey levels)",
-    );
-    swatch(ui, pictures::UNKNOWN, "unknown");
-    swatch(ui, pictures::HIGHLIGHT, "painted by the selected statement");
-    ui.label("Coverage (Fig. 46)");
-    swatch(ui, pictures::AGREE, "agrees with the truth");
-    swatch(ui, pictures::DISAGREE, "disagrees with the truth");
-    swatch(ui, pictures::COVERAGE_UNKNOWN, "unknown");
-    ui.label("Environment");
-    swatch(ui, pictures::OCCUPIED_COLOUR, "obstacle (truth)");
-    swatch(ui, pictures::TERRAIN, "terrain patch");
-    swatch(ui, Color32::from_rgb(255, 170, 0), "waypoint");
+    for (section, entries) in LEGEND {
+        ui.label(*section);
+        for &(class, text) in *entries {
+            swatch(ui, class, text);
+        }
+    }
     ui.label("Paths: solid true, dashed believed; filled disc true pose, ring believed pose.");
 }

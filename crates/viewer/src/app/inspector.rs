@@ -11,7 +11,16 @@ use super::ViewerApp;
 use crate::inspect;
 
 impl ViewerApp {
+    /// The cell read-outs, in a scroll area filling the panel: what they say never resizes the
+    /// panel, so the maps above stay where they are when a cell is hovered or clicked.
     pub(super) fn cell_ui(&mut self, ui: &mut egui::Ui) {
+        egui::ScrollArea::vertical()
+            .id_salt("cell read-outs")
+            .auto_shrink(false)
+            .show(ui, |ui| self.cell_readouts(ui));
+    }
+
+    fn cell_readouts(&mut self, ui: &mut egui::Ui) {
         let Some(l) = &self.loaded else { return };
         let grid = l.mission.grid;
         match self.hover {
@@ -69,28 +78,24 @@ impl ViewerApp {
                 entries.len()
             ));
             let mut pick = None;
-            egui::ScrollArea::vertical()
-                .id_salt("provenance")
-                .show(ui, |ui| {
-                    for e in entries {
-                        let cf = e
-                            .correction
-                            .map_or("raw".to_string(), inspect::correction_summary);
-                        let value = if e.value >= 128 { "occupied" } else { "free" };
-                        let text = format!(
-                            "#{} t={} {} -> {value}; CorFac {cf}",
-                            e.index,
-                            seconds_text(e.time),
-                            e.summary
-                        );
-                        if ui
-                            .selectable_label(self.selected == Some(e.index), text)
-                            .clicked()
-                        {
-                            pick = Some(e.index);
-                        }
-                    }
-                });
+            for e in entries {
+                let cf = e
+                    .correction
+                    .map_or("raw".to_string(), inspect::correction_summary);
+                let value = if e.value >= 128 { "occupied" } else { "free" };
+                let text = format!(
+                    "#{} t={} {} -> {value}; CorFac {cf}",
+                    e.index,
+                    seconds_text(e.time),
+                    e.summary
+                );
+                if ui
+                    .selectable_label(self.selected == Some(e.index), text)
+                    .clicked()
+                {
+                    pick = Some(e.index);
+                }
+            }
             if let Some(p) = pick {
                 self.inspector_robot = *robot;
                 self.selected = Some(p);
@@ -101,7 +106,8 @@ impl ViewerApp {
     pub(super) fn statements_ui(&mut self, ui: &mut egui::Ui) {
         let Some(l) = &self.loaded else { return };
         let robots = l.mission.robots.len();
-        ui.horizontal(|ui| {
+        // Wrapped, and the filter as wide as the column, so a narrow column cuts no text.
+        ui.horizontal_wrapped(|ui| {
             let title = ui.strong("Statements");
             robot_picker(
                 ui,
@@ -114,7 +120,9 @@ impl ViewerApp {
         ui.horizontal(|ui| {
             let label = ui.label("Filter");
             ui.add(
-                egui::TextEdit::singleline(&mut self.filter).hint_text("move, sonar, waypoint…"),
+                egui::TextEdit::singleline(&mut self.filter)
+                    .hint_text("move, sonar, waypoint…")
+                    .desired_width(ui.available_width()),
             )
             .labelled_by(label.id);
         });

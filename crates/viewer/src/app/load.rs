@@ -4,9 +4,11 @@
 //! It is separate from the viewer's state because it is plain data that runs or reads a mission
 //! anywhere: on a worker thread (native), in a browser task, or in a test without a window.
 
+use std::sync::Arc;
+
 use mdl_agents::Scenario;
 
-use crate::mission::Mission;
+use crate::mission::{Mission, RunControl};
 
 /// What to load.
 pub enum LoadRequest {
@@ -36,15 +38,38 @@ pub enum LoadRequest {
 impl LoadRequest {
     /// Runs or reads the mission. Errors are for the user: a bad file, a bad scenario.
     pub fn load(self) -> Result<Mission, String> {
+        self.load_controlled(&Arc::new(RunControl::default()))
+    }
+
+    /// As [`LoadRequest::load`], a mission run reporting its clock to `control` and stopping when
+    /// it is cancelled ([`Mission::run_controlled`]); a recording is read as it is.
+    pub fn load_controlled(self, control: &Arc<RunControl>) -> Result<Mission, String> {
         match self {
-            LoadRequest::Scenario { source, scenario } => Mission::run(&source, *scenario),
+            LoadRequest::Scenario { source, scenario } => {
+                Mission::run_controlled(&source, *scenario, control)
+            }
             LoadRequest::ScenarioText { source, text } => {
                 let scenario =
                     Scenario::from_toml_str(&text).map_err(|e| format!("{source}: {e}"))?;
-                Mission::run(&source, scenario)
+                Mission::run_controlled(&source, scenario, control)
             }
             LoadRequest::Recording { source, bytes } => crate::recording::read(&source, &bytes),
         }
+    }
+
+    /// Where the request came from (a preset's name, a file's), for the status line.
+    pub fn source(&self) -> &str {
+        match self {
+            LoadRequest::Scenario { source, .. }
+            | LoadRequest::ScenarioText { source, .. }
+            | LoadRequest::Recording { source, .. } => source,
+        }
+    }
+
+    /// Whether loading runs a mission (which reports progress and can be stopped), rather than
+    /// reading a recording.
+    pub fn runs_a_mission(&self) -> bool {
+        !matches!(self, LoadRequest::Recording { .. })
     }
 
     /// A request for the file `name` with contents `bytes`, chosen by its extension.

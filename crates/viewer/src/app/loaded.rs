@@ -76,6 +76,18 @@ pub(super) enum PanelKind {
     Coverage,
 }
 
+impl PanelKind {
+    /// The accessible name of the panel's map, which the UI tests find it by.
+    pub(super) fn view_name(self) -> &'static str {
+        match self {
+            PanelKind::Environment => "Environment view",
+            PanelKind::Local => "Local map view",
+            PanelKind::Global => "Global map view",
+            PanelKind::Coverage => "Coverage map view",
+        }
+    }
+}
+
 /// The cells the selected statement painted, keyed by (robot, statement, map version and mode),
 /// with its texture once drawn.
 type Footprint = ((usize, usize, u64), LocalMap, Option<TextureHandle>);

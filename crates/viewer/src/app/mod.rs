@@ -1,4 +1,4 @@
-//! The viewer's window: sources, controls, the map panels side by side, the statement inspector,
+//! The viewer's window: sources and load progress, controls, the map panels, the statement inspector,
 //! the cell read-outs, the plots over time and the keyboard shortcuts. [`ViewerApp::ui`] draws everything into one `Ui`, so eframe (native and
 //! web) and the UI tests drive the same code.
 //!
@@ -6,7 +6,7 @@
 //! page, the tests and the benchmarks, and what happens each frame before anything is drawn: a
 //! finished load is installed and the maps and coverage numbers move to the scrubbed time. The
 //! drawing is split along the window's own parts: `controls` (the source and time bars and the
-//! side panel), `panels` (the map panels), `inspector` (the statement list and the cell
+//! side panel), `panels` (the map panels, placed by `layout`), `inspector` (the statement list and the cell
 //! read-outs), `plots` (the plots panel) and `keys` (the shortcuts and their help window), each a
 //! child that sees the state's fields; `load`, `loaded`, `series` and `style` are what they
 //! share, and import nothing of the rest but each other.
@@ -14,6 +14,7 @@
 mod controls;
 mod inspector;
 mod keys;
+mod layout;
 mod load;
 mod loaded;
 mod panels;
@@ -21,12 +22,16 @@ mod plots;
 mod series;
 mod style;
 
+pub use layout::{CentralLayout, MapSlot, GAP, STATEMENTS_MIN_WIDTH};
 pub use load::LoadRequest;
 pub use loaded::CoverageRow;
+#[cfg(test)]
+pub(crate) use panels::{terrain_fill, waypoint_fill};
 pub use series::RobotSeries;
 
 use std::collections::HashMap;
-use std::sync::mpsc;
+use std::sync::{mpsc, Arc};
+use std::time::Duration;
 
 use egui::Vec2;
 use mdl_core::paint::PaintMode;
@@ -34,7 +39,7 @@ use mdl_core::tdt::{Tdt as _, TdtKind};
 use mdl_core::LocalMap;
 
 use crate::inspect::PaintedBy;
-use crate::mission::Mission;
+use crate::mission::{Mission, RunControl};
 use crate::timeline::TimedMap;
 use loaded::{Loaded, PanelKind, SCORE_CELL_COST};
 use series::Series;
@@ -68,6 +73,20 @@ pub struct Panels {
     pub plots: bool,
 }
 
+/// How often the window is redrawn while a load runs elsewhere, to move its progress bar and pick
+/// up its result: often enough to look live, rarely enough to leave the cores to the mission.
+const LOAD_POLL: Duration = Duration::from_millis(100);
+
+/// A load under way on a worker thread (native) or in a browser task (a dropped file, web).
+struct PendingLoad {
+    /// Where the mission comes from, for the status line.
+    source: String,
+    /// What the load ends with.
+    result: mpsc::Receiver<Result<Mission, String>>,
+    /// A running mission's clock and stop flag; `None` for a recording being read.
+    control: Option<Arc<RunControl>>,
+}
+
 /// Pan and zoom of one map panel.
 #[derive(Debug, Clone, Copy)]
 struct PanZoom {
@@ -89,7 +108,7 @@ pub struct ViewerApp {
     preset: String,
     path: String,
     status: Result<String, String>,
-    pending: Option<mpsc::Receiver<Result<Mission, String>>>,
+    pending: Option<PendingLoad>,
     /// On the web the mission runs on this thread: the request waits one frame so "running…" shows.
     deferred: Option<LoadRequest>,
     loaded: Option<Loaded>,
@@ -110,7 +129,14 @@ pub struct ViewerApp {
     selected: Option<usize>,
     provenance: Option<(usize, (u32, u32), Vec<PaintedBy>)>,
     hover: Option<(PanelKind, (u32, u32))>,
-    view: HashMap<PanelKind, PanZoom>,
+    /// Each map panel's pan and zoom, by panel; under `None` the one all share when linked.
+    view: HashMap<Option<PanelKind>, PanZoom>,
+    /// Whether every map panel pans and zooms together (the "Link pan and zoom" checkbox).
+    linked_views: bool,
+    /// Where the last frame put the map panels and the statements column.
+    layout: Option<CentralLayout>,
+    /// Where the last frame put the window's panels, by name.
+    panel_rects: Vec<(&'static str, egui::Rect)>,
     paint_budget: u64,
     /// Whether loads run on a worker thread (native) or on the UI thread (web, tests).
     background_loads: bool,
@@ -149,6 +175,9 @@ impl Default for ViewerApp {
             provenance: None,
             hover: None,
             view: HashMap::new(),
+            linked_views: false,
+            layout: None,
+            panel_rects: Vec::new(),
             paint_budget: DEFAULT_PAINT_BUDGET,
             background_loads: !cfg!(target_arch = "wasm32"),
             help: false,
@@ -204,6 +233,36 @@ impl ViewerApp {
         self.pending.is_some() || self.deferred.is_some()
     }
 
+    /// How far the mission being run on the worker thread has got: its clock and its scenario's
+    /// time limit, seconds (the limit `None` until the run has started). `None` when no mission
+    /// is running there.
+    pub fn load_progress(&self) -> Option<(f64, Option<f64>)> {
+        let control = self.pending.as_ref()?.control.as_ref()?;
+        Some((control.clock(), control.time_limit()))
+    }
+
+    /// Stops waiting for the load under way, as the Cancel button does: a mission running on the
+    /// worker thread is told to stop (it does at its next instant, and its result is dropped), and
+    /// the mission shown before stays shown. Nothing happens when no load is under way.
+    pub fn cancel_load(&mut self) {
+        self.deferred = None;
+        let Some(pending) = self.pending.take() else {
+            return;
+        };
+        let at = match &pending.control {
+            Some(control) => {
+                control.cancel();
+                format!(" at {} of mission clock", seconds_text(control.clock()))
+            }
+            None => String::new(),
+        };
+        let shown = match &self.loaded {
+            Some(l) => format!("; {} is still shown", l.mission.source),
+            None => String::new(),
+        };
+        self.status = Ok(format!("Cancelled {}{at}{shown}.", pending.source));
+    }
+
     /// The scrubbed instant, seconds of mission clock.
     pub fn time(&self) -> f64 {
         self.time
@@ -249,6 +308,24 @@ impl ViewerApp {
             .is_some_and(|s| s.progress().0 == s.progress().1)
     }
 
+    /// Where the last frame drew the map panels and the statements column; `None` before a
+    /// mission is shown.
+    pub fn layout(&self) -> Option<&CentralLayout> {
+        self.layout.as_ref()
+    }
+
+    /// Where the last frame drew the window's panels, by name: `sources` and `time` (the bars at
+    /// the top), `side` (the Panels list, coverage and legend), `cell` (the cell read-outs),
+    /// `plots` when shown, and `central` (the maps and the statements column).
+    pub fn panel_rects(&self) -> &[(&'static str, egui::Rect)] {
+        &self.panel_rects
+    }
+
+    /// Whether the map panels pan and zoom together.
+    pub fn linked_views(&self) -> bool {
+        self.linked_views
+    }
+
     /// The error shown to the user, if any.
     pub fn error(&self) -> Option<&str> {
         self.status.as_ref().err().map(String::as_str)
@@ -287,15 +364,25 @@ impl ViewerApp {
     pub fn request(&mut self, request: LoadRequest) {
         self.status = Ok("Running the mission…".into());
         if self.background_loads {
+            // A load already under way is superseded: its mission is stopped, not left running.
+            if let Some(control) = self.pending.take().and_then(|p| p.control) {
+                control.cancel();
+            }
             let (tx, rx) = mpsc::channel();
-            self.pending = Some(rx);
+            let control = Arc::new(RunControl::default());
+            self.pending = Some(PendingLoad {
+                source: request.source().to_string(),
+                result: rx,
+                control: request.runs_a_mission().then(|| Arc::clone(&control)),
+            });
             #[cfg(not(target_arch = "wasm32"))]
             std::thread::spawn(move || {
-                let _ = tx.send(request.load());
+                // The receiver is gone if the load was cancelled; nobody wants the result then.
+                let _ = tx.send(request.load_controlled(&control));
             });
             #[cfg(target_arch = "wasm32")]
             {
-                let _ = tx.send(request.load());
+                let _ = tx.send(request.load_controlled(&control));
             }
         } else {
             self.deferred = Some(request);
@@ -451,8 +538,8 @@ impl ViewerApp {
                 }
             }
         }
-        if let Some(rx) = &self.pending {
-            match rx.try_recv() {
+        if let Some(pending) = &self.pending {
+            match pending.result.try_recv() {
                 Ok(Ok(m)) => {
                     self.pending = None;
                     self.install(m);
@@ -461,7 +548,8 @@ impl ViewerApp {
                     self.pending = None;
                     self.status = Err(e);
                 }
-                Err(mpsc::TryRecvError::Empty) => ctx.request_repaint(),
+                // Polled a few times a second, not every frame: the window idles meanwhile.
+                Err(mpsc::TryRecvError::Empty) => ctx.request_repaint_after(LOAD_POLL),
                 Err(mpsc::TryRecvError::Disconnected) => {
                     self.pending = None;
                     self.status = Err("the mission stopped without a result".into());
@@ -542,25 +630,35 @@ impl ViewerApp {
         self.take_dropped_files(&ctx);
         self.shortcuts(&ctx);
         self.advance(&ctx);
-        egui::Panel::top("sources").show(ui, |ui| self.sources_ui(ui));
-        egui::Panel::top("time").show(ui, |ui| self.time_ui(ui));
-        egui::Panel::left("panels")
+        let mut rects = Vec::with_capacity(6);
+        let shown = egui::Panel::top("sources").show(ui, |ui| self.sources_ui(ui));
+        rects.push(("sources", shown.response.rect));
+        let shown = egui::Panel::top("time").show(ui, |ui| self.time_ui(ui));
+        rects.push(("time", shown.response.rect));
+        let shown = egui::Panel::left("panels")
             .resizable(true)
             .default_size(250.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| self.side_ui(ui));
+                egui::ScrollArea::vertical()
+                    .auto_shrink(false)
+                    .show(ui, |ui| self.side_ui(ui));
             });
-        egui::Panel::bottom("cell")
+        rects.push(("side", shown.response.rect));
+        let shown = egui::Panel::bottom("cell")
             .resizable(true)
             .default_size(120.0)
             .show(ui, |ui| self.cell_ui(ui));
+        rects.push(("cell", shown.response.rect));
         if self.panels.plots {
-            egui::Panel::bottom("plots")
+            let shown = egui::Panel::bottom("plots")
                 .resizable(true)
                 .default_size(240.0)
                 .show(ui, |ui| self.plots_ui(ui));
+            rects.push(("plots", shown.response.rect));
         }
-        egui::CentralPanel::default().show(ui, |ui| self.panels_ui(ui));
+        let shown = egui::CentralPanel::default().show(ui, |ui| self.panels_ui(ui));
+        rects.push(("central", shown.response.rect));
+        self.panel_rects = rects;
         self.help_ui(&ctx);
         if self.deferred.is_some() {
             // The deferred load runs at the start of the next frame.
@@ -586,7 +684,11 @@ impl ViewerApp {
         {
             // Browsers read files asynchronously: the bytes come back through a channel.
             let (tx, rx) = mpsc::channel();
-            self.pending = Some(rx);
+            self.pending = Some(PendingLoad {
+                source: name.clone(),
+                result: rx,
+                control: None,
+            });
             self.status = Ok(format!("Reading {name}…"));
             let ctx = ctx.clone();
             wasm_bindgen_futures::spawn_local(async move {

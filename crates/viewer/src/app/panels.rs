@@ -1,6 +1,7 @@
-//! The map panels side by side: the environment with every robot's true and believed path, a
-//! robot's local map, its global map and its coverage map against the truth; each with its own
-//! pan and zoom, its texture refreshed when what it shows changed, and its overlays.
+//! The map panels, where [`super::layout`] puts them: the environment with every robot's true and
+//! believed path, a robot's local map, its global map and its coverage map against the truth; each
+//! with its own pan and zoom (or one shared by all), its texture refreshed when what it shows
+//! changed, and its overlays; and the statements column beside them.
 //!
 //! They are separate from the controls and the inspector because they are where maps become
 //! pictures (through [`crate::pictures`]) and where the pointer meets a cell.
@@ -10,9 +11,11 @@ use mdl_core::fusion::Fusion;
 use mdl_core::robot_id::RobotId;
 use mdl_core::{GlobalMap, LocalMap};
 
+use super::layout::{central_layout, MapSlot};
 use super::loaded::PanelKind;
 use super::style::{robot_colour, robot_picker};
 use super::{PanZoom, ViewerApp};
+use crate::colours::{self, Swatch};
 use crate::inspect;
 use crate::mission::Mission;
 use crate::pictures;
@@ -20,44 +23,53 @@ use mdl_core::math;
 
 impl ViewerApp {
     pub(super) fn panels_ui(&mut self, ui: &mut egui::Ui) {
+        self.layout = None;
         if self.loaded.is_none() {
             ui.centered_and_justified(|ui| ui.label("Nothing to show yet."));
             return;
         }
-        let mut shown = Vec::new();
         let p = self.panels;
-        if p.environment {
-            shown.push(Some(PanelKind::Environment));
-        }
-        if p.local {
-            shown.push(Some(PanelKind::Local));
-        }
-        if p.global {
-            shown.push(Some(PanelKind::Global));
-        }
-        if p.coverage {
-            shown.push(Some(PanelKind::Coverage));
-        }
-        if p.statements {
-            shown.push(None);
-        }
-        if shown.is_empty() {
+        let kinds: Vec<PanelKind> = [
+            (p.environment, PanelKind::Environment),
+            (p.local, PanelKind::Local),
+            (p.global, PanelKind::Global),
+            (p.coverage, PanelKind::Coverage),
+        ]
+        .into_iter()
+        .filter_map(|(on, kind)| on.then_some(kind))
+        .collect();
+        if kinds.is_empty() && !p.statements {
             ui.label("Every panel is switched off (see Panels on the left).");
             return;
         }
         self.hover = None;
-        ui.columns(shown.len(), |cols| {
-            for (col, kind) in cols.iter_mut().zip(shown) {
-                match kind {
-                    Some(kind) => self.map_panel(col, kind),
-                    None => self.statements_ui(col),
-                }
-            }
-        });
+        let names: Vec<&'static str> = kinds.iter().map(|k| k.view_name()).collect();
+        let layout = central_layout(
+            ui.available_rect_before_wrap(),
+            &names,
+            p.statements,
+            header_height(ui),
+        );
+        for (slot, &kind) in layout.maps.iter().zip(&kinds) {
+            self.map_panel(ui, kind, slot);
+        }
+        if let Some(column) = layout.statements {
+            let builder = egui::UiBuilder::new()
+                .max_rect(column)
+                .accessibility_label("Statements column");
+            ui.scope_builder(builder, |ui| {
+                ui.shrink_clip_rect(column);
+                self.statements_ui(ui);
+            });
+        }
+        // The whole panel is used, whatever the parts took.
+        ui.expand_to_include_rect(layout.area);
+        self.layout = Some(layout);
     }
 
-    /// A map panel's title line: its name and, for a robot's map, that robot's chooser.
-    fn panel_title(&mut self, ui: &mut egui::Ui, kind: PanelKind) {
+    /// A map panel's header: its title and, for a robot's map, that robot's chooser; under them a
+    /// one-line caption (cut with "…" if the panel is narrow, in full on hover).
+    fn panel_header(&mut self, ui: &mut egui::Ui, kind: PanelKind) {
         let robots = self.loaded.as_ref().map_or(0, |l| l.mission.robots.len());
         ui.horizontal(|ui| match kind {
             PanelKind::Environment => {
@@ -66,7 +78,6 @@ impl ViewerApp {
             PanelKind::Local => {
                 let title = ui.strong("Local map");
                 robot_picker(ui, &title, "local robot", robots, &mut self.local_robot);
-                ui.weak(if self.corrections { "corrected" } else { "raw" });
             }
             PanelKind::Global => {
                 let title = ui.strong("Global map");
@@ -83,28 +94,58 @@ impl ViewerApp {
                 );
             }
         });
+        let (caption, explained) = match kind {
+            PanelKind::Environment => (
+                "truth, terrain, waypoints, paths".to_string(),
+                "The truth (obstacles black), terrain patches, the waypoints found so far and \
+                 every robot's true (solid) and believed (dashed) path"
+                    .to_string(),
+            ),
+            PanelKind::Local => {
+                let caption = if self.corrections {
+                    format!("corrected ({})", self.tdt_name)
+                } else {
+                    "raw".to_string()
+                };
+                (caption, "The robot's local map at this time".to_string())
+            }
+            PanelKind::Global => self.global_caption().unwrap_or_default(),
+            PanelKind::Coverage => (
+                "against the truth (Fig. 46)".to_string(),
+                "The robot's local map against the truth: black agrees, light green disagrees, \
+                 dark grey unknown"
+                    .to_string(),
+            ),
+        };
+        ui.add(egui::Label::new(egui::RichText::new(caption).weak()).truncate())
+            .on_hover_text(explained);
     }
 
-    fn map_panel(&mut self, ui: &mut egui::Ui, kind: PanelKind) {
-        self.panel_title(ui, kind);
+    fn map_panel(&mut self, ui: &mut egui::Ui, kind: PanelKind, slot: &MapSlot) {
+        let header = egui::UiBuilder::new().max_rect(slot.header);
+        ui.scope_builder(header, |ui| {
+            // A narrow header cuts its own line rather than draw over the next panel.
+            ui.shrink_clip_rect(slot.header);
+            self.panel_header(ui, kind);
+        });
         let robot = match kind {
             PanelKind::Environment => 0,
             PanelKind::Local => self.local_robot,
             PanelKind::Global => self.global_robot,
             PanelKind::Coverage => self.coverage_robot,
         };
-        if kind == PanelKind::Global {
-            let note = self.global_caption().unwrap_or_default();
-            ui.weak(note);
-        }
         let Some(texture) = self.texture(ui.ctx(), kind, robot) else {
             return;
         };
         let Some(l) = &self.loaded else { return };
         let grid = l.mission.grid;
-        let mut pz = self.view.get(&kind).copied().unwrap_or_default();
-        let size = ui.available_size();
-        let (response, painter) = ui.allocate_painter(size, Sense::click_and_drag());
+        let view_key = if self.linked_views { None } else { Some(kind) };
+        let mut pz = self.view.get(&view_key).copied().unwrap_or_default();
+        let response = ui.allocate_rect(slot.map, Sense::click_and_drag());
+        response.widget_info(|| {
+            egui::WidgetInfo::labeled(egui::accesskit::Role::Image, true, kind.view_name())
+        });
+        let painter = ui.painter_at(slot.map);
         let rect = response.rect;
         // Fit the grid into the panel, then apply the panel's own zoom and pan.
         let fit = (rect.width() / grid.width as f32).min(rect.height() / grid.height as f32);
@@ -134,8 +175,7 @@ impl ViewerApp {
             }
         }
         let img = image_rect(&pz);
-        let painter = painter.with_clip_rect(rect);
-        painter.rect_filled(rect, 0.0, Color32::from_gray(40));
+        painter.rect_filled(rect, 0.0, colours::MAP_BACKGROUND);
         let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
         painter.image(texture.id(), img, uv, Color32::WHITE);
         let cell_px = img.width() / grid.width as f32;
@@ -159,7 +199,7 @@ impl ViewerApp {
             painter.rect_stroke(
                 Rect::from_center_size(to_screen(x, y), Vec2::splat(half * 2.0)),
                 0.0,
-                Stroke::new(1.0, Color32::YELLOW),
+                Stroke::new(1.0, colours::POINTER_MARK),
                 egui::StrokeKind::Outside,
             );
         }
@@ -168,19 +208,28 @@ impl ViewerApp {
                 self.click_cell(kind, robot, cell);
             }
         }
-        self.view.insert(kind, pz);
+        self.view.insert(view_key, pz);
     }
 
-    fn global_caption(&self) -> Option<String> {
+    /// The global map's caption, short and in full.
+    fn global_caption(&self) -> Option<(String, String)> {
         let l = self.loaded.as_ref()?;
         let k = self.global_robot;
-        if self.time >= l.mission.duration && l.mission.robots.get(k)?.global_at_end.is_some() {
-            Some(format!("robot {k}'s own global map at the mission's end"))
-        } else {
-            Some(format!(
-                "Γ of the local maps at this time of robot {k} and the robots it had heard from"
-            ))
-        }
+        Some(
+            if self.time >= l.mission.duration && l.mission.robots.get(k)?.global_at_end.is_some() {
+                (
+                    "own fused map, mission's end".to_string(),
+                    format!("robot {k}'s own global map at the mission's end"),
+                )
+            } else {
+                (
+                    "Γ of the maps heard from by now".to_string(),
+                    format!(
+                        "Γ of the local maps at this time of robot {k} and the robots it had heard from"
+                    ),
+                )
+            },
+        )
     }
 
     /// The texture of a panel, refreshed when what it shows changed.
@@ -330,7 +379,7 @@ impl ViewerApp {
                         painter.circle_stroke(
                             to_screen(x, y),
                             5.0,
-                            Stroke::new(2.0, Color32::YELLOW),
+                            Stroke::new(2.0, colours::POINTER_MARK),
                         );
                     }
                 }
@@ -374,13 +423,13 @@ fn environment_overlays(
 ) {
     for t in mission.terrain() {
         let r = Rect::from_two_pos(to_screen(t.x0, t.y0), to_screen(t.x1, t.y1));
-        painter.rect_filled(r, 0.0, pictures::TERRAIN);
+        painter.rect_filled(r, 0.0, terrain_fill());
         painter.text(
             r.center(),
             egui::Align2::CENTER_CENTER,
             format!("traction {:.2}", t.traction),
             egui::FontId::proportional(11.0),
-            Color32::from_rgb(90, 50, 0),
+            colours::TERRAIN_TEXT,
         );
     }
     for (id, x, y) in mission.waypoints_until(time) {
@@ -393,15 +442,15 @@ fn environment_overlays(
                 p + Vec2::new(0.0, s),
                 p + Vec2::new(-s, 0.0),
             ],
-            Color32::from_rgb(255, 170, 0),
-            Stroke::new(1.0, Color32::BLACK),
+            waypoint_fill(),
+            Stroke::new(1.0, colours::MAP_INK),
         ));
         painter.text(
             p + Vec2::new(6.0, -6.0),
             egui::Align2::LEFT_BOTTOM,
             format!("w{id}"),
             egui::FontId::proportional(11.0),
-            Color32::from_rgb(160, 90, 0),
+            colours::WAYPOINT_TEXT,
         );
     }
     for (i, track) in mission.robots.iter().enumerate() {
@@ -430,7 +479,7 @@ fn environment_overlays(
             let (s, co) = math::sin_cos(p.true_pose.heading);
             painter.line_segment(
                 [c, c + Vec2::new(co as f32, -s as f32) * r],
-                Stroke::new(2.0, Color32::BLACK),
+                Stroke::new(2.0, colours::MAP_INK),
             );
             let b = to_screen(p.believed.x, p.believed.y);
             painter.circle_stroke(b, r, Stroke::new(1.0, colour));
@@ -445,4 +494,23 @@ fn environment_overlays(
             );
         }
     }
+}
+
+/// What terrain patches are filled with on the environment: the legend's terrain colour.
+pub(crate) fn terrain_fill() -> Color32 {
+    Swatch::Terrain.colour()
+}
+
+/// What waypoint diamonds are filled with on the environment: the legend's waypoint colour.
+pub(crate) fn waypoint_fill() -> Color32 {
+    Swatch::Waypoint.colour()
+}
+
+/// The height of a map panel's header: a line of widgets (title, robot chooser) and a line of
+/// text (its caption), each with the spacing after it.
+fn header_height(ui: &egui::Ui) -> f32 {
+    let spacing = ui.spacing();
+    spacing.interact_size.y
+        + ui.text_style_height(&egui::TextStyle::Body)
+        + 2.0 * spacing.item_spacing.y
 }

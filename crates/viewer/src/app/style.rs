@@ -6,20 +6,9 @@
 
 use egui::Color32;
 
-/// Robot colours for paths and markers.
-const ROBOT_COLOURS: [Color32; 8] = [
-    Color32::from_rgb(220, 50, 47),
-    Color32::from_rgb(38, 139, 210),
-    Color32::from_rgb(133, 153, 0),
-    Color32::from_rgb(211, 54, 130),
-    Color32::from_rgb(203, 75, 22),
-    Color32::from_rgb(42, 161, 152),
-    Color32::from_rgb(108, 113, 196),
-    Color32::from_rgb(181, 137, 0),
-];
-
+/// Robot `i`'s colour for paths and markers ([`crate::colours::ROBOTS`]).
 pub(super) fn robot_colour(i: usize) -> Color32 {
-    ROBOT_COLOURS[i % ROBOT_COLOURS.len()]
+    crate::colours::robot(i)
 }
 
 /// An instant or a span of mission clock as the viewer prints it: seconds, to the millisecond.
