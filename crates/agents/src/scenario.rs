@@ -477,12 +477,19 @@ impl Scenario {
         if kind.pose_engine().is_none() {
             return Ok(kind);
         }
+        Ok(kind.with_odometry(self.odometry_model(robot)))
+    }
+
+    /// What robot `robot` knows of its errors, which `heading` and `smoothing` weigh evidence by:
+    /// its own error model (else the mission's) and the waypoints' ranging error. A robot the
+    /// scenario does not have gets the mission's.
+    pub fn odometry_model(&self, robot: usize) -> mdl_core::pose_fit::OdometryModel {
         let errors = self
             .robots
             .get(robot)
             .and_then(|r| r.errors.as_ref())
             .unwrap_or(&self.errors);
-        Ok(kind.with_odometry(errors.odometry_model(self.waypoints.ranging_error)))
+        errors.odometry_model(self.waypoints.ranging_error)
     }
 
     fn engine_named(&self, field: &str, name: &str) -> Result<TdtKind, ScenarioError> {

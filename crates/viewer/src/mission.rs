@@ -14,6 +14,7 @@ use mdl_agents::robot::Robot;
 use mdl_agents::{MissionHooks, MissionResult, PathSample, Pose, Scenario, ScenarioError};
 use mdl_core::log::MdlLog;
 use mdl_core::paint::Painter;
+use mdl_core::pose_fit::OdometryModel;
 use mdl_core::tdt::TdtKind;
 use mdl_core::{ActionReaction, GlobalMap, GridSpec, RobotSpec, TruthGrid};
 use mdl_sim::clock::seconds;
@@ -70,6 +71,9 @@ pub struct Mission {
     pub truth: TruthGrid,
     /// The TDT the mission ran with.
     pub tdt: TdtKind,
+    /// What each robot knows of its errors ([`Scenario::odometry_model`]): the `heading` and
+    /// `smoothing` engines re-correct its log with it, as the mission and the CLI do.
+    pub odometry: Vec<OdometryModel>,
     /// Every robot, in the order of its index.
     pub robots: Vec<RobotTrack>,
     /// How long the mission ran, seconds of mission clock: the scrubber runs from 0 to this.
@@ -172,15 +176,29 @@ impl Mission {
                 })
             })
             .collect::<Result<Vec<_>, String>>()?;
+        let odometry = (0..robots.len())
+            .map(|i| scenario.odometry_model(i))
+            .collect();
         Ok(Mission {
             source: source.to_string(),
             scenario,
             grid,
             truth: result.truth,
             tdt,
+            odometry,
             robots,
             duration: result.duration,
             radio_events: result.radio_events,
+        })
+    }
+
+    /// The engine `name` (one of [`TdtKind::NAMES`]) as robot `robot` runs it, with its own
+    /// odometry model ([`Scenario::engine_for`]); `None` for an unknown name.
+    pub fn engine(&self, name: &str, robot: usize) -> Option<TdtKind> {
+        let kind = TdtKind::from_name(name).ok()?;
+        Some(match self.odometry.get(robot) {
+            Some(m) => kind.with_odometry(*m),
+            None => kind,
         })
     }
 

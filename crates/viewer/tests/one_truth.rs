@@ -32,7 +32,7 @@ use serde_json::Value;
 use support::shown;
 
 /// The scenarios, as `tests/data/<name>.toml`.
-const SCENARIOS: [&str; 4] = ["terrain", "moving", "three", "kill"];
+const SCENARIOS: [&str; 5] = ["terrain", "moving", "three", "kill", "smoothing"];
 
 fn scenario_file(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -413,6 +413,15 @@ fn check_exercised(name: &str, m: &Mission, json: &Value) {
         }
         "moving" => assert!(!s.world.moving.is_empty()),
         "three" => assert_eq!(m.robots.len(), 3),
+        "smoothing" => {
+            assert_eq!(json["tdt"], "smoothing");
+            // The robots' own model, not the engine's default (which is the full set's 2°).
+            assert_ne!(
+                m.odometry[0],
+                mdl_core::pose_fit::OdometryModel::default(),
+                "{name}"
+            );
+        }
         "kill" => {
             let dead = &json["robots"][1];
             assert_eq!(dead["true_pose"]["alive"], false, "{name}: robot 1 lives");

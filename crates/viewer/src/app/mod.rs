@@ -579,8 +579,13 @@ impl ViewerApp {
         let robots = l.mission.robots.len().max(1) as u64;
         let mut busy = false;
         let mut painted = 0u64;
-        for (track, map) in l.mission.robots.iter().zip(&mut l.maps) {
-            map.set_target(track, track.statements_until(time), mode, &tdt);
+        for (i, (track, map)) in l.mission.robots.iter().zip(&mut l.maps).enumerate() {
+            // Each robot's own engine: `heading` and `smoothing` weigh by its error model.
+            let own = l
+                .mission
+                .engine(tdt.name(), i)
+                .unwrap_or_else(|| tdt.clone());
+            map.set_target(track, track.statements_until(time), mode, &own);
             let mut spent = 0u64;
             busy |= map.step_within(&track.painter, budget / robots, &mut spent);
             painted = painted.saturating_add(spent);

@@ -7,7 +7,7 @@
 //! many frames, and then only read: drawing a plot never paints or scores a map.
 
 use mdl_core::paint::PaintMode;
-use mdl_core::tdt::TdtKind;
+use mdl_core::tdt::{Tdt as _, TdtKind};
 use mdl_core::LocalMap;
 
 use super::loaded::{CoverageRow, SCORE_CELL_COST};
@@ -139,7 +139,14 @@ impl Series {
             (PaintMode::Corrected, &*tdt, corrected_maps),
             (PaintMode::Raw, &mission.tdt, raw_maps),
         ] {
-            for ((series, slot), track) in robots.iter_mut().zip(maps).zip(&mission.robots) {
+            for (i, ((series, slot), track)) in
+                robots.iter_mut().zip(maps).zip(&mission.robots).enumerate()
+            {
+                // Each robot's own engine, as the maps use (`Mission::engine`).
+                let own = mission
+                    .engine(engine.name(), i)
+                    .unwrap_or_else(|| engine.clone());
+                let engine = &own;
                 loop {
                     let k = series.rows_mut(mode).len();
                     let Some(&n) = series.statements.get(k) else {

@@ -79,14 +79,22 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
     }
     let mut tracks = Vec::new();
     for (i, (entry, (_, ch))) in scenario.robots.iter().zip(robots).enumerate() {
-        tracks.push(track(source, i, entry.robot_spec(), ch, &grid_spec, &tdt)?);
+        // The fixes are re-applied as the robot applied them: with its own engine.
+        let own = scenario
+            .engine_for(&scenario.tdt, i)
+            .map_err(|e| e.to_string())?;
+        tracks.push(track(source, i, entry.robot_spec(), ch, &grid_spec, &own)?);
     }
+    let odometry = (0..tracks.len())
+        .map(|i| scenario.odometry_model(i))
+        .collect();
     Ok(Mission {
         source: source.to_string(),
         scenario,
         grid: grid_spec,
         truth,
         tdt,
+        odometry,
         robots: tracks,
         duration: seconds(end_ns / NS_PER_MICROSECOND),
         radio_events,
