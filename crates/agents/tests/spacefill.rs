@@ -105,17 +105,22 @@ fn two_robots_with_the_full_error_set_complete_and_know_most_free_space() {
     }
 }
 
+/// Two robots carrying `waypoints` each, both starting in sight of the origin and fanning out
+/// different ways; the full error set.
+fn beside_the_origin(waypoints: u32, seed: u64) -> Scenario {
+    let mut a = RobotEntry::paper(15.0, 15.0, 0.0);
+    let mut b = RobotEntry::paper(15.0, 35.0, 90.0);
+    a.waypoints = waypoints;
+    b.waypoints = waypoints;
+    let mut s = fill(vec![a, b], 2.0, 0.25, seed);
+    s.waypoints.origin = Some([15.0, 25.0]);
+    s
+}
+
 #[test]
 fn robots_deploy_their_waypoints_and_fix_at_them() {
     for seed in 1..=3 {
-        // Both start in sight of the origin and fan out different ways.
-        let mut a = RobotEntry::paper(15.0, 15.0, 0.0);
-        let mut b = RobotEntry::paper(15.0, 35.0, 90.0);
-        a.waypoints = 2;
-        b.waypoints = 2;
-        let mut s = fill(vec![a, b], 2.0, 0.25, seed);
-        s.waypoints.origin = Some([15.0, 25.0]);
-        let r = run(&s).unwrap();
+        let r = run(&beside_the_origin(2, seed)).unwrap();
         assert_eq!(r.end, EndReason::Completed, "seed {seed}");
         for (i, robot) in r.robots.iter().enumerate() {
             let c = robot.counters;
@@ -188,12 +193,7 @@ fn waypoints_left_after_a_short_deployment_are_placed_while_mapping() {
     // the deploy spacing, so it can lock), without it they stay aboard.
     let (mut placed, mut kept, mut answered_by_late) = (0, 0, 0);
     for seed in 1..=3 {
-        let mut a = RobotEntry::paper(15.0, 15.0, 0.0);
-        let mut b = RobotEntry::paper(15.0, 35.0, 90.0);
-        a.waypoints = 6;
-        b.waypoints = 6;
-        let mut s = fill(vec![a, b], 2.0, 0.25, seed);
-        s.waypoints.origin = Some([15.0, 25.0]);
+        let mut s = beside_the_origin(6, seed);
         s.program.space_fill.deploy_moves = 2;
         let mut off = s.clone();
         off.program.space_fill.deploy_while_filling = false;

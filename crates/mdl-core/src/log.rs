@@ -399,15 +399,19 @@ impl MdlLog {
                 carry.lerp(total, f)
             });
         }
-        let applied = AppliedFix {
+        Ok(self.record_applied(AppliedFix {
             point,
             delta,
             total,
             block_start: start,
-        };
+        }))
+    }
+
+    /// Keeps what a fix did and moves the block pointer to its statement.
+    fn record_applied(&mut self, applied: AppliedFix) -> AppliedFix {
         self.applied.push(applied);
-        self.block_start = at;
-        Ok(applied)
+        self.block_start = applied.point.at;
+        applied
     }
 
     /// [`MdlLog::correct_block`] for an engine that fits poses ([`crate::pose_fit`]).
@@ -462,15 +466,12 @@ impl MdlLog {
             dy: total.dy - carry.dy,
             dtheta: total.dtheta - carry.dtheta,
         };
-        let applied = AppliedFix {
+        Ok(self.record_applied(AppliedFix {
             point,
             delta,
             total,
             block_start: first,
-        };
-        self.applied.push(applied);
-        self.block_start = at;
-        Ok(applied)
+        }))
     }
 
     /// Removes every correction factor (all four elements) from every statement. Registry points

@@ -316,6 +316,18 @@ fn the_maps_fill_most_of_a_large_window() {
 }
 
 /// Every map view's rect and the statements column's, as rendered.
+/// A primary-button press and release at `at`.
+fn click(h: &mut Harness<'static, ViewerApp>, at: egui::Pos2) {
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+    }
+}
+
 fn rendered(h: &Harness<'static, ViewerApp>) -> Vec<(String, Rect)> {
     let mut rects: Vec<(String, Rect)> = [
         "Environment view",
@@ -364,18 +376,7 @@ fn hovering_or_clicking_a_cell_or_picking_a_statement_moves_no_map() {
                     h.query_by_label_contains("cell (").is_some(),
                     "{size:?}: hovering {name} reads out no cell"
                 );
-                h.event(egui::Event::PointerButton {
-                    pos: at,
-                    button: egui::PointerButton::Primary,
-                    pressed: true,
-                    modifiers: egui::Modifiers::NONE,
-                });
-                h.event(egui::Event::PointerButton {
-                    pos: at,
-                    button: egui::PointerButton::Primary,
-                    pressed: false,
-                    modifiers: egui::Modifiers::NONE,
-                });
+                click(&mut h, at);
                 h.run();
                 let opened = h.query_by_label_contains("was painted by").is_some();
                 assert!(opened, "{size:?}: clicking {name} opened no provenance");
@@ -409,18 +410,7 @@ fn hovering_or_clicking_a_cell_or_picking_a_statement_moves_no_map() {
             .find(|p| column.contains(*p));
         let first = first.unwrap_or_else(|| panic!("{size:?}: no statement #0 listed"));
         h.hover_at(first);
-        h.event(egui::Event::PointerButton {
-            pos: first,
-            button: egui::PointerButton::Primary,
-            pressed: true,
-            modifiers: egui::Modifiers::NONE,
-        });
-        h.event(egui::Event::PointerButton {
-            pos: first,
-            button: egui::PointerButton::Primary,
-            pressed: false,
-            modifiers: egui::Modifiers::NONE,
-        });
+        click(&mut h, first);
         h.run();
         assert_eq!(
             rendered(&h),
