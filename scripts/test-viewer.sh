@@ -101,7 +101,10 @@ check_picture() {
   white=$(count "255,255,255")
   echo "$what: $colours distinct colours, the commonest covers $share; of $total pixels" \
     "$grey unknown grey, $white free white, $green disagreeing green"
-  if [ "$colours" -lt 24 ] || awk -v s="$share" 'BEGIN { exit !(s > 0.6) }'; then
+  # A blank window is one colour over nearly all of it; the viewer with its square maps leaves
+  # the panel's background over up to about three quarters of a 1280 x 800 window (three maps in
+  # a row beside the statements column), so 0.85 tells the two apart.
+  if [ "$colours" -lt 24 ] || awk -v s="$share" 'BEGIN { exit !(s > 0.85) }'; then
     echo "FAIL: $what looks blank ($png)" >&2
     return 1
   fi
