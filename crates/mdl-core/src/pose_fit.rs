@@ -608,14 +608,20 @@ pub(crate) fn smooth(
             }
             continue;
         };
+        let biggest = step.iter().fold(0.0_f64, |m, d| m.max(d.amax()));
+        if biggest < 1e-9 {
+            // Converged: what is left to move is below any pose's last digits that matter.
+            break;
+        }
         let trial: Vec<Vector3<f64>> = x.iter().zip(&step).map(|(xk, dk)| xk + dk).collect();
         let next = linearise(&trial);
         if next.cost.is_finite() && next.cost <= sys.cost {
-            let biggest = step.iter().fold(0.0_f64, |m, d| m.max(d.amax()));
+            // A step that lowers the cost by less than a part in 10¹² is rounding: converged.
+            let settled = sys.cost - next.cost <= 1e-12 * sys.cost;
             x = trial;
             sys = next;
             lambda = if lambda <= 1e-6 { 0.0 } else { lambda / 10.0 };
-            if biggest < 1e-9 {
+            if settled {
                 break;
             }
         } else {
