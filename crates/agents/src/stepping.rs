@@ -367,6 +367,7 @@ fn mission_thread(
             programs,
             pause: Some(Box::new(hook)),
             stop: &|| interrupted.load(Ordering::Relaxed),
+            progress: None,
         },
     );
     let _ = reports.send(Stepped::Ended(Box::new(result)));

@@ -346,3 +346,30 @@ fn a_note_sent_goes_out_with_the_next_exchange_and_reaches_the_teammate() {
         heard[0].sent_at
     );
 }
+
+#[test]
+fn the_progress_hook_sees_the_clock_run_forward_and_changes_nothing() {
+    let s = Scenario::load("exp1-potato").unwrap();
+    let seen = std::cell::RefCell::new(Vec::new());
+    let progress = |t: f64| seen.borrow_mut().push(t);
+    let hooked = run_with(
+        &s,
+        MissionHooks {
+            progress: Some(&progress),
+            ..MissionHooks::default()
+        },
+    )
+    .unwrap();
+    let plain = run(&s).unwrap();
+    assert_eq!(
+        serde_json::to_string(&hooked).unwrap(),
+        serde_json::to_string(&plain).unwrap()
+    );
+    let seen = seen.into_inner();
+    assert!(seen.len() > 100, "{} instants", seen.len());
+    assert!(seen.windows(2).all(|w| w[0] <= w[1]), "the clock ran back");
+    assert_eq!(seen[0], 0.0);
+    assert!(
+        *seen.last().unwrap() <= plain.duration && *seen.last().unwrap() > 0.9 * plain.duration
+    );
+}

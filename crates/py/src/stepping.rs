@@ -265,6 +265,7 @@ pub(crate) fn run_with_programs(
                 programs: own,
                 pause: None,
                 stop: &|| stop() || failed_yet(),
+                progress: None,
             },
         )
     })?;

@@ -3,14 +3,9 @@
 //! at any time and re-corrected with any TDT), its paths, and the ground truth (the truth grid and,
 //! when known, where each robot truly was at each statement).
 
-use std::future::Future;
-use std::pin::Pin;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
-use std::task::{Context, Poll};
 
-use mdl_agents::programs::{Program, StepFuture};
-use mdl_agents::robot::Robot;
 use mdl_agents::{MissionHooks, MissionResult, PathSample, Pose, Scenario, ScenarioError};
 use mdl_core::log::MdlLog;
 use mdl_core::paint::Painter;
@@ -99,23 +94,12 @@ impl Mission {
         control
             .limit_bits
             .store(scenario.time_limit.to_bits(), Ordering::Relaxed);
-        // mdl-agents reports no progress, so each robot runs the scenario's own program wrapped
-        // in one that notes the clock whenever the runner resumes it: the programs are the ones
-        // the runner would have built, so the mission is the same.
-        let programs = (0..scenario.robots.len())
-            .map(|i| {
-                let own = scenario.program.build(scenario.seed, i as u32);
-                Some(Box::new(Reporting {
-                    program: own,
-                    control: Arc::clone(control),
-                }) as Box<dyn Program>)
-            })
-            .collect();
         let stop = || control.is_cancelled();
+        let progress = |clock: f64| control.reached(clock);
         let hooks = MissionHooks {
-            programs,
-            pause: None,
             stop: &stop,
+            progress: Some(&progress),
+            ..MissionHooks::default()
         };
         let result = match mdl_agents::run_with(&scenario, hooks) {
             Ok(result) => result,
@@ -245,7 +229,8 @@ impl Mission {
 /// the viewer's UI thread and the thread running [`Mission::run_controlled`].
 #[derive(Debug, Default)]
 pub struct RunControl {
-    /// The latest mission clock a robot's program was resumed at, seconds, as `f64` bits.
+    /// The latest mission clock the run reported ([`MissionHooks::progress`]), seconds, as `f64`
+    /// bits.
     clock_bits: AtomicU64,
     /// The scenario's time limit, seconds, as `f64` bits; 0 until the run starts.
     limit_bits: AtomicU64,
@@ -276,50 +261,12 @@ impl RunControl {
     }
 
     fn reached(&self, clock: f64) {
-        // Robots are resumed in turn at one instant and the clock never runs back, so the
-        // largest is the latest; `fetch_max` on the bits orders non-negative floats rightly.
+        // The clock never runs back, so the largest is the latest; `fetch_max` on the bits
+        // orders non-negative floats rightly.
         if clock.is_finite() && clock >= 0.0 {
             self.clock_bits
                 .fetch_max(clock.to_bits(), Ordering::Relaxed);
         }
-    }
-}
-
-/// A robot's program that notes the mission clock in a [`RunControl`] each time the runner
-/// resumes it, and otherwise is the program it wraps.
-struct Reporting {
-    program: Box<dyn Program>,
-    control: Arc<RunControl>,
-}
-
-impl Program for Reporting {
-    fn name(&self) -> &'static str {
-        self.program.name()
-    }
-
-    fn step<'a>(&'a mut self, robot: &'a Robot) -> StepFuture<'a> {
-        Box::pin(ReportingStep {
-            step: self.program.step(robot),
-            robot,
-            control: &self.control,
-        })
-    }
-}
-
-/// One iteration of a [`Reporting`] program: the wrapped program's, noting the clock at each poll
-/// (the runner polls a program when its command completes).
-struct ReportingStep<'a> {
-    step: StepFuture<'a>,
-    robot: &'a Robot,
-    control: &'a RunControl,
-}
-
-impl Future for ReportingStep<'_> {
-    type Output = mdl_agents::programs::ProgramStatus;
-
-    fn poll(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Self::Output> {
-        self.control.reached(self.robot.clock());
-        self.step.as_mut().poll(cx)
     }
 }
 

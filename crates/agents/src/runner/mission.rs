@@ -176,11 +176,15 @@ impl<'a> Mission<'a> {
     pub(super) fn run_to_end(
         &mut self,
         stop: &dyn Fn() -> bool,
+        progress: Option<&dyn Fn(f64)>,
         pause: &mut PauseHook<'_>,
     ) -> Option<EndReason> {
         loop {
             if stop() {
                 return None;
+            }
+            if let Some(progress) = progress {
+                progress(self.sim.time());
             }
             match self.step(pause) {
                 Ok(Some(end)) => return Some(end),

@@ -84,6 +84,10 @@ pub struct MissionHooks<'h> {
     pub pause: Option<Box<PauseHook<'h>>>,
     /// As [`run_until`]'s.
     pub stop: &'h dyn Fn() -> bool,
+    /// Told the mission clock, seconds, at every instant the mission stops at, before anything
+    /// happens there: how far a long mission has got (a front end's progress bar). It cannot
+    /// change the mission.
+    pub progress: Option<&'h dyn Fn(f64)>,
 }
 
 impl Default for MissionHooks<'_> {
@@ -92,6 +96,7 @@ impl Default for MissionHooks<'_> {
             programs: Vec::new(),
             pause: None,
             stop: &|| false,
+            progress: None,
         }
     }
 }
@@ -108,6 +113,7 @@ pub fn run_with(
         programs: mut own,
         pause,
         stop,
+        progress,
     } = hooks;
     if let Some(extra) = own
         .iter()
@@ -141,8 +147,8 @@ pub fn run_with(
     let mut mission = Mission::start(scenario, grid, sim, &truth_access, &robots, tasks)?;
     let mut release_at_once = |_: &Pause<'_>| true;
     let end = match pause {
-        Some(mut hook) => mission.run_to_end(stop, hook.as_mut()),
-        None => mission.run_to_end(stop, &mut release_at_once),
+        Some(mut hook) => mission.run_to_end(stop, progress, hook.as_mut()),
+        None => mission.run_to_end(stop, progress, &mut release_at_once),
     };
     let (mut sim, records, faults) = mission.stop();
     // Stopping moves no clock: this is the instant the mission ended at.
