@@ -30,26 +30,14 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use base64::Engine as _;
+use mdl_agents::recording::{
+    log_time_ns, log_time_ns_of_micros, RobotTopic, RADIO_COUNTERS, RADIO_EVENTS, SCENARIO, TRUTH,
+};
 use mdl_agents::{MissionResult, Scenario};
 use mdl_core::GridSpec;
-use mdl_sim::clock::{micros, seconds};
+use mdl_sim::clock::seconds;
 use mdl_sim::radio::{Destination, RadioEvent, RadioEventKind};
 use serde_json::{json, Value};
-
-/// Nanoseconds in a microsecond of mission clock.
-pub const NS_PER_MICROSECOND: u64 = 1_000;
-
-/// Log time (nanoseconds from the mission's start) of an instant in microseconds.
-pub fn log_time_ns_of_micros(us: u64) -> u64 {
-    us.saturating_mul(NS_PER_MICROSECOND)
-}
-
-/// Log time (nanoseconds from the mission's start) of an instant in seconds: through the whole
-/// microseconds the mission clock counts in (`mdl_sim::clock::micros`), so an instant reported in
-/// seconds gets exactly the log time of the microseconds it came from.
-pub fn log_time_ns(seconds: f64) -> u64 {
-    log_time_ns_of_micros(micros(seconds))
-}
 
 const NUM: &str = r#"{"type": "number"}"#;
 
@@ -386,7 +374,7 @@ fn record_into(file: std::fs::File, s: &Scenario, r: &MissionResult) -> Result<(
     };
     // The snapshots at the mission's end: its duration, on the clock's microsecond grid.
     let end = log_time_ns(r.duration);
-    let scenario = rec.channel("/scenario", &schema_scenario())?;
+    let scenario = rec.channel(SCENARIO, &schema_scenario())?;
     rec.push(
         scenario,
         0,
@@ -396,15 +384,15 @@ fn record_into(file: std::fs::File, s: &Scenario, r: &MissionResult) -> Result<(
     for (i, x) in r.robots.iter().enumerate() {
         record_robot(&mut rec, i, x, &grid, end)?;
     }
-    let truth = rec.channel("/truth", &grid)?;
+    let truth = rec.channel(TRUTH, &grid)?;
     rec.push(
         truth,
         end,
         grid_message(&r.truth.spec, &r.truth.occupied, None, end),
     );
-    let radio = rec.channel("/radio/counters", &schema_radio())?;
+    let radio = rec.channel(RADIO_COUNTERS, &schema_radio())?;
     rec.push(radio, end, serde_json::to_value(r.radio)?);
-    let radio_events = rec.channel("/radio/events", &schema_radio_event())?;
+    let radio_events = rec.channel(RADIO_EVENTS, &schema_radio_event())?;
     for e in &r.radio_events {
         rec.push(
             radio_events,
@@ -424,13 +412,13 @@ fn record_robot<W: std::io::Write + std::io::Seek>(
     grid: &Value,
     end: u64,
 ) -> Result<()> {
-    let statements = rec.channel(&format!("/robot{i}/statements"), &schema_statement())?;
-    let perceived = rec.channel(&format!("/robot{i}/pose/perceived"), &schema_perceived())?;
-    let fixes = rec.channel(&format!("/robot{i}/fixes"), &schema_fix())?;
-    let true_pose = rec.channel(&format!("/robot{i}/pose/true"), &schema_true_pose())?;
-    let believed = rec.channel(&format!("/robot{i}/pose/believed"), &schema_believed())?;
-    let corrected = rec.channel(&format!("/robot{i}/map/local_corrected"), grid)?;
-    let global = rec.channel(&format!("/robot{i}/map/global"), grid)?;
+    let statements = rec.channel(&RobotTopic::Statements.of(i), &schema_statement())?;
+    let perceived = rec.channel(&RobotTopic::PerceivedPose.of(i), &schema_perceived())?;
+    let fixes = rec.channel(&RobotTopic::Fixes.of(i), &schema_fix())?;
+    let true_pose = rec.channel(&RobotTopic::TruePose.of(i), &schema_true_pose())?;
+    let believed = rec.channel(&RobotTopic::BelievedPose.of(i), &schema_believed())?;
+    let corrected = rec.channel(&RobotTopic::LocalCorrected.of(i), grid)?;
+    let global = rec.channel(&RobotTopic::Global.of(i), grid)?;
     let log = &x.log;
     anyhow::ensure!(
         x.true_locations.len() == log.len(),

@@ -17,6 +17,7 @@ pub mod notes;
 pub mod overrides;
 pub mod presets;
 pub mod programs;
+pub mod recording;
 pub mod robot;
 pub mod runner;
 pub mod scenario;

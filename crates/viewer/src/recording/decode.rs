@@ -15,7 +15,8 @@ use mdl_sim::radio::{RadioEvent, RadioEventKind};
 use mdl_sim::TruePose;
 use serde_json::Value;
 
-use super::fields::{field, grid, integer, integer_as, number, point, robot_topic, time};
+use super::fields::{field, grid, integer, integer_as, number, point, time};
+use mdl_agents::recording::{RobotTopic, RADIO_EVENTS, SCENARIO, TRUTH};
 
 /// What one robot's channels held.
 #[derive(Default)]
@@ -56,7 +57,7 @@ pub(super) fn channels(source: &str, bytes: &[u8]) -> Result<Channels, String> {
         let v: Value = serde_json::from_slice(&message.data)
             .map_err(|e| format!("{source}: {topic}: message is not JSON: {e}"))?;
         match topic {
-            "/scenario" => {
+            SCENARIO => {
                 let text = field(&v, topic, "toml")?
                     .as_str()
                     .ok_or_else(|| format!("{topic}: field `toml` is not a string"))?;
@@ -65,11 +66,11 @@ pub(super) fn channels(source: &str, bytes: &[u8]) -> Result<Channels, String> {
                         .map_err(|e| format!("{source}: recorded scenario: {e}"))?,
                 );
             }
-            "/truth" => {
+            TRUTH => {
                 let (spec, occupied, _) = grid(&v, topic)?;
                 truth = Some(TruthGrid { spec, occupied });
             }
-            "/radio/events" => {
+            RADIO_EVENTS => {
                 if field(&v, topic, "event")?.as_str() == Some("delivered") {
                     radio_events.push(RadioEvent {
                         at_us: micros(time(&v, topic, "time")?),
@@ -85,10 +86,10 @@ pub(super) fn channels(source: &str, bytes: &[u8]) -> Result<Channels, String> {
                 }
             }
             _ => {
-                let Some((i, rest)) = robot_topic(topic) else {
+                let Some((i, kind)) = RobotTopic::parse(topic) else {
                     continue;
                 };
-                robots.entry(i).or_default().add(rest, topic, &v)?;
+                robots.entry(i).or_default().add(kind, topic, &v)?;
             }
         }
     }
@@ -102,23 +103,23 @@ pub(super) fn channels(source: &str, bytes: &[u8]) -> Result<Channels, String> {
 }
 
 impl RobotChannels {
-    /// Adds the message `v` of `topic`, the robot's channel `rest` (`/robot<i>/<rest>`); a
-    /// channel the viewer does not show is passed over.
-    fn add(&mut self, rest: &str, topic: &str, v: &Value) -> Result<(), String> {
-        match rest {
-            "statements" => {
+    /// Adds the message `v` of `topic`, the robot's channel `kind`; a channel the viewer does
+    /// not show is passed over.
+    fn add(&mut self, kind: RobotTopic, topic: &str, v: &Value) -> Result<(), String> {
+        match kind {
+            RobotTopic::Statements => {
                 let m: Mds = serde_json::from_value(field(v, topic, "statement")?.clone())
                     .map_err(|e| format!("{topic}: bad statement: {e}"))?;
                 let truth = point(v, topic, "true_location")?;
                 self.statements
                     .push((integer(v, topic, "index")?, m, truth));
             }
-            "fixes" => {
+            RobotTopic::Fixes => {
                 let fixed: FixedPose = serde_json::from_value(field(v, topic, "fixed")?.clone())
                     .map_err(|e| format!("{topic}: bad fix: {e}"))?;
                 self.fixes.push((integer_as(v, topic, "at")?, fixed));
             }
-            "pose/true" => {
+            RobotTopic::TruePose => {
                 let pose = TruePose {
                     x: number(v, topic, "x")?,
                     y: number(v, topic, "y")?,
@@ -138,7 +139,7 @@ impl RobotChannels {
                 };
                 self.true_poses.push((time(v, topic, "time")?, pose));
             }
-            "pose/believed" => {
+            RobotTopic::BelievedPose => {
                 let pose = Pose {
                     x: number(v, topic, "x")?,
                     y: number(v, topic, "y")?,
@@ -146,7 +147,7 @@ impl RobotChannels {
                 };
                 self.believed.push((time(v, topic, "time")?, pose));
             }
-            "map/global" => {
+            RobotTopic::Global => {
                 let (spec, occupancy, known) = grid(v, topic)?;
                 self.global = Some(GlobalMap {
                     spec,
@@ -154,7 +155,7 @@ impl RobotChannels {
                     known,
                 });
             }
-            _ => {}
+            RobotTopic::PerceivedPose | RobotTopic::LocalCorrected => {}
         }
         Ok(())
     }

@@ -94,10 +94,3 @@ pub(super) fn grid(v: &Value, topic: &str) -> Result<(GridSpec, Vec<u8>, Vec<u8>
     let known = data.iter().skip(1).step_by(2).copied().collect();
     Ok((spec, occupancy, known))
 }
-
-/// Parses `/robot<i>/<rest>` into `(i, rest)`.
-pub(super) fn robot_topic(topic: &str) -> Option<(usize, &str)> {
-    let rest = topic.strip_prefix("/robot")?;
-    let slash = rest.find('/')?;
-    Some((rest[..slash].parse().ok()?, &rest[slash + 1..]))
-}

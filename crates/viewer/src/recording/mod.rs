@@ -18,6 +18,7 @@ mod framing;
 #[cfg(test)]
 mod tests;
 
+use mdl_agents::recording::{RobotTopic, NS_PER_MICROSECOND};
 use mdl_agents::PathSample;
 use mdl_core::log::MdlLog;
 use mdl_core::paint::Painter;
@@ -28,10 +29,6 @@ use mdl_sim::clock::seconds;
 use crate::mission::{Mission, RobotTrack};
 use decode::{Channels, RobotChannels};
 use framing::check_framing;
-
-/// Nanoseconds of one microsecond of mission clock: a recording's log times are nanoseconds from
-/// the mission's start, on the clock's microsecond grid.
-const NS_PER_MICROSECOND: u64 = 1_000;
 
 /// Reads a whole recording. `source` names it in messages.
 pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
@@ -111,10 +108,14 @@ fn track(
     grid_spec: &GridSpec,
     tdt: &TdtKind,
 ) -> Result<RobotTrack, String> {
+    let (statements_topic, fixes_topic) = (RobotTopic::Statements.of(i), RobotTopic::Fixes.of(i));
     // The viewer looks cells of the mission's grid up in this map.
     if let Some(g) = &ch.global {
         g.spec.ensure_same(grid_spec).map_err(|e| {
-            format!("{source}: /robot{i}/map/global is not on the scenario's grid: {e}")
+            format!(
+                "{source}: {} is not on the scenario's grid: {e}",
+                RobotTopic::Global.of(i)
+            )
         })?;
     }
     let painter = Painter::new(&spec).map_err(|e| format!("robot {i}: {e}"))?;
@@ -126,7 +127,7 @@ fn track(
     let mut true_locations = Some(Vec::with_capacity(ch.statements.len()));
     for (k, (index, mut m, truth)) in ch.statements.into_iter().enumerate() {
         if index != k as u64 {
-            return Err(format!("/robot{i}/statements: statement {k} is missing"));
+            return Err(format!("{statements_topic}: statement {k} is missing"));
         }
         true_locations = true_locations.zip(truth).map(|(mut all, t)| {
             all.push(t);
@@ -134,15 +135,15 @@ fn track(
         });
         m.corfac.pose = None;
         log.append(m)
-            .map_err(|e| format!("/robot{i}/statements: {e}"))?;
+            .map_err(|e| format!("{statements_topic}: {e}"))?;
         while let Some((at, fixed)) = fixes.next_if(|(at, _)| *at == k) {
             log.apply_fix(*at, *fixed, tdt)
-                .map_err(|e| format!("/robot{i}/fixes: {e}"))?;
+                .map_err(|e| format!("{fixes_topic}: {e}"))?;
         }
     }
     if let Some((at, _)) = fixes.next() {
         return Err(format!(
-            "/robot{i}/fixes: a fix at statement {at} lies past the log's end"
+            "{fixes_topic}: a fix at statement {at} lies past the log's end"
         ));
     }
     let path = ch
