@@ -105,6 +105,21 @@ fn two_robots_with_the_full_error_set_complete_and_know_most_free_space() {
     }
 }
 
+/// Waypoint answers any robot received from a waypoint of id `first` or above (waypoints are
+/// numbered from 1 in the order they were dropped; the origin is 0).
+fn answers_from(r: &MissionResult, first: u32) -> usize {
+    r.robots
+        .iter()
+        .flat_map(|robot| robot.log.statements())
+        .filter(|m| {
+            matches!(
+                &m.action_reaction,
+                Some(ActionReaction::WaypointFix { answer: Some(a) }) if a.waypoint >= first
+            )
+        })
+        .count()
+}
+
 /// Two robots carrying `waypoints` each, both starting in sight of the origin and fanning out
 /// different ways; the full error set.
 fn beside_the_origin(waypoints: u32, seed: u64) -> Scenario {
@@ -128,17 +143,7 @@ fn robots_deploy_their_waypoints_and_fix_at_them() {
             assert!(c.fixes >= 2, "seed {seed}, robot {i}: {c:?}");
         }
         // The deployed waypoints (ids from 1; the origin is 0) locked and answered.
-        let deployed_answers = r
-            .robots
-            .iter()
-            .flat_map(|robot| robot.log.statements())
-            .filter(|m| {
-                matches!(
-                    &m.action_reaction,
-                    Some(ActionReaction::WaypointFix { answer: Some(a) }) if a.waypoint >= 1
-                )
-            })
-            .count();
+        let deployed_answers = answers_from(&r, 1);
         assert!(deployed_answers > 0, "seed {seed}");
     }
 }
@@ -206,17 +211,7 @@ fn waypoints_left_after_a_short_deployment_are_placed_while_mapping() {
         // Answers from waypoints dropped after the deployment phase: ids above those the short
         // deployment placed (ids count up from 1 in dropping order).
         let first_late = deployed(&off) as u32 + 1;
-        answered_by_late += on
-            .robots
-            .iter()
-            .flat_map(|robot| robot.log.statements())
-            .filter(|m| {
-                matches!(
-                    &m.action_reaction,
-                    Some(ActionReaction::WaypointFix { answer: Some(a) }) if a.waypoint >= first_late
-                )
-            })
-            .count();
+        answered_by_late += answers_from(&on, first_late);
     }
     assert!(placed > kept + 6, "placed {placed} with, {kept} without");
     assert!(answered_by_late > 0, "the late waypoints never answered");

@@ -316,6 +316,17 @@ fn the_maps_fill_most_of_a_large_window() {
 }
 
 /// Every map view's rect and the statements column's, as rendered.
+/// Drags the environment map from its centre by `by`.
+fn drag_environment(h: &mut Harness<'static, ViewerApp>, by: Vec2) {
+    let env = h.get_by_label("Environment view").rect();
+    h.drag_at(env.center());
+    h.run();
+    h.hover_at(env.center() + by);
+    h.run();
+    h.drop_at(env.center() + by);
+    h.run();
+}
+
 /// A primary-button press and release at `at`.
 fn click(h: &mut Harness<'static, ViewerApp>, at: egui::Pos2) {
     for pressed in [true, false] {
@@ -444,13 +455,7 @@ fn linked_pan_and_zoom_moves_every_map_together() {
         .iter()
         .map(|n| cell_at(&mut h, n))
         .collect();
-    let env = h.get_by_label("Environment view").rect();
-    h.drag_at(env.center());
-    h.run();
-    h.hover_at(env.center() + Vec2::new(60.0, 40.0));
-    h.run();
-    h.drop_at(env.center() + Vec2::new(60.0, 40.0));
-    h.run();
+    drag_environment(&mut h, Vec2::new(60.0, 40.0));
     let after: Vec<String> = ["Local map view", "Coverage map view"]
         .iter()
         .map(|n| cell_at(&mut h, n))
@@ -468,13 +473,7 @@ fn linked_pan_and_zoom_moves_every_map_together() {
         .iter()
         .map(|n| cell_at(&mut h, n))
         .collect();
-    let env = h.get_by_label("Environment view").rect();
-    h.drag_at(env.center());
-    h.run();
-    h.hover_at(env.center() + Vec2::new(-60.0, -40.0));
-    h.run();
-    h.drop_at(env.center() + Vec2::new(-60.0, -40.0));
-    h.run();
+    drag_environment(&mut h, Vec2::new(-60.0, -40.0));
     let unlinked: Vec<String> = ["Local map view", "Coverage map view"]
         .iter()
         .map(|n| cell_at(&mut h, n))
