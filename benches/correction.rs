@@ -28,6 +28,8 @@ fn journey(n: usize, engine: &TdtKind) -> (MdlLog, usize, FixedPose) {
     let (mut tx, mut ty, mut th) = (50.0, 50.0, 0.0f64);
     let mut pending = None;
     for i in 0..n {
+        // Every statement records the pose the robot believed it had when the command began.
+        let at = (x, y, h);
         let ar = match i % 10 {
             0 | 4 | 7 => {
                 let d = 2.0 + 3.0 * next();
@@ -36,36 +38,20 @@ fn journey(n: usize, engine: &TdtKind) -> (MdlLog, usize, FixedPose) {
                     tx + (d - short) * math::cos(th),
                     ty + (d - short) * math::sin(th),
                 );
-                let ar = ActionReaction::Move {
+                (x, y) = (x + d * math::cos(h), y + d * math::sin(h));
+                ActionReaction::Move {
                     commanded: d,
                     reported: Some(d),
-                };
-                let at = (x, y, h);
-                (x, y) = (x + d * math::cos(h), y + d * math::sin(h));
-                log.append(Mds::new(
-                    Time(i as f64),
-                    Position::pose(at.0, at.1, at.2),
-                    ar,
-                ))
-                .unwrap();
-                continue;
+                }
             }
             2 | 8 => {
                 let a = (next() - 0.5) * 2.0;
-                let ar = ActionReaction::Rotate {
-                    commanded: a,
-                    reported: Some(a),
-                };
-                let at = (x, y, h);
                 h += a;
                 th += a + (next() - 0.5) * 0.02;
-                log.append(Mds::new(
-                    Time(i as f64),
-                    Position::pose(at.0, at.1, at.2),
-                    ar,
-                ))
-                .unwrap();
-                continue;
+                ActionReaction::Rotate {
+                    commanded: a,
+                    reported: Some(a),
+                }
             }
             9 => {
                 let w = (tx + 10.0, ty + 5.0);
@@ -95,8 +81,12 @@ fn journey(n: usize, engine: &TdtKind) -> (MdlLog, usize, FixedPose) {
                 ranges: vec![Some(10.0); 8],
             },
         };
-        log.append(Mds::new(Time(i as f64), Position::pose(x, y, h), ar))
-            .unwrap();
+        log.append(Mds::new(
+            Time(i as f64),
+            Position::pose(at.0, at.1, at.2),
+            ar,
+        ))
+        .unwrap();
         if let Some((at, fixed)) = pending.take() {
             if at + 50 < n {
                 log.apply_fix(at, fixed, engine).unwrap();

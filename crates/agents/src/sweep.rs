@@ -371,13 +371,14 @@ fn rows_of(
 ) -> Result<Vec<RunRow>, SweepError> {
     let seed = scenario.seed;
     let mut rows = Vec::new();
+    let mut models = None;
     // After the engines, the reference none can beat: every statement at its true pose.
     for name in ENGINES.into_iter().chain([TRUE_POSES]) {
         if name == TRUE_POSES {
             result.correct_to_truth()?;
         } else if result.tdt != name {
             // The mission ran with the linear TDT; only the other engines need a re-correction.
-            result.recorrect_as(scenario, name)?;
+            result.recorrect_each(&scenario.engines(name, &mut models)?)?;
         }
         rows.push(RunRow {
             experiment: cell.experiment,
@@ -725,10 +726,11 @@ pub fn run_grid_jobs(
             .map(|(a, &i)| a.values[i].clone())
             .collect();
         let mut rows = Vec::new();
+        let mut models = None;
         for t in &tdts {
             let name = match t {
                 Some(name) => {
-                    result.recorrect_as(&s, name)?;
+                    result.recorrect_each(&s.engines(name, &mut models)?)?;
                     name.clone()
                 }
                 None => s.tdt.clone(),

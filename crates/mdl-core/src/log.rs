@@ -448,13 +448,12 @@ impl MdlLog {
                 (0, c)
             }
         };
-        if let Some(field) = corrections
+        if corrections
             .iter()
-            .find(|c| !(c.dx.is_finite() && c.dy.is_finite() && c.dtheta.is_finite()))
-            .map(|_| "corfac.pose")
+            .any(|c| !(c.dx.is_finite() && c.dy.is_finite() && c.dtheta.is_finite()))
         {
             return Err(tdt_err(TdtError::BadCurve(format!(
-                "`{name}` produced a non-finite {field}"
+                "`{name}` produced a non-finite corfac.pose"
             ))));
         }
         for (m, c) in self.statements[first..=at].iter_mut().zip(&corrections) {

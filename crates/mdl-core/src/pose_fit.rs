@@ -363,8 +363,8 @@ struct Node {
     recorded: Pose2,
 }
 
-/// A solved 3 × 3 system block of the chain: the diagonal block and the coupling to the next pose.
-#[derive(Clone)]
+/// The normal equations of the pose chain: per pose its 3 × 3 diagonal block and right-hand
+/// side, per pair of consecutive poses their coupling block.
 struct Blocks {
     diag: Vec<Matrix3<f64>>,
     upper: Vec<Matrix3<f64>>,
@@ -397,38 +397,36 @@ impl Blocks {
         self.cost += r.component_mul(r).dot(w);
     }
 
-    /// The system with every diagonal entry scaled by `1 + lambda`.
-    fn damped(&self, lambda: f64) -> Blocks {
-        let mut b = self.clone();
-        if lambda > 0.0 {
-            for d in &mut b.diag {
+    /// Solves the block tridiagonal system with every diagonal entry scaled by `1 + lambda`
+    /// (block Thomas elimination, each pivot block by Cholesky); `None` when a pivot is not
+    /// positive definite. The system itself is left as it is, for another `lambda`.
+    fn solve(&self, lambda: f64) -> Option<Vec<Vector3<f64>>> {
+        let n = self.diag.len();
+        let mut factors: Vec<nalgebra::Cholesky<f64, nalgebra::Const<3>>> = Vec::with_capacity(n);
+        // The right-hand side as elimination leaves it.
+        let mut rhs = Vec::with_capacity(n);
+        for k in 0..n {
+            let mut pivot = self.diag[k];
+            if lambda > 0.0 {
                 for i in 0..3 {
-                    d[(i, i)] *= 1.0 + lambda;
+                    pivot[(i, i)] *= 1.0 + lambda;
                 }
             }
-        }
-        b
-    }
-
-    /// Solves the block tridiagonal system (block Thomas elimination, each pivot block by Cholesky);
-    /// `None` when a pivot is not positive definite.
-    fn solve(mut self) -> Option<Vec<Vector3<f64>>> {
-        let n = self.diag.len();
-        let mut factors = Vec::with_capacity(n);
-        for k in 0..n {
+            let mut r = self.rhs[k];
             if k > 0 {
-                let c: &nalgebra::Cholesky<f64, nalgebra::Const<3>> = &factors[k - 1];
+                let c = &factors[k - 1];
                 let u = self.upper[k - 1];
                 let su = c.solve(&u);
-                let sr = c.solve(&self.rhs[k - 1]);
-                self.diag[k] -= u.transpose() * su;
-                self.rhs[k] -= u.transpose() * sr;
+                let sr = c.solve(&rhs[k - 1]);
+                pivot -= u.transpose() * su;
+                r -= u.transpose() * sr;
             }
-            factors.push(self.diag[k].cholesky()?);
+            factors.push(pivot.cholesky()?);
+            rhs.push(r);
         }
         let mut x = vec![Vector3::zeros(); n];
         for k in (0..n).rev() {
-            let mut r = self.rhs[k];
+            let mut r = rhs[k];
             if k + 1 < n {
                 r -= self.upper[k] * x[k + 1];
             }
@@ -601,7 +599,7 @@ pub(crate) fn smooth(
     let mut sys = linearise(&x);
     let mut lambda = 0.0_f64;
     for _ in 0..40 {
-        let Some(step) = sys.damped(lambda).solve() else {
+        let Some(step) = sys.solve(lambda) else {
             lambda = if lambda == 0.0 { 1e-6 } else { lambda * 10.0 };
             if lambda > 1e8 {
                 break;

@@ -261,7 +261,7 @@ fn bad_odometry_models_are_refused_by_name() {
 }
 
 #[test]
-fn engines_round_trip_as_toml_and_json_with_their_model() {
+fn engines_round_trip_through_json_with_their_model_and_refuse_unknown_keys() {
     for name in ["heading", "smoothing"] {
         let e = TdtKind::from_name(name).unwrap();
         let json = serde_json::to_string(&e).unwrap();

@@ -160,9 +160,7 @@ impl Mission {
                 })
             })
             .collect::<Result<Vec<_>, String>>()?;
-        let odometry = (0..robots.len())
-            .map(|i| scenario.odometry_model(i))
-            .collect();
+        let odometry = scenario.odometry_models();
         Ok(Mission {
             source: source.to_string(),
             scenario,

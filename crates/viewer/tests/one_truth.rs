@@ -447,6 +447,16 @@ fn check_exercised(name: &str, m: &Mission, json: &Value) {
     }
 }
 
+/// Fails listing every difference, if there is any.
+fn assert_none(differences: &[String]) {
+    assert!(
+        differences.is_empty(),
+        "{} difference(s):\n{}",
+        differences.len(),
+        differences.join("\n")
+    );
+}
+
 #[test]
 fn recordings_and_the_app_show_every_figure_of_run_json() {
     let mut differences = Vec::new();
@@ -478,12 +488,7 @@ fn recordings_and_the_app_show_every_figure_of_run_json() {
         );
         let _ = std::fs::remove_file(&recording);
     }
-    assert!(
-        differences.is_empty(),
-        "{} difference(s):\n{}",
-        differences.len(),
-        differences.join("\n")
-    );
+    assert_none(&differences);
 }
 
 #[test]
@@ -511,10 +516,5 @@ fn every_robot_is_drawn_where_run_json_says_it_ended() {
         }
         let _ = std::fs::remove_file(&recording);
     }
-    assert!(
-        differences.is_empty(),
-        "{} difference(s):\n{}",
-        differences.len(),
-        differences.join("\n")
-    );
+    assert_none(&differences);
 }

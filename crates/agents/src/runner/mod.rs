@@ -26,6 +26,7 @@ pub use result::{
 
 use mdl_core::metrics::{position_error, MapMetrics, TruthDistances};
 use mdl_core::paint::PaintMode;
+use mdl_core::tdt::Tdt as _;
 use mdl_core::{GridSpec, LocalMap};
 use mdl_sim::{Sim, TruePose};
 
@@ -191,12 +192,18 @@ pub fn run_with(
 
 /// Every robot of the scenario, with its mapping agent at its start pose.
 fn build_robots(scenario: &Scenario, grid: GridSpec) -> Result<Vec<Robot>, ScenarioError> {
+    let tdt = scenario.tdt_kind()?;
+    // Only the engines that fit poses need each robot's odometry model.
+    let models = tdt.pose_engine().map(|_| scenario.odometry_models());
     scenario
         .robots
         .iter()
         .enumerate()
         .map(|(i, r)| {
-            let tdt = scenario.engine_for(&scenario.tdt, i)?;
+            let tdt = match &models {
+                Some(models) => tdt.clone().with_odometry(models[i]),
+                None => tdt.clone(),
+            };
             Ok(Robot::new(
                 MappingAgent::new(
                     i as u32,

@@ -213,17 +213,22 @@ impl MissionResult {
     /// this result came from) runs it ([`Scenario::engine_for`]): the engines that fit poses
     /// weigh each robot's evidence by its own error model.
     pub fn recorrect_as(&mut self, scenario: &Scenario, name: &str) -> Result<(), ScenarioError> {
-        let engines = (0..self.robots.len())
-            .map(|i| scenario.engine_for(name, i))
-            .collect::<Result<Vec<_>, _>>()?;
-        self.recorrect_each(&engines)
+        self.recorrect_each(&scenario.engines(name, &mut None)?)
     }
 
-    /// Re-corrects robot `i` with `engines[i]`, one engine per robot.
-    fn recorrect_each(&mut self, engines: &[TdtKind]) -> Result<(), ScenarioError> {
+    /// Re-corrects robot `i` with `engines[i]`, one engine per robot (from
+    /// [`Scenario::engines`]); a robot past the end of `engines` is an error naming `tdt`.
+    pub fn recorrect_each(&mut self, engines: &[TdtKind]) -> Result<(), ScenarioError> {
         let Some(tdt) = engines.first() else {
             return Ok(());
         };
+        if engines.len() < self.robots.len() {
+            return Err(invalid(
+                "tdt".into(),
+                tdt.name().to_string(),
+                format!("{} engines for {} robots", engines.len(), self.robots.len()),
+            ));
+        }
         let name = tdt.name();
         self.repaint_with(name, |i, r| {
             let tdt = &engines[i];

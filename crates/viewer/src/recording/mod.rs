@@ -75,16 +75,16 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
         ));
     }
     let mut tracks = Vec::new();
-    for (i, (entry, (_, ch))) in scenario.robots.iter().zip(robots).enumerate() {
-        // The fixes are re-applied as the robot applied them: with its own engine.
-        let own = scenario
-            .engine_for(&scenario.tdt, i)
-            .map_err(|e| e.to_string())?;
-        tracks.push(track(source, i, entry.robot_spec(), ch, &grid_spec, &own)?);
+    let mut odometry = None;
+    // The fixes are re-applied as each robot applied them: with its own engine.
+    let engines = scenario
+        .engines(&scenario.tdt, &mut odometry)
+        .map_err(|e| e.to_string())?;
+    for (i, ((entry, (_, ch)), own)) in scenario.robots.iter().zip(robots).zip(&engines).enumerate()
+    {
+        tracks.push(track(source, i, entry.robot_spec(), ch, &grid_spec, own)?);
     }
-    let odometry = (0..tracks.len())
-        .map(|i| scenario.odometry_model(i))
-        .collect();
+    let odometry = odometry.unwrap_or_else(|| scenario.odometry_models());
     Ok(Mission {
         source: source.to_string(),
         scenario,
