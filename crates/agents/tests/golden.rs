@@ -25,12 +25,12 @@ fn mission_hash(s: &Scenario) -> u64 {
 fn experiment_one_rectangle_full_error_set_seed_0() {
     let s = Scenario::paper_experiment_one(PaperShape::Rectangle, 2.0, 0.25, "linear", 0);
     let got = mission_hash(&s);
-    assert_eq!(got, 0x8f9c_f11c_46b7_a471, "got {got:#018x}");
+    assert_eq!(got, 0xc3eb_988d_c6e7_5f8e, "got {got:#018x}");
 }
 
 #[test]
 fn experiment_two_three_robots_full_error_set_seed_0() {
     let s = Scenario::paper_experiment_two(3, 2.0, 0.25, "linear", 0);
     let got = mission_hash(&s);
-    assert_eq!(got, 0x3d7b_b3a1_d185_40ef, "got {got:#018x}");
+    assert_eq!(got, 0xc3d0_d7fa_bb28_1d14, "got {got:#018x}");
 }

@@ -187,6 +187,7 @@ pub fn run_with(
         radio: sim.radio_counters(),
         radio_events: sim.radio_events(&truth_access).to_vec(),
         faults,
+        waypoints: sim.waypoints(&truth_access).to_vec(),
     })
 }
 

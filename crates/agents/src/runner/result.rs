@@ -10,7 +10,7 @@ use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::tdt::{Tdt, TdtKind};
 use mdl_core::{GlobalMap, LocalMap, PoseCorrection, RobotSpec, TruthGrid};
 use mdl_sim::radio::{RadioCounters, RadioEvent};
-use mdl_sim::TruePose;
+use mdl_sim::{TruePose, WaypointState};
 
 use crate::agent::{AgentCounters, Pose};
 use crate::scenario::{Scenario, ScenarioError};
@@ -181,6 +181,11 @@ pub struct MissionResult {
     /// Every fault that took effect, in the order it did.
     #[serde(default)]
     pub faults: Vec<FaultReport>,
+    /// Every waypoint at the mission's end (ground truth: where each really stands, and the
+    /// position it locked, if it did), by id: the origin and surveyed ones first, then those
+    /// dropped, in the order they were.
+    #[serde(default)]
+    pub waypoints: Vec<WaypointState>,
 }
 
 impl MissionResult {
