@@ -8,10 +8,11 @@
 //! navigation continues from the corrected pose while the raw record stays raw.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use mdl_core::fusion::Fusion;
 use mdl_core::log::{AppliedFix, FixedPose, LogError, MdlLog};
-use mdl_core::message::{decode, encode, MapHeader, DEFAULT_TILE_SIZE};
+use mdl_core::message::{encode, DecodedMap, MapHeader, DEFAULT_TILE_SIZE};
 use mdl_core::paint::{PaintMode, Painter};
 use mdl_core::robot_id::RobotId;
 use mdl_core::tdt::TdtKind;
@@ -22,6 +23,7 @@ use mdl_core::{
 use mdl_sim::radio::Destination;
 use mdl_sim::{Message, Reading};
 
+use crate::decoded::DecodedMaps;
 use crate::notes::{self, Note};
 use crate::tunnel::{is_tunnel_message, Tunnel};
 use mdl_core::math;
@@ -84,7 +86,9 @@ fn is_zero(n: &u64) -> bool {
 /// other robot, and the global map fused from those and its own. Nothing here ever flows back into
 /// the agent's local maps.
 struct Team {
-    received: BTreeMap<u32, (u32, LocalMap)>,
+    /// Each robot's newest map and its version: shared with every teammate that decoded the same
+    /// broadcast ([`DecodedMaps`]), private where a damaged tile was patched.
+    received: BTreeMap<u32, (u32, Arc<LocalMap>)>,
     fusion: Fusion,
     global: GlobalMap,
     last_best: GlobalMap,
@@ -264,6 +268,13 @@ impl MappingAgent {
     /// leaves the agent the same: what it keeps of a robot is that robot's newest map (patched
     /// where a tile was damaged), and that is all fusion needs.
     pub fn hear(&mut self, messages: Vec<Message>) {
+        self.hear_decoding(messages, &mut DecodedMaps::new());
+    }
+
+    /// [`MappingAgent::hear`], decoding maps through `maps`, which the agents of one mission share:
+    /// a broadcast is decoded once for all of them, and they keep its map by reference. The agent
+    /// ends up exactly as [`MappingAgent::hear`] leaves it.
+    pub fn hear_decoding(&mut self, messages: Vec<Message>, maps: &mut DecodedMaps) {
         for m in messages {
             if notes::is_note_message(&m.payload) {
                 match notes::decode(&m.payload) {
@@ -294,7 +305,8 @@ impl MappingAgent {
                 continue;
             }
             // decode refuses a map on any grid but this robot's own.
-            let Ok(decoded) = decode(&m.payload, self.corrected.spec()) else {
+            let shared = maps.decode(&m.payload, self.corrected.spec());
+            let Ok(decoded) = shared.as_ref() else {
                 self.counters.messages_unreadable += 1;
                 continue;
             };
@@ -313,8 +325,16 @@ impl MappingAgent {
             }
             self.counters.tiles_dropped += decoded.dropped_tiles.len() as u64;
             let map = match self.team.received.get(&from) {
-                Some((_, previous)) => decoded.patched_with(previous),
-                None => decoded.map,
+                // Patching fills the damaged tiles from the previous map: a map of its own.
+                Some((_, previous)) if !decoded.dropped_tiles.is_empty() => Arc::new(
+                    DecodedMap {
+                        header: decoded.header.clone(),
+                        map: LocalMap::clone(&decoded.map),
+                        dropped_tiles: decoded.dropped_tiles.clone(),
+                    }
+                    .patched_with(previous),
+                ),
+                _ => Arc::clone(&decoded.map),
             };
             self.team.received.insert(from, (version, map));
             self.counters.maps_received += 1;
@@ -328,7 +348,7 @@ impl MappingAgent {
             self.team
                 .received
                 .iter()
-                .map(|(&r, (_, m))| (RobotId(r), m)),
+                .map(|(&r, (_, m))| (RobotId(r), m.as_ref())),
         );
         self.team
             .fusion

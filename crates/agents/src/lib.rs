@@ -12,6 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod agent;
+pub mod decoded;
 pub mod limits;
 pub mod notes;
 pub mod overrides;

@@ -107,9 +107,10 @@ pub struct MemoryEstimate {
     /// Each robot's own maps: raw and corrected local maps (3 bytes a cell each) and its global
     /// and last-best maps (2 bytes a cell each).
     pub own_maps: u128,
-    /// With the map exchange on, each robot's copy of every other robot's newest local map
-    /// (3 bytes a cell each), and every robot's map messages on the air: one per exchange within
-    /// the radio's latency.
+    /// With the map exchange on, the received local maps (3 bytes a cell each): two a robot when
+    /// the radio reaches everyone intact (they are shared), else each robot's own copy of every
+    /// other's newest; and every robot's map messages on the air: one per exchange within the
+    /// radio's latency.
     pub received_maps: u128,
     /// Statements, true path and path samples up to the time limit, and the radio's event log
     /// (with the exchange on, a broadcast and a delivery per pair of robots per exchange).
@@ -133,7 +134,18 @@ impl MemoryEstimate {
                 let period = scenario.team.exchange_period;
                 let latency = scenario.radio.latency.min(scenario.time_limit);
                 let on_air = robots * ((latency / period) as u128 + 1) * cells * 3;
-                robots * robots.saturating_sub(1) * cells * 3 + on_air
+                // A broadcast's map is decoded once and kept by reference by all who hear it
+                // (`crate::decoded`). On a radio that reaches everyone intact, every robot holds a
+                // sender's newest map or, until it hears that, the one before: two a sender. Loss,
+                // damage or a range limit can leave each robot with a version of its own.
+                let radio = &scenario.radio;
+                let kept = if radio.loss == 0.0 && radio.corruption == 0.0 && radio.range.is_none()
+                {
+                    robots * 2
+                } else {
+                    robots * robots.saturating_sub(1)
+                };
+                kept * cells * 3 + on_air
             } else {
                 0
             },

@@ -4,6 +4,7 @@
 
 use mdl_agents::{run, MissionResult, Scenario};
 use mdl_core::grid::OCCUPIED;
+use mdl_core::math;
 
 fn large_world(seed: u64) -> Scenario {
     let path = concat!(
@@ -19,7 +20,7 @@ fn large_world(seed: u64) -> Scenario {
 /// quarter cell): the grid's version of the simulator's line of sight.
 fn clear_line(r: &MissionResult, a: [f64; 2], b: [f64; 2]) -> bool {
     let spec = &r.truth.spec;
-    let d = (b[0] - a[0]).hypot(b[1] - a[1]);
+    let d = math::hypot(b[0] - a[0], b[1] - a[1]);
     let n = (d / (0.25 * spec.resolution)).ceil().max(1.0) as usize;
     (0..=n).all(|k| {
         let t = k as f64 / n as f64;
@@ -52,7 +53,7 @@ fn mapped_area_in_range(r: &MissionResult, range: f64) -> f64 {
             let c = [c.0, c.1];
             if locked
                 .iter()
-                .any(|w| (w[0] - c[0]).hypot(w[1] - c[1]) <= range && clear_line(r, *w, c))
+                .any(|w| math::hypot(w[0] - c[0], w[1] - c[1]) <= range && clear_line(r, *w, c))
             {
                 covered += 1;
             }

@@ -202,11 +202,13 @@ fn too_many_obstacles_are_refused_naming_the_limit_and_how_to_raise_it() {
 
 #[test]
 fn a_team_whose_maps_would_not_fit_is_refused_before_the_first_tick() {
-    // 500 robots of radius 1 in a 100 × 100 world: each would keep the other 499 maps (7.5 × 10⁹
-    // bytes at 10⁴ cells), and the radio's event log would hold 500² events per exchange. The time
-    // limit is cut to 2000 s so that what is left without the exchange, mostly 500 robots' history
-    // at 512 bytes a second (0.5 GB), fits.
+    // 500 robots of radius 1 in a 100 × 100 world on a radio that loses 1 % of the copies: each
+    // robot could end up with a version of its own of the other 499 maps (7.5 × 10⁹ bytes at 10⁴
+    // cells), and the radio's event log would hold 500² events per exchange. The time limit is cut
+    // to 2000 s so that what is left without the exchange, mostly 500 robots' history at 512 bytes
+    // a second (0.5 GB), fits.
     let mut s = exp2();
+    s.radio.loss = 0.01;
     s.time_limit = 2000.0;
     let robot = s.robots[0].clone();
     s.robots = (0..500)
@@ -224,6 +226,13 @@ fn a_team_whose_maps_would_not_fit_is_refused_before_the_first_tick() {
         e.contains("estimated memory") && e.contains("limits.memory_mib = 4096"),
         "{e}"
     );
+    // On a radio that reaches everyone intact the robots share each broadcast's map (two
+    // versions a sender at most: 3 × 10⁷ bytes), and the team fits.
+    let mut reliable = s.clone();
+    reliable.radio.loss = 0.0;
+    assert!(!reliable
+        .validate()
+        .is_err_and(|e| e.to_string().contains("limits.")));
     // Without the map exchange the team fits.
     s.team.exchange_period = 0.0;
     assert!(!s

@@ -13,6 +13,7 @@ use mdl_sim::{RobotId, Sim, TruthAccess};
 use serde::{Deserialize, Serialize};
 
 use super::result::{free_known_fraction, EndReason, FaultKind, FaultReport, PathSample};
+use crate::decoded::DecodedMaps;
 use crate::robot::Robot;
 use crate::scenario::{Completion, Fault, Scenario, ScenarioError};
 use crate::shell::poll_once;
@@ -69,6 +70,8 @@ pub(super) struct Mission<'a> {
     resume: Vec<usize>,
     /// Whose programs hold at the current instant, waiting for the pause hook.
     held: Vec<usize>,
+    /// Map broadcasts decoded once for all their recipients.
+    decoded: DecodedMaps,
 }
 
 /// Where a robot is when the pause hook runs.
@@ -161,6 +164,7 @@ impl<'a> Mission<'a> {
             empty_map_coverage,
             resume: (0..n).collect(),
             held: Vec::new(),
+            decoded: DecodedMaps::new(),
         };
         for i in 0..n {
             mission.sample(i);
@@ -398,7 +402,7 @@ impl<'a> Mission<'a> {
             // closing round fuses), so nothing piles up in its inbox however long the others go
             // on; it no longer fuses or sends maps. Table 6, lines 51–52: read what arrived, fuse,
             // broadcast.
-            agent.hear(self.sim.io(id(i)).receive());
+            agent.hear_decoding(self.sim.io(id(i)).receive(), &mut self.decoded);
             let outgoing = if record.finished {
                 // What its program said before it finished still goes out.
                 agent.queued_notes()
@@ -486,6 +490,7 @@ pub(super) fn closing_round(
     records: &[RobotRecord],
 ) {
     let now = sim.now();
+    let mut decoded = DecodedMaps::new();
     for (i, (r, record)) in robots.iter().zip(records).enumerate() {
         if !record.dead {
             for (to, bytes) in r.agent_mut().share(now) {
@@ -496,7 +501,7 @@ pub(super) fn closing_round(
     for (i, (r, record)) in robots.iter().zip(records).enumerate() {
         if !record.dead {
             let mut agent = r.agent_mut();
-            agent.hear(sim.io(id(i)).receive_pending(truth_access));
+            agent.hear_decoding(sim.io(id(i)).receive_pending(truth_access), &mut decoded);
             agent.fuse();
         }
     }
