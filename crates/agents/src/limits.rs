@@ -107,9 +107,9 @@ pub struct MemoryEstimate {
     /// Each robot's own maps: raw and corrected local maps (3 bytes a cell each) and its global
     /// and last-best maps (2 bytes a cell each).
     pub own_maps: u128,
-    /// With the map exchange on, the received local maps (3 bytes a cell each): two a robot when
-    /// the radio reaches everyone intact (they are shared), else each robot's own copy of every
-    /// other's newest; and every robot's map messages on the air: one per exchange within the
+    /// With the map exchange on, the received local maps (3 bytes a cell each): a sender's newest
+    /// few ([`crate::decoded::KEPT_PER_SENDER`]) when the radio reaches everyone intact (they are
+    /// shared), else each robot's own copy of every other's newest; and every robot's map messages on the air: one per exchange within the
     /// radio's latency.
     pub received_maps: u128,
     /// Statements, true path and path samples up to the time limit, and the radio's event log
@@ -135,13 +135,13 @@ impl MemoryEstimate {
                 let latency = scenario.radio.latency.min(scenario.time_limit);
                 let on_air = robots * ((latency / period) as u128 + 1) * cells * 3;
                 // A broadcast's map is decoded once and kept by reference by all who hear it
-                // (`crate::decoded`). On a radio that reaches everyone intact, every robot holds a
-                // sender's newest map or, until it hears that, the one before: two a sender. Loss,
-                // damage or a range limit can leave each robot with a version of its own.
+                // (`crate::decoded`, which keeps a sender's newest few). On a radio that reaches
+                // everyone intact, every robot holds one of those. Loss, damage or a range limit
+                // can leave each robot with a version of its own.
                 let radio = &scenario.radio;
                 let kept = if radio.loss == 0.0 && radio.corruption == 0.0 && radio.range.is_none()
                 {
-                    robots * 2
+                    robots * crate::decoded::KEPT_PER_SENDER as u128
                 } else {
                     robots * robots.saturating_sub(1)
                 };

@@ -226,8 +226,8 @@ fn a_team_whose_maps_would_not_fit_is_refused_before_the_first_tick() {
         e.contains("estimated memory") && e.contains("limits.memory_mib = 4096"),
         "{e}"
     );
-    // On a radio that reaches everyone intact the robots share each broadcast's map (two
-    // versions a sender at most: 3 × 10⁷ bytes), and the team fits.
+    // On a radio that reaches everyone intact the robots share each broadcast's map (three
+    // versions a sender at most: 4.5 × 10⁷ bytes), and the team fits.
     let mut reliable = s.clone();
     reliable.radio.loss = 0.0;
     assert!(!reliable
