@@ -341,6 +341,39 @@ impl MappingAgent {
         }
     }
 
+    /// [`MappingAgent::fuse`], from the running sums `maps` keeps when this agent's received maps
+    /// are the ones summed there ([`DecodedMaps::sums_for`]) and it fuses by the paper's equal
+    /// vote: one pass over the cells instead of one a map. The global map is the same bytes
+    /// either way.
+    pub fn fuse_decoded(&mut self, maps: &DecodedMaps) {
+        let from_sums = self
+            .team
+            .fusion
+            .is_equal_vote()
+            .then(|| maps.sums_for(self.id, self.received_maps()))
+            .flatten();
+        let Some((sums, own_broadcast)) = from_sums else {
+            return self.fuse();
+        };
+        if Fusion::fuse_sums_into(sums, own_broadcast, &self.corrected, &mut self.team.global)
+            .is_err()
+        {
+            return self.fuse();
+        }
+        self.keep_last_best();
+    }
+
+    fn keep_last_best(&mut self) {
+        if self.team.global.known_cells() >= self.team.last_best.known_cells() {
+            self.team.last_best.clone_from(&self.team.global);
+        }
+    }
+
+    /// Each robot's newest map this agent received, with its version.
+    pub(crate) fn received_maps(&self) -> &BTreeMap<u32, (u32, Arc<LocalMap>)> {
+        &self.team.received
+    }
+
     /// Fuses the own corrected local map with every received one into the global map (Γ).
     pub fn fuse(&mut self) {
         let mut maps: Vec<(RobotId, &LocalMap)> = vec![(RobotId(self.id), &self.corrected)];
@@ -354,9 +387,7 @@ impl MappingAgent {
             .fusion
             .fuse_into(&maps, &mut self.team.global)
             .expect("every map is on the agent's own grid");
-        if self.team.global.known_cells() >= self.team.last_best.known_cells() {
-            self.team.last_best.clone_from(&self.team.global);
-        }
+        self.keep_last_best();
     }
 
     /// Stops using robot `robot`'s data (a robot declared defective); takes effect at the next

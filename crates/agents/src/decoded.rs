@@ -11,6 +11,7 @@
 use std::collections::{BTreeMap, HashMap, VecDeque};
 use std::sync::Arc;
 
+use mdl_core::fusion::FusionSums;
 use mdl_core::message::{decode, MapHeader, MessageError};
 use mdl_core::{GridSpec, LocalMap};
 use mdl_sim::radio::Payload;
@@ -55,6 +56,13 @@ pub struct DecodedMaps {
     entries: HashMap<BytesAt, Entry>,
     /// Each sender's entries, oldest first: a new broadcast pushes out the oldest.
     by_sender: BTreeMap<u32, VecDeque<BytesAt>>,
+    /// Each sender's newest version decoded whole (no tile dropped), and its map.
+    newest: BTreeMap<u32, (u32, Arc<LocalMap>)>,
+    /// Σ b1 and Σ b2 over the maps of `newest`, while they are all on one grid (`None` before the
+    /// first, and for good once a map on another grid came).
+    sums: Option<FusionSums>,
+    /// A map on a second grid was decoded: no sums from then on.
+    mixed_grids: bool,
 }
 
 impl DecodedMaps {
@@ -83,6 +91,9 @@ impl DecodedMaps {
             dropped_tiles: d.dropped_tiles,
         }));
         if let Ok(d) = decoded.as_ref() {
+            if d.dropped_tiles.is_empty() {
+                self.note_newest(d);
+            }
             let kept = self.by_sender.entry(d.header.robot).or_default();
             // The same bytes decoded on another grid: this decode takes the entry's place.
             kept.retain(|k| *k != key);
@@ -104,6 +115,54 @@ impl DecodedMaps {
         decoded
     }
 
+    /// Makes `d` its sender's newest map if it is a later version than the one held, keeping
+    /// the sums in step.
+    fn note_newest(&mut self, d: &SharedDecode) {
+        let robot = d.header.robot;
+        if self
+            .newest
+            .get(&robot)
+            .is_some_and(|(v, _)| *v >= d.header.version)
+        {
+            return;
+        }
+        if !self.mixed_grids {
+            let sums = self
+                .sums
+                .get_or_insert_with(|| FusionSums::new(*d.map.spec()));
+            let old = self.newest.get(&robot).map(|(_, m)| m);
+            let updated = old
+                .map_or(Ok(()), |m| sums.remove(m))
+                .and_then(|_| sums.add(&d.map));
+            if updated.is_err() {
+                self.mixed_grids = true;
+                self.sums = None;
+            }
+        }
+        self.newest
+            .insert(robot, (d.header.version, Arc::clone(&d.map)));
+    }
+
+    /// What robot `me` can fuse from instead of summing every map: the sums over every sender's
+    /// newest map, and `me`'s own newest broadcast among them (to be taken out), when what `me`
+    /// has received is exactly those newest maps, each by reference, of every sender but itself.
+    /// `None` when it is not (a map missed, patched or not yet heard by all), so `me` fuses its
+    /// maps one by one.
+    pub fn sums_for(
+        &self,
+        me: u32,
+        received: &BTreeMap<u32, (u32, Arc<LocalMap>)>,
+    ) -> Option<(&FusionSums, Option<&LocalMap>)> {
+        let sums = self.sums.as_ref()?;
+        let own = self.newest.get(&me).map(|(_, m)| m.as_ref());
+        let others = self.newest.len() - usize::from(own.is_some());
+        let same = received.len() == others
+            && received.iter().all(|(r, (_, m))| {
+                *r != me && self.newest.get(r).is_some_and(|(_, n)| Arc::ptr_eq(n, m))
+            });
+        same.then_some((sums, own))
+    }
+
     /// How many decoded maps the store holds: at most [`KEPT_PER_SENDER`] a sender.
     pub fn len(&self) -> usize {
         self.entries.len()
@@ -116,16 +175,16 @@ impl DecodedMaps {
 }
 
 #[cfg(test)]
-mod tests {
+mod tests_support {
     use super::*;
     use mdl_core::message::{encode, DEFAULT_TILE_SIZE};
 
-    fn grid() -> GridSpec {
+    pub(super) fn grid() -> GridSpec {
         GridSpec::square(40.0, 40).unwrap()
     }
 
     /// Robot `robot`'s map message, version `version`: cell `version` known occupied.
-    fn message(robot: u32, version: u32) -> Payload {
+    pub(super) fn message(robot: u32, version: u32) -> Payload {
         let spec = grid();
         let n = spec.cells();
         let (mut occupancy, mut known) = (vec![0; n], vec![0; n]);
@@ -141,6 +200,12 @@ mod tests {
         };
         Payload::from(encode(&map, &header).unwrap())
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tests_support::*;
+    use super::*;
 
     fn map_of(d: &Arc<Result<SharedDecode, MessageError>>) -> Arc<LocalMap> {
         Arc::clone(&d.as_ref().as_ref().unwrap().map)
@@ -179,7 +244,10 @@ mod tests {
         assert_eq!(*first, *again);
         // The newest is still shared.
         let newest = map_of(&maps.decode(&sent[4], &grid()));
-        assert!(Arc::ptr_eq(&newest, &map_of(&maps.decode(&sent[4], &grid()))));
+        assert!(Arc::ptr_eq(
+            &newest,
+            &map_of(&maps.decode(&sent[4], &grid()))
+        ));
     }
 
     #[test]
@@ -191,5 +259,79 @@ mod tests {
         let other = GridSpec::square(40.0, 20).unwrap();
         assert!(maps.decode(&message(1, 1), &other).is_err());
         assert!(maps.is_empty());
+    }
+}
+
+#[cfg(test)]
+mod team_tests {
+    use super::tests_support::*;
+    use super::*;
+    use crate::agent::{MappingAgent, Pose};
+    use crate::scenario::RobotEntry;
+    use mdl_sim::Message;
+
+    fn agent(id: u32) -> MappingAgent {
+        let start = Pose {
+            x: 20.0,
+            y: 20.0,
+            heading: 0.0,
+        };
+        let spec = RobotEntry::paper(20.0, 20.0, 0.0).robot_spec();
+        MappingAgent::new(
+            id,
+            spec,
+            start,
+            grid(),
+            mdl_core::tdt::TdtKind::from_name("linear").unwrap(),
+        )
+        .unwrap()
+    }
+
+    fn from(robot: u32, payload: &Payload) -> Message {
+        Message {
+            from: robot,
+            sent_at: 0.0,
+            payload: payload.clone(),
+        }
+    }
+
+    #[test]
+    fn a_team_fusing_from_the_shared_sums_gets_the_maps_it_would_get_alone() {
+        // Four robots; robots 1-3 broadcast two versions each, robot 0 a first one. Every agent
+        // hears every other's broadcasts through one store and fuses from its sums; the same
+        // agents hearing and fusing alone are the reference.
+        let rounds: Vec<Vec<(u32, Payload)>> = vec![
+            (0..4).map(|r| (r, message(r, 10 * r + 1))).collect(),
+            (1..4).map(|r| (r, message(r, 10 * r + 2))).collect(),
+        ];
+        let mut store = DecodedMaps::new();
+        let mut shared: Vec<MappingAgent> = (0..4).map(agent).collect();
+        let mut alone: Vec<MappingAgent> = (0..4).map(agent).collect();
+        for round in &rounds {
+            for (i, (a, b)) in shared.iter_mut().zip(&mut alone).enumerate() {
+                let heard: Vec<Message> = round
+                    .iter()
+                    .filter(|(r, _)| *r != i as u32)
+                    .map(|(r, p)| from(*r, p))
+                    .collect();
+                a.hear_decoding(heard.clone(), &mut store);
+                b.hear(heard);
+                // What it received is every other's newest, by reference: it fuses from the sums.
+                assert!(store.sums_for(i as u32, a.received_maps()).is_some());
+                a.fuse_decoded(&store);
+                b.fuse();
+                assert_eq!(a.global_map(), b.global_map(), "robot {i}");
+                assert!(a.global_map().known_cells() > 0);
+            }
+        }
+        // A robot that missed a broadcast does not fuse from them (and still agrees).
+        let mut late = agent(3);
+        late.hear_decoding(vec![from(1, &rounds[0][1].1)], &mut store);
+        assert!(store.sums_for(3, late.received_maps()).is_none());
+        late.fuse_decoded(&store);
+        let mut reference = agent(3);
+        reference.hear(vec![from(1, &rounds[0][1].1)]);
+        reference.fuse();
+        assert_eq!(late.global_map(), reference.global_map());
     }
 }

@@ -27,6 +27,9 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::grid::{GlobalMap, GridError, GridSpec, LocalMap};
+
+mod sums;
+pub use sums::FusionSums;
 use crate::robot_id::RobotId;
 
 /// Why a weight was refused or a fusion could not run.

@@ -407,7 +407,7 @@ impl<'a> Mission<'a> {
                 // What its program said before it finished still goes out.
                 agent.queued_notes()
             } else {
-                agent.fuse();
+                agent.fuse_decoded(&self.decoded);
                 agent.share(now)
             };
             for (to, bytes) in outgoing {
@@ -502,7 +502,7 @@ pub(super) fn closing_round(
         if !record.dead {
             let mut agent = r.agent_mut();
             agent.hear_decoding(sim.io(id(i)).receive_pending(truth_access), &mut decoded);
-            agent.fuse();
+            agent.fuse_decoded(&decoded);
         }
     }
 }
