@@ -10,10 +10,12 @@ use crate::grid::LocalMap;
 /// A tile is worth sending when it holds anything a receiver could use. Labels count too, so that
 /// decoding gives back exactly the map that was encoded even if a label sits on an unknown cell.
 fn tile_has_content(map: &LocalMap, tiling: &Tiling, t: u32) -> bool {
-    tiling.rows(t).any(|row| {
-        map.known()[row.clone()].iter().any(|&k| k != 0)
-            || map.labels()[row].iter().any(|&l| l != 0)
-    })
+    // An OR over each row rather than `any`: it vectorises, and most tiles scanned are empty,
+    // so every byte is read anyway.
+    let any = |bytes: &[u8]| bytes.iter().fold(0u8, |acc, &b| acc | b) != 0;
+    tiling
+        .rows(t)
+        .any(|row| any(&map.known()[row.clone()]) || any(&map.labels()[row]))
 }
 
 /// Encodes `map` with `header`; `header.spec` must be the map's grid. Only tiles holding a known
