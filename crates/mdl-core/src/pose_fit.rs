@@ -213,6 +213,153 @@ fn perp(v: Vector2<f64>) -> Vector2<f64> {
     Vector2::new(-v.y, v.x)
 }
 
+/// The heading-aware engine's view of one block: the recorded poses, the heading error ramp and
+/// the corrected steps, from the carry's corrected start.
+struct HeadingBlock<'a> {
+    model: &'a OdometryModel,
+    block: &'a [Mds],
+    rec: Vec<Pose2>,
+    /// The heading error ramps by rotations (stepped on rotations): `g[i]` is the share of the
+    /// block's rotations before statement i.
+    g: Vec<f64>,
+    rotations: usize,
+    /// Each recorded step, a move's shortened by its expected shortfall (Eq. 41 is a bias: a move
+    /// never goes farther than its encoders say).
+    steps: Vec<Vector2<f64>>,
+    start: Pose2,
+    /// The carry's heading correction, in force from the block's start.
+    e0: f64,
+    answer: Option<&'a WaypointAnswer>,
+    fixed: FixedPose,
+}
+
+fn is_rotation(m: &Mds) -> bool {
+    matches!(m.action_reaction, Some(ActionReaction::Rotate { .. }))
+}
+
+impl<'a> HeadingBlock<'a> {
+    /// `block` is not empty.
+    fn new(
+        model: &'a OdometryModel,
+        block: &'a [Mds],
+        carry: PoseCorrection,
+        fixed: FixedPose,
+    ) -> Self {
+        let n = block.len();
+        let rec = recorded_poses(block);
+        let rotations = block[..n - 1].iter().filter(|m| is_rotation(m)).count();
+        let mut g = vec![0.0; n];
+        if rotations > 0 {
+            let mut seen = 0usize;
+            for i in 0..n {
+                g[i] = seen as f64 / rotations as f64;
+                if i < n - 1 && is_rotation(&block[i]) {
+                    seen += 1;
+                }
+            }
+        }
+        let steps = rec
+            .windows(2)
+            .zip(block)
+            .map(|(w, m)| {
+                let d = Vector2::new(w[1].x - w[0].x, w[1].y - w[0].y);
+                let len = d.norm();
+                match m.moved_distance() {
+                    Some(moved) if len > 0.0 => {
+                        let (mean, _) = model.shortfall(m, moved);
+                        d * ((len - mean).max(0.0) / len)
+                    }
+                    _ => d,
+                }
+            })
+            .collect();
+        HeadingBlock {
+            model,
+            block,
+            start: rec[0].corrected(carry),
+            rec,
+            g,
+            rotations,
+            steps,
+            e0: carry.dtheta,
+            answer: answer_of(&block[n - 1]),
+            fixed,
+        }
+    }
+
+    /// The path re-integrated under heading error ramp `e`: its end and its derivative in `e`.
+    fn path_end(&self, e: f64) -> (Vector2<f64>, Vector2<f64>) {
+        let mut q = Vector2::new(self.start.x, self.start.y);
+        let mut dq = Vector2::zeros();
+        for (i, d) in self.steps.iter().enumerate() {
+            let v = rotate(*d, self.e0 + e * self.g[i]);
+            q += v;
+            dq += perp(v) * self.g[i];
+        }
+        (q, dq)
+    }
+
+    /// Where the fix puts the robot under ramp `e` (a waypoint answer read against the corrected
+    /// heading), and its derivative in `e`.
+    fn fix_at(&self, e: f64) -> (Vector2<f64>, Vector2<f64>) {
+        let last = self.rec.len() - 1;
+        match self.answer {
+            Some(a) => {
+                let theta = self.rec[last].theta + self.e0 + e * self.g[last];
+                let p = position_from(a, theta);
+                let dp = -perp(Vector2::new(a.locked_x, a.locked_y) - p) * self.g[last];
+                (p, dp)
+            }
+            None => (Vector2::new(self.fixed.x, self.fixed.y), Vector2::zeros()),
+        }
+    }
+
+    /// The heading error gained over the block: what a fix that tells the heading says, else the
+    /// MAP estimate bringing the path's end to the fix (Gauss–Newton on the one unknown).
+    fn heading_error(&self) -> f64 {
+        let model = self.model;
+        let n = self.block.len();
+        let moves_var: f64 = self.block[..n - 1]
+            .iter()
+            .filter_map(|m| m.moved_distance().map(|d| model.shortfall(m, d).1.powi(2)))
+            .sum();
+        let (range_var, _) = model.answer_variances(0.0);
+        let fix_var = if self.answer.is_some() {
+            range_var
+        } else {
+            model.fix_sd * model.fix_sd
+        };
+        let residual_var = (moves_var + fix_var).max(1e-12);
+        let prior_var = (self.rotations as f64 * model.rotation_sd * model.rotation_sd).max(0.0);
+        match self.fixed.rotation {
+            // A fix that tells the heading leaves nothing to estimate.
+            Some(t) if self.rotations > 0 => angle_diff(t, self.rec[n - 1].theta + self.e0),
+            _ if self.rotations == 0 || prior_var == 0.0 => 0.0,
+            _ => {
+                let mut e = 0.0;
+                for _ in 0..20 {
+                    let (q, dq) = self.path_end(e);
+                    let (f, df) = self.fix_at(e);
+                    let r = f - q;
+                    let j = df - dq;
+                    let grad = j.dot(&r) / residual_var + e / prior_var;
+                    let hess = j.dot(&j) / residual_var + 1.0 / prior_var;
+                    let step = -grad / hess;
+                    if !step.is_finite() {
+                        e = 0.0;
+                        break;
+                    }
+                    e = (e + step).clamp(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
+                    if step.abs() < 1e-12 {
+                        break;
+                    }
+                }
+                e
+            }
+        }
+    }
+}
+
 /// The heading-aware engine on the block `block` (the block start first, the fix statement last),
 /// whose start is corrected by `carry`: returns the pose correction of each statement.
 pub(crate) fn heading_block(
@@ -226,116 +373,18 @@ pub(crate) fn heading_block(
     if n == 0 {
         return Ok(Vec::new());
     }
-    let rec = recorded_poses(block);
-    // Heading error ramps by rotations (stepped on rotations): g[i] counts those before i.
-    let mut g = vec![0.0; n];
-    let rotations = block[..n - 1]
-        .iter()
-        .filter(|m| matches!(m.action_reaction, Some(ActionReaction::Rotate { .. })))
-        .count();
-    if rotations > 0 {
-        let mut seen = 0usize;
-        for i in 0..n {
-            g[i] = seen as f64 / rotations as f64;
-            if i < n - 1
-                && matches!(
-                    block[i].action_reaction,
-                    Some(ActionReaction::Rotate { .. })
-                )
-            {
-                seen += 1;
-            }
-        }
-    }
-    // Each recorded step, a move's shortened by its expected shortfall (Eq. 41 is a bias: a move
-    // never goes farther than its encoders say).
-    let steps: Vec<Vector2<f64>> = rec
-        .windows(2)
-        .zip(block)
-        .map(|(w, m)| {
-            let d = Vector2::new(w[1].x - w[0].x, w[1].y - w[0].y);
-            let len = d.norm();
-            match m.moved_distance() {
-                Some(moved) if len > 0.0 => {
-                    let (mean, _) = model.shortfall(m, moved);
-                    d * ((len - mean).max(0.0) / len)
-                }
-                _ => d,
-            }
-        })
-        .collect();
-    let start = rec[0].corrected(carry);
-    let e0 = carry.dtheta;
-    // The path re-integrated under heading error ramp `e` (its end and its derivative in `e`).
-    let path_end = |e: f64| {
-        let mut q = Vector2::new(start.x, start.y);
-        let mut dq = Vector2::zeros();
-        for (i, d) in steps.iter().enumerate() {
-            let v = rotate(*d, e0 + e * g[i]);
-            q += v;
-            dq += perp(v) * g[i];
-        }
-        (q, dq)
-    };
-    let answer = answer_of(&block[n - 1]);
-    let fix_at = |e: f64| match answer {
-        Some(a) => {
-            let theta = rec[n - 1].theta + e0 + e * g[n - 1];
-            let p = position_from(a, theta);
-            let dp = -perp(Vector2::new(a.locked_x, a.locked_y) - p) * g[n - 1];
-            (p, dp)
-        }
-        None => (Vector2::new(fixed.x, fixed.y), Vector2::zeros()),
-    };
-    let moves_var: f64 = block[..n - 1]
-        .iter()
-        .filter_map(|m| m.moved_distance().map(|d| model.shortfall(m, d).1.powi(2)))
-        .sum();
-    let (range_var, _) = model.answer_variances(0.0);
-    let fix_var = if answer.is_some() {
-        range_var
-    } else {
-        model.fix_sd * model.fix_sd
-    };
-    let residual_var = (moves_var + fix_var).max(1e-12);
-    let prior_var = (rotations as f64 * model.rotation_sd * model.rotation_sd).max(0.0);
-    let e = match fixed.rotation {
-        // A fix that tells the heading leaves nothing to estimate.
-        Some(t) if rotations > 0 => angle_diff(t, rec[n - 1].theta + e0),
-        _ if rotations == 0 || prior_var == 0.0 => 0.0,
-        _ => {
-            // Gauss–Newton on the one unknown: the heading error gained over the block.
-            let mut e = 0.0;
-            for _ in 0..20 {
-                let (q, dq) = path_end(e);
-                let (f, df) = fix_at(e);
-                let r = f - q;
-                let j = df - dq;
-                let grad = j.dot(&r) / residual_var + e / prior_var;
-                let hess = j.dot(&j) / residual_var + 1.0 / prior_var;
-                let step = -grad / hess;
-                if !step.is_finite() {
-                    e = 0.0;
-                    break;
-                }
-                e = (e + step).clamp(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
-                if step.abs() < 1e-12 {
-                    break;
-                }
-            }
-            e
-        }
-    };
+    let hb = HeadingBlock::new(model, block, carry, fixed);
+    let e = hb.heading_error();
     // Re-integrate under the chosen ramp, then spread what is left by distance.
     let mut along = Vec::with_capacity(n);
     TdtKind::ScaledStepped.fractions(block, &mut along)?;
-    let (f, _) = fix_at(e);
-    let (q_end, _) = path_end(e);
+    let (f, _) = hb.fix_at(e);
+    let (q_end, _) = hb.path_end(e);
     let left = f - q_end;
-    let mut q = Vector2::new(start.x, start.y);
+    let mut q = Vector2::new(hb.start.x, hb.start.y);
     let mut out = Vec::with_capacity(n);
     for i in 0..n {
-        let theta = rec[i].theta + e0 + e * g[i];
+        let theta = hb.rec[i].theta + hb.e0 + e * hb.g[i];
         let p = if i == n - 1 { f } else { q + left * along[i] };
         out.push(
             Pose2 {
@@ -343,10 +392,10 @@ pub(crate) fn heading_block(
                 y: p.y,
                 theta,
             }
-            .correction_from(rec[i]),
+            .correction_from(hb.rec[i]),
         );
         if i < n - 1 {
-            q += rotate(steps[i], e0 + e * g[i]);
+            q += rotate(hb.steps[i], hb.e0 + e * hb.g[i]);
         }
     }
     if block.len() > 1 {
@@ -436,151 +485,135 @@ impl Blocks {
     }
 }
 
-/// The smoothing engine over `statements` (the log up to and including the fix statement), with
-/// `registry` every registry point up to and including the new one, and `current` the pose
-/// correction in force at each statement (the warm start). Returns each statement's correction.
-pub(crate) fn smooth(
-    model: &OdometryModel,
-    statements: &[Mds],
-    registry: &[RegistryPoint],
-    current: &[PoseCorrection],
-) -> Result<Vec<PoseCorrection>, TdtError> {
-    model.validate()?;
-    let n = statements.len();
-    if n == 0 {
-        return Ok(Vec::new());
-    }
-    let rec = recorded_poses(statements);
-    // Poses: a new one wherever the recorded pose changes.
-    let mut nodes: Vec<Node> = Vec::new();
-    let mut node_of = Vec::with_capacity(n);
-    for (i, p) in rec.iter().enumerate() {
-        if nodes.last().is_none_or(|nd| nd.recorded != *p) {
-            nodes.push(Node {
-                first: i,
-                recorded: *p,
-            });
-        }
-        node_of.push(nodes.len() - 1);
-    }
-    let m = nodes.len();
-    // Odometry between consecutive poses: the recorded step in the earlier pose's frame, its
-    // expected true value and variances, from the motion recorded last at the earlier pose.
-    struct Edge {
-        z: Vector3<f64>,
-        w: Vector3<f64>,
-    }
-    let edges: Vec<Edge> = (1..m)
-        .map(|k| {
-            let (a, b) = (nodes[k - 1].recorded, nodes[k].recorded);
-            let d = rotate(Vector2::new(b.x - a.x, b.y - a.y), -a.theta);
-            let dtheta = angle_diff(b.theta, a.theta);
-            let motion = &statements[nodes[k].first - 1];
-            let step = math::hypot(d.x, d.y);
-            let (z, sd) = match &motion.action_reaction {
-                Some(ActionReaction::Move { .. }) => {
-                    let (mean, sd) = model.shortfall(motion, d.x);
-                    let along = d.x - d.x.signum() * mean;
-                    (
-                        Vector3::new(along, d.y, dtheta),
-                        Vector3::new(sd + 1e-3, 1e-2 + 1e-3 * step, 1e-3),
-                    )
-                }
-                Some(ActionReaction::Rotate { .. }) => (
-                    Vector3::new(d.x, d.y, dtheta),
-                    Vector3::new(1e-2, 1e-2, model.rotation_sd + 1e-4),
-                ),
-                // A change of pose no motion explains: trust it loosely.
-                _ => (
-                    Vector3::new(d.x, d.y, dtheta),
-                    Vector3::new(
-                        0.1 * step + 1e-2,
-                        0.1 * step + 1e-2,
-                        model.rotation_sd + 1e-2,
-                    ),
-                ),
-            };
-            Edge {
-                z,
-                w: sd.map(|s| 1.0 / (s * s)),
+/// Odometry between consecutive poses: the recorded step in the earlier pose's frame (its
+/// expected true value) and the weights (1 / variance) of its three parts.
+struct Edge {
+    z: Vector3<f64>,
+    w: Vector3<f64>,
+}
+
+/// The smoothing engine's least-squares problem over one log: a pose wherever the recorded pose
+/// changes, odometry between consecutive poses, every waypoint answer as a range-and-bearing
+/// measurement and every other fix as a position measurement.
+struct PoseGraph<'a> {
+    model: &'a OdometryModel,
+    /// Each statement's recorded pose.
+    rec: Vec<Pose2>,
+    nodes: Vec<Node>,
+    /// The pose each statement was recorded at.
+    node_of: Vec<usize>,
+    edges: Vec<Edge>,
+    /// Position fixes that are not waypoint answers (those are measured as answers).
+    fixes: Vec<(usize, FixedPose)>,
+    answers: Vec<(usize, &'a WaypointAnswer)>,
+}
+
+impl<'a> PoseGraph<'a> {
+    fn new(model: &'a OdometryModel, statements: &'a [Mds], registry: &[RegistryPoint]) -> Self {
+        let n = statements.len();
+        let rec = recorded_poses(statements);
+        let mut nodes: Vec<Node> = Vec::new();
+        let mut node_of = Vec::with_capacity(n);
+        for (i, p) in rec.iter().enumerate() {
+            if nodes.last().is_none_or(|nd| nd.recorded != *p) {
+                nodes.push(Node {
+                    first: i,
+                    recorded: *p,
+                });
             }
-        })
-        .collect();
-    // Position fixes that are not waypoint answers (those are measured as answers below).
-    let fixes: Vec<(usize, FixedPose)> = registry
-        .iter()
-        .filter(|p| p.at < n && answer_of(&statements[p.at]).is_none())
-        .map(|p| (node_of[p.at], p.fixed))
-        .collect();
-    let answers: Vec<(usize, &WaypointAnswer)> = statements
-        .iter()
-        .enumerate()
-        .filter_map(|(i, s)| answer_of(s).map(|a| (node_of[i], a)))
-        .collect();
-    // Warm start: the corrections in force.
-    let mut x: Vec<Vector3<f64>> = nodes
-        .iter()
-        .map(|nd| {
-            let p = nd.recorded.corrected(current[nd.first]);
-            Vector3::new(p.x, p.y, p.theta)
-        })
-        .collect();
-    let start = Vector3::new(rec[0].x, rec[0].y, rec[0].theta);
-    // The normal equations at `x` and the weighted squared residuals there.
-    let linearise = |x: &[Vector3<f64>]| -> Blocks {
-        let mut sys = Blocks::new(m);
+            node_of.push(nodes.len() - 1);
+        }
+        let edges = (1..nodes.len())
+            .map(|k| Self::edge(model, statements, &nodes[k - 1], &nodes[k]))
+            .collect();
+        let fixes = registry
+            .iter()
+            .filter(|p| p.at < n && answer_of(&statements[p.at]).is_none())
+            .map(|p| (node_of[p.at], p.fixed))
+            .collect();
+        let answers = statements
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| answer_of(s).map(|a| (node_of[i], a)))
+            .collect();
+        PoseGraph {
+            model,
+            rec,
+            nodes,
+            node_of,
+            edges,
+            fixes,
+            answers,
+        }
+    }
+
+    /// The odometry from pose `a` to pose `b`, from the motion recorded last at `a`: its
+    /// expected true value and variances.
+    fn edge(model: &OdometryModel, statements: &[Mds], a: &Node, b: &Node) -> Edge {
+        let (ra, rb) = (a.recorded, b.recorded);
+        let d = rotate(Vector2::new(rb.x - ra.x, rb.y - ra.y), -ra.theta);
+        let dtheta = angle_diff(rb.theta, ra.theta);
+        let motion = &statements[b.first - 1];
+        let step = math::hypot(d.x, d.y);
+        let (z, sd) = match &motion.action_reaction {
+            Some(ActionReaction::Move { .. }) => {
+                let (mean, sd) = model.shortfall(motion, d.x);
+                let along = d.x - d.x.signum() * mean;
+                (
+                    Vector3::new(along, d.y, dtheta),
+                    Vector3::new(sd + 1e-3, 1e-2 + 1e-3 * step, 1e-3),
+                )
+            }
+            Some(ActionReaction::Rotate { .. }) => (
+                Vector3::new(d.x, d.y, dtheta),
+                Vector3::new(1e-2, 1e-2, model.rotation_sd + 1e-4),
+            ),
+            // A change of pose no motion explains: trust it loosely.
+            _ => (
+                Vector3::new(d.x, d.y, dtheta),
+                Vector3::new(
+                    0.1 * step + 1e-2,
+                    0.1 * step + 1e-2,
+                    model.rotation_sd + 1e-2,
+                ),
+            ),
+        };
+        Edge {
+            z,
+            w: sd.map(|s| 1.0 / (s * s)),
+        }
+    }
+
+    /// The poses under the corrections in force: the warm start.
+    fn warm_start(&self, current: &[PoseCorrection]) -> Vec<Vector3<f64>> {
+        self.nodes
+            .iter()
+            .map(|nd| {
+                let p = nd.recorded.corrected(current[nd.first]);
+                Vector3::new(p.x, p.y, p.theta)
+            })
+            .collect()
+    }
+
+    /// The normal equations at `x` and the weighted squared residuals there.
+    fn linearise(&self, x: &[Vector3<f64>]) -> Blocks {
+        let mut sys = Blocks::new(self.nodes.len());
         // The log's start is accurate (§4.7).
+        let start = self.rec[0];
         let r0 = Vector3::new(
             start.x - x[0].x,
             start.y - x[0].y,
-            angle_diff(start.z, x[0].z),
+            angle_diff(start.theta, x[0].z),
         );
         sys.unary(0, &Matrix3::identity(), &r0, &Vector3::repeat(1e6));
-        for (k, e) in edges.iter().enumerate() {
-            let (a, b) = (x[k], x[k + 1]);
-            let (s, c) = math::sin_cos(a.z);
-            let delta = Vector2::new(b.x - a.x, b.y - a.y);
-            let h = Vector3::new(
-                c * delta.x + s * delta.y,
-                -s * delta.x + c * delta.y,
-                b.z - a.z,
-            );
-            let r = Vector3::new(e.z.x - h.x, e.z.y - h.y, angle_diff(e.z.z, h.z));
-            let rt = nalgebra::Matrix2::new(c, s, -s, c);
-            let drt = Vector2::new(-s * delta.x + c * delta.y, -c * delta.x - s * delta.y);
-            let mut ja = Matrix3::zeros();
-            let mut jb = Matrix3::zeros();
-            ja.fixed_view_mut::<2, 2>(0, 0).copy_from(&(-rt));
-            ja[(0, 2)] = drt.x;
-            ja[(1, 2)] = drt.y;
-            ja[(2, 2)] = -1.0;
-            jb.fixed_view_mut::<2, 2>(0, 0).copy_from(&rt);
-            jb[(2, 2)] = 1.0;
-            let wd = Matrix3::from_diagonal(&e.w);
-            sys.diag[k] += ja.transpose() * wd * ja;
-            sys.diag[k + 1] += jb.transpose() * wd * jb;
-            sys.upper[k] += ja.transpose() * wd * jb;
-            sys.rhs[k] += ja.transpose() * wd * r;
-            sys.rhs[k + 1] += jb.transpose() * wd * r;
+        for (k, e) in self.edges.iter().enumerate() {
+            Self::add_odometry(&mut sys, k, e, x[k], x[k + 1]);
         }
-        for &(k, a) in &answers {
-            let p = x[k];
-            let d = Vector2::new(a.locked_x - p.x, a.locked_y - p.y);
-            let r2 = d.norm_squared();
-            if r2 < 1e-12 {
-                continue;
-            }
-            let rr = r2.sqrt();
-            let (vr, vb) = model.answer_variances(a.range);
-            let res = nalgebra::Vector2::new(
-                a.range - rr,
-                angle_diff(a.bearing, math::atan2(d.y, d.x) - p.z),
-            );
-            let j = Matrix2x3::new(-d.x / rr, -d.y / rr, 0.0, d.y / r2, -d.x / r2, -1.0);
-            sys.unary(k, &j, &res, &Vector2::new(1.0 / vr, 1.0 / vb.max(1e-12)));
+        for &(k, a) in &self.answers {
+            self.add_answer(&mut sys, k, a, x[k]);
         }
-        for &(k, f) in &fixes {
-            let w = 1.0 / (model.fix_sd * model.fix_sd);
+        for &(k, f) in &self.fixes {
+            let w = 1.0 / (self.model.fix_sd * self.model.fix_sd);
             let res = Vector2::new(f.x - x[k].x, f.y - x[k].y);
             let j = Matrix2x3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
             sys.unary(k, &j, &res, &Vector2::new(w, w));
@@ -591,45 +624,112 @@ pub(crate) fn smooth(
             }
         }
         sys
-    };
-    // Levenberg–Marquardt: Gauss–Newton steps, damped (each diagonal scaled by 1 + λ) only when a
-    // step would not lower the cost or the system cannot be factored. A pose the evidence pins
-    // in one direction only (a waypoint's range, little else) leaves its block nearly singular,
-    // and an undamped step along the free direction can overshoot far.
-    let mut sys = linearise(&x);
-    let mut lambda = 0.0_f64;
-    for _ in 0..40 {
-        let Some(step) = sys.solve(lambda) else {
-            lambda = if lambda == 0.0 { 1e-6 } else { lambda * 10.0 };
-            if lambda > 1e8 {
-                break;
-            }
-            continue;
-        };
-        let biggest = step.iter().fold(0.0_f64, |m, d| m.max(d.amax()));
-        if biggest < 1e-9 {
-            // Converged: what is left to move is below any pose's last digits that matter.
-            break;
-        }
-        let trial: Vec<Vector3<f64>> = x.iter().zip(&step).map(|(xk, dk)| xk + dk).collect();
-        let next = linearise(&trial);
-        if next.cost.is_finite() && next.cost <= sys.cost {
-            // A step that lowers the cost by less than a part in 10¹² is rounding: converged.
-            let settled = sys.cost - next.cost <= 1e-12 * sys.cost;
-            x = trial;
-            sys = next;
-            lambda = if lambda <= 1e-6 { 0.0 } else { lambda / 10.0 };
-            if settled {
-                break;
-            }
-        } else {
-            lambda = if lambda == 0.0 { 1e-6 } else { lambda * 10.0 };
-            if lambda > 1e8 {
-                break;
-            }
-        }
     }
-    if sys.cost.is_nan()
+
+    /// Odometry edge `k` between poses `a` and `b` into the normal equations.
+    fn add_odometry(sys: &mut Blocks, k: usize, e: &Edge, a: Vector3<f64>, b: Vector3<f64>) {
+        let (s, c) = math::sin_cos(a.z);
+        let delta = Vector2::new(b.x - a.x, b.y - a.y);
+        let h = Vector3::new(
+            c * delta.x + s * delta.y,
+            -s * delta.x + c * delta.y,
+            b.z - a.z,
+        );
+        let r = Vector3::new(e.z.x - h.x, e.z.y - h.y, angle_diff(e.z.z, h.z));
+        let rt = nalgebra::Matrix2::new(c, s, -s, c);
+        let drt = Vector2::new(-s * delta.x + c * delta.y, -c * delta.x - s * delta.y);
+        let mut ja = Matrix3::zeros();
+        let mut jb = Matrix3::zeros();
+        ja.fixed_view_mut::<2, 2>(0, 0).copy_from(&(-rt));
+        ja[(0, 2)] = drt.x;
+        ja[(1, 2)] = drt.y;
+        ja[(2, 2)] = -1.0;
+        jb.fixed_view_mut::<2, 2>(0, 0).copy_from(&rt);
+        jb[(2, 2)] = 1.0;
+        let wd = Matrix3::from_diagonal(&e.w);
+        sys.diag[k] += ja.transpose() * wd * ja;
+        sys.diag[k + 1] += jb.transpose() * wd * jb;
+        sys.upper[k] += ja.transpose() * wd * jb;
+        sys.rhs[k] += ja.transpose() * wd * r;
+        sys.rhs[k + 1] += jb.transpose() * wd * r;
+    }
+
+    /// Waypoint answer `a` received at pose `k` (at `p`) as a range-and-bearing measurement.
+    fn add_answer(&self, sys: &mut Blocks, k: usize, a: &WaypointAnswer, p: Vector3<f64>) {
+        let d = Vector2::new(a.locked_x - p.x, a.locked_y - p.y);
+        let r2 = d.norm_squared();
+        if r2 < 1e-12 {
+            return;
+        }
+        let rr = r2.sqrt();
+        let (vr, vb) = self.model.answer_variances(a.range);
+        let res = nalgebra::Vector2::new(
+            a.range - rr,
+            angle_diff(a.bearing, math::atan2(d.y, d.x) - p.z),
+        );
+        let j = Matrix2x3::new(-d.x / rr, -d.y / rr, 0.0, d.y / r2, -d.x / r2, -1.0);
+        sys.unary(k, &j, &res, &Vector2::new(1.0 / vr, 1.0 / vb.max(1e-12)));
+    }
+
+    /// Levenberg–Marquardt from `x`: Gauss–Newton steps, damped (each diagonal scaled by 1 + λ)
+    /// only when a step would not lower the cost or the system cannot be factored. A pose the
+    /// evidence pins in one direction only (a waypoint's range, little else) leaves its block
+    /// nearly singular, and an undamped step along the free direction can overshoot far. Returns
+    /// the poses and the cost there.
+    fn solve(&self, mut x: Vec<Vector3<f64>>) -> (Vec<Vector3<f64>>, f64) {
+        let mut sys = self.linearise(&x);
+        let mut lambda = 0.0_f64;
+        for _ in 0..40 {
+            let Some(step) = sys.solve(lambda) else {
+                lambda = if lambda == 0.0 { 1e-6 } else { lambda * 10.0 };
+                if lambda > 1e8 {
+                    break;
+                }
+                continue;
+            };
+            let biggest = step.iter().fold(0.0_f64, |m, d| m.max(d.amax()));
+            if biggest < 1e-9 {
+                // Converged: what is left to move is below any pose's last digits that matter.
+                break;
+            }
+            let trial: Vec<Vector3<f64>> = x.iter().zip(&step).map(|(xk, dk)| xk + dk).collect();
+            let next = self.linearise(&trial);
+            if next.cost.is_finite() && next.cost <= sys.cost {
+                // A step that lowers the cost by less than a part in 10¹² is rounding: converged.
+                let settled = sys.cost - next.cost <= 1e-12 * sys.cost;
+                x = trial;
+                sys = next;
+                lambda = if lambda <= 1e-6 { 0.0 } else { lambda / 10.0 };
+                if settled {
+                    break;
+                }
+            } else {
+                lambda = if lambda == 0.0 { 1e-6 } else { lambda * 10.0 };
+                if lambda > 1e8 {
+                    break;
+                }
+            }
+        }
+        (x, sys.cost)
+    }
+}
+
+/// The smoothing engine over `statements` (the log up to and including the fix statement), with
+/// `registry` every registry point up to and including the new one, and `current` the pose
+/// correction in force at each statement (the warm start). Returns each statement's correction.
+pub(crate) fn smooth(
+    model: &OdometryModel,
+    statements: &[Mds],
+    registry: &[RegistryPoint],
+    current: &[PoseCorrection],
+) -> Result<Vec<PoseCorrection>, TdtError> {
+    model.validate()?;
+    if statements.is_empty() {
+        return Ok(Vec::new());
+    }
+    let graph = PoseGraph::new(model, statements, registry);
+    let (x, cost) = graph.solve(graph.warm_start(current));
+    if cost.is_nan()
         || x.iter()
             .any(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()))
     {
@@ -637,15 +737,18 @@ pub(crate) fn smooth(
             "smoothing: the solution is not finite".into(),
         ));
     }
-    Ok((0..n)
-        .map(|i| {
-            let p = x[node_of[i]];
+    Ok(graph
+        .node_of
+        .iter()
+        .zip(&graph.rec)
+        .map(|(&k, &recorded)| {
+            let p = x[k];
             Pose2 {
                 x: p.x,
                 y: p.y,
                 theta: p.z,
             }
-            .correction_from(rec[i])
+            .correction_from(recorded)
         })
         .collect())
 }
