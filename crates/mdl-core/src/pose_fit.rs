@@ -383,9 +383,9 @@ pub(crate) fn heading_block(
     let left = f - q_end;
     let mut q = Vector2::new(hb.start.x, hb.start.y);
     let mut out = Vec::with_capacity(n);
-    for i in 0..n {
+    for (i, &share) in along.iter().enumerate().take(n) {
         let theta = hb.rec[i].theta + hb.e0 + e * hb.g[i];
-        let p = if i == n - 1 { f } else { q + left * along[i] };
+        let p = if i == n - 1 { f } else { q + left * share };
         out.push(
             Pose2 {
                 x: p.x,
