@@ -11,7 +11,10 @@ fn potato() -> mdl_agents::MissionResult {
     mdl_agents::run(&mdl_agents::Scenario::from_toml_str(text).unwrap()).unwrap()
 }
 
-/// The log time of an instant of `seconds` of mission clock: nanoseconds from the mission's start.
+/// The documented epoch of log times: 2001-01-01T00:00:00Z, nanoseconds from the Unix epoch.
+const EPOCH_NS: u64 = 978_307_200_000_000_000;
+
+/// The log time of an instant of `seconds` of mission clock: nanoseconds from the epoch.
 /// The clock counts whole microseconds, so this is exact.
 fn ns(seconds: f64) -> u64 {
     let us = (seconds * 1e6).round();
@@ -19,7 +22,7 @@ fn ns(seconds: f64) -> u64 {
         (us / 1e6 - seconds).abs() <= 1e-9 * seconds.max(1.0),
         "{seconds} s is not a whole number of microseconds"
     );
-    us as u64 * 1000
+    EPOCH_NS + us as u64 * 1000
 }
 
 fn temp_mcap(name: &str) -> PathBuf {
@@ -79,6 +82,17 @@ fn run_record_writes_mcap_matching_the_library_run() {
     let x = &r.robots[0];
     let end_ns = ns(r.duration);
     assert!(r.duration > 0.0);
+    let snapshots = channels
+        .get("/robot0/map/local_corrected")
+        .map_or(0, |c| c.2.len());
+    let sonar_scans = (x.log.statements().iter())
+        .filter(|m| {
+            matches!(
+                m.action_reaction,
+                Some(mdl_core::ActionReaction::SonarRing { .. })
+            )
+        })
+        .count();
 
     let expected: BTreeMap<&str, (&str, usize)> = [
         ("/robot0/statements", ("mdlsim.Statement", x.log.len())),
@@ -102,8 +116,20 @@ fn run_record_writes_mcap_matching_the_library_run() {
             "/robot0/pose/believed",
             ("mdlsim.BelievedPose", x.path.len()),
         ),
-        ("/robot0/map/local_corrected", ("foxglove.Grid", 1)),
+        ("/robot0/map/local_corrected", ("foxglove.Grid", snapshots)),
+        ("/robot0/coverage", ("mdlsim.Coverage", snapshots)),
         ("/robot0/map/global", ("foxglove.Grid", 1)),
+        (
+            "/robot0/pose/true_foxglove",
+            ("foxglove.PoseInFrame", x.path.len()),
+        ),
+        (
+            "/robot0/pose/believed_foxglove",
+            ("foxglove.PoseInFrame", x.path.len()),
+        ),
+        ("/tf", ("foxglove.FrameTransform", 2 * x.path.len())),
+        ("/robot0/scene", ("foxglove.SceneUpdate", scene_instants(x))),
+        ("/robot0/sonar", ("foxglove.SceneUpdate", sonar_scans)),
         ("/truth", ("foxglove.Grid", 1)),
         ("/scenario", ("mdlsim.Scenario", 1)),
         ("/radio/counters", ("mdlsim.RadioCounters", 1)),
@@ -182,20 +208,27 @@ fn run_record_writes_mcap_matching_the_library_run() {
         x.log.len()
     );
 
-    // Snapshots at the mission's end; the truth grid decodes to the library's truth.
-    for topic in [
-        "/truth",
-        "/radio/counters",
-        "/robot0/map/global",
-        "/robot0/map/local_corrected",
-    ] {
+    // Snapshots at the mission's end, the truth at its start (the world does not move); the
+    // truth grid decodes to the library's truth.
+    for topic in ["/radio/counters", "/robot0/map/global"] {
         assert_eq!(channels[topic].2[0].0, end_ns, "{topic}");
     }
-    let stamp = &channels["/truth"].2[0].2["timestamp"];
-    assert_eq!(
-        stamp["sec"].as_u64().unwrap() * 1_000_000_000 + stamp["nsec"].as_u64().unwrap(),
-        end_ns
-    );
+    assert_eq!(channels["/truth"].2[0].0, EPOCH_NS, "/truth");
+    for (log_time, _, body) in channels.values().flat_map(|c| &c.2) {
+        if let Some(stamp) = body.get("timestamp") {
+            let (sec, nsec) = (
+                stamp["sec"].as_u64().unwrap(),
+                stamp["nsec"].as_u64().unwrap(),
+            );
+            assert!(nsec < 1_000_000_000, "{stamp}");
+            assert_eq!(
+                sec * 1_000_000_000 + nsec,
+                *log_time,
+                "a timestamp off its log time"
+            );
+        }
+    }
+    check_snapshots(&channels, x, end_ns);
     // Poses: one message per path sample, at its time, with its time.
     for topic in ["/robot0/pose/true", "/robot0/pose/believed"] {
         for (k, (p, (log_time, _, body))) in x.path.iter().zip(&channels[topic].2).enumerate() {
@@ -255,6 +288,86 @@ fn run_record_writes_mcap_matching_the_library_run() {
     assert_eq!(known, x.global.known);
 
     let _ = std::fs::remove_file(&path);
+}
+
+/// The instants robot `x`'s scene is drawn at: where its pose changed, a fix was applied or a
+/// waypoint first answered.
+fn scene_instants(x: &mdl_agents::RobotResult) -> usize {
+    let statements = x.log.statements();
+    let mut times: Vec<u64> = x.path.iter().map(|p| ns(p.time)).collect();
+    for f in x.log.applied_fixes() {
+        times.push(ns(statements[f.point.at].time.0));
+    }
+    let mut answered = Vec::new();
+    for m in statements {
+        if let Some(mdl_core::ActionReaction::WaypointFix { answer: Some(a) }) = &m.action_reaction
+        {
+            if !answered.contains(&a.waypoint) {
+                answered.push(a.waypoint);
+                times.push(ns(m.time.0));
+            }
+        }
+    }
+    times.sort_unstable();
+    times.dedup();
+    times.len()
+}
+
+/// The corrected local map's snapshots: one at each fix and at the end, none 10 s apart or
+/// more without one between, the last the library's corrected map and its coverage the
+/// library's Cov corr.
+fn check_snapshots(channels: &Channels, x: &mdl_agents::RobotResult, end_ns: u64) {
+    let snaps = &channels["/robot0/map/local_corrected"].2;
+    let times: Vec<u64> = snaps.iter().map(|m| m.0).collect();
+    assert_eq!(times.last(), Some(&end_ns));
+    for f in x.log.applied_fixes() {
+        let at = ns(x.log.statements()[f.point.at].time.0);
+        assert!(times.contains(&at), "no snapshot at the fix at {at}");
+    }
+    for w in std::iter::once(EPOCH_NS)
+        .chain(times.iter().copied())
+        .collect::<Vec<_>>()
+        .windows(2)
+    {
+        let between = x.log.statements().iter().any(|m| {
+            let t = ns(m.time.0);
+            t > w[0] && t <= w[1] - 10_000_000_000.min(w[1])
+        });
+        assert!(
+            !between,
+            "more than 10 s of statements without a snapshot: {w:?}"
+        );
+    }
+    let last = &snaps.last().unwrap().2;
+    let data = base64_decode(last["data"].as_str().unwrap());
+    let occupancy: Vec<u8> = data.iter().step_by(2).copied().collect();
+    let known: Vec<u8> = data.iter().skip(1).step_by(2).copied().collect();
+    assert_eq!(
+        occupancy,
+        x.corrected.occupancy(),
+        "the last snapshot's occupancy"
+    );
+    assert_eq!(
+        known,
+        x.corrected.known(),
+        "the last snapshot's known cells"
+    );
+    let coverage = &channels["/robot0/coverage"].2;
+    assert_eq!(
+        coverage.iter().map(|m| m.0).collect::<Vec<_>>(),
+        times,
+        "coverage at the snapshots"
+    );
+    let cov = coverage.last().unwrap().2["cov_corrected"]
+        .as_f64()
+        .unwrap();
+    let want = x.metrics_corrected.paper_coverage;
+    assert!(
+        (cov - want).abs() <= 1e-9 * want.abs().max(1.0),
+        "{cov} != {want}"
+    );
+    let known_cells = coverage.last().unwrap().2["known_cells"].as_u64().unwrap();
+    assert_eq!(known_cells as usize, x.metrics_corrected.known_cells);
 }
 
 /// JSON equality with numbers compared to 1e-12 relative: serde_json's default float parser may

@@ -6,13 +6,20 @@
 
 use mdl_sim::clock::micros;
 
-/// Nanoseconds in a microsecond of mission clock: a message's log time is its instant in
-/// nanoseconds from the mission's start (not the Unix epoch), on the clock's microsecond grid.
+/// Nanoseconds in a microsecond of mission clock: log times are on the clock's microsecond grid.
 pub const NS_PER_MICROSECOND: u64 = 1_000;
 
-/// The log time of an instant in microseconds of mission clock.
+/// The log time of the mission's start, nanoseconds from the Unix epoch: 2001-01-01T00:00:00Z (the
+/// year of the dissertation). A message's log time is this plus its instant of mission clock, so
+/// tools that show log times as dates (Foxglove) show a fixed date, the same for every run: never
+/// the wall clock, which would make two runs of one scenario and seed differ.
+pub const LOG_TIME_EPOCH_NS: u64 = 978_307_200 * 1_000_000_000;
+
+/// The log time of an instant in microseconds of mission clock: [`LOG_TIME_EPOCH_NS`] plus the
+/// instant in nanoseconds.
 pub fn log_time_ns_of_micros(us: u64) -> u64 {
     us.saturating_mul(NS_PER_MICROSECOND)
+        .saturating_add(LOG_TIME_EPOCH_NS)
 }
 
 /// The log time of an instant in seconds: through the whole microseconds the mission clock counts
@@ -22,10 +29,30 @@ pub fn log_time_ns(seconds: f64) -> u64 {
     log_time_ns_of_micros(micros(seconds))
 }
 
+/// The epoch of a recording whose earliest log time is `earliest`: [`LOG_TIME_EPOCH_NS`], or 0 for
+/// a recording written before log times had an epoch (its log times start at 0, which is 1970).
+pub fn epoch_of(earliest: u64) -> u64 {
+    if earliest >= LOG_TIME_EPOCH_NS {
+        LOG_TIME_EPOCH_NS
+    } else {
+        0
+    }
+}
+
+/// A log time as Foxglove's JSON `time`: `{"sec": …, "nsec": …}` (seconds and nanoseconds from the
+/// Unix epoch).
+pub fn sec_nsec(log_time: u64) -> (u64, u32) {
+    (log_time / 1_000_000_000, (log_time % 1_000_000_000) as u32)
+}
+
 /// The scenario the mission ran (TOML, with overrides and seed applied), at 0 s.
 pub const SCENARIO: &str = "/scenario";
-/// The ground truth, one grid at the mission's end.
+/// The ground truth as a grid: the world at 0 s and, when it changed (moving obstacles), the world
+/// the maps were scored against at the mission's end.
 pub const TRUTH: &str = "/truth";
+/// Every robot's frames as `foxglove.FrameTransform`s: `map` → `robot<i>/true` and `map` →
+/// `robot<i>/believed`, at 0 s and whenever the pose changed.
+pub const TF: &str = "/tf";
 /// The radio's totals, one message at the mission's end.
 pub const RADIO_COUNTERS: &str = "/radio/counters";
 /// Every send and what became of each copy.
@@ -44,15 +71,26 @@ pub enum RobotTopic {
     TruePose,
     /// The robot's belief of its pose, corrected by every fix so far.
     BelievedPose,
-    /// The corrected local map at the mission's end.
+    /// The corrected local map as it stood (its fixes so far applied) over the mission.
     LocalCorrected,
     /// The global map at the mission's end.
     Global,
+    /// The true pose as `foxglove.PoseInFrame`, at the instants of [`RobotTopic::TruePose`].
+    TruePoseInFrame,
+    /// The believed pose as `foxglove.PoseInFrame`, at the instants of
+    /// [`RobotTopic::BelievedPose`].
+    BelievedPoseInFrame,
+    /// The robot drawn as a `foxglove.SceneUpdate`: its body, paths, fixes and waypoints so far.
+    Scene,
+    /// The sonar cones of each ring scan as a `foxglove.SceneUpdate`.
+    Sonar,
+    /// The coverage of the corrected local map at each of its snapshots.
+    Coverage,
 }
 
 impl RobotTopic {
     /// Every robot channel, in the order they are written.
-    pub const ALL: [RobotTopic; 7] = [
+    pub const ALL: [RobotTopic; 12] = [
         RobotTopic::Statements,
         RobotTopic::PerceivedPose,
         RobotTopic::Fixes,
@@ -60,6 +98,11 @@ impl RobotTopic {
         RobotTopic::BelievedPose,
         RobotTopic::LocalCorrected,
         RobotTopic::Global,
+        RobotTopic::TruePoseInFrame,
+        RobotTopic::BelievedPoseInFrame,
+        RobotTopic::Scene,
+        RobotTopic::Sonar,
+        RobotTopic::Coverage,
     ];
 
     /// What follows `/robot<i>/`.
@@ -72,6 +115,11 @@ impl RobotTopic {
             RobotTopic::BelievedPose => "pose/believed",
             RobotTopic::LocalCorrected => "map/local_corrected",
             RobotTopic::Global => "map/global",
+            RobotTopic::TruePoseInFrame => "pose/true_foxglove",
+            RobotTopic::BelievedPoseInFrame => "pose/believed_foxglove",
+            RobotTopic::Scene => "scene",
+            RobotTopic::Sonar => "sonar",
+            RobotTopic::Coverage => "coverage",
         }
     }
 
@@ -110,6 +158,7 @@ mod tests {
             SCENARIO,
             TRUTH,
             RADIO_EVENTS,
+            TF,
             "/robot/statements",
             "/robot+1/fixes",
             "/robot1/pose",
@@ -121,9 +170,20 @@ mod tests {
     }
 
     #[test]
-    fn log_times_are_whole_microseconds_in_nanoseconds() {
-        assert_eq!(log_time_ns(0.0), 0);
-        assert_eq!(log_time_ns(1.5), 1_500_000_000);
+    fn log_times_are_whole_microseconds_in_nanoseconds_from_the_epoch() {
+        // 2001-01-01T00:00:00Z: 31 years of 365 days and the 8 leap days of 1972 … 2000.
+        assert_eq!(LOG_TIME_EPOCH_NS, (31 * 365 + 8) * 86_400 * 1_000_000_000);
+        assert_eq!(log_time_ns(0.0), LOG_TIME_EPOCH_NS);
+        assert_eq!(log_time_ns(1.5), LOG_TIME_EPOCH_NS + 1_500_000_000);
         assert_eq!(log_time_ns_of_micros(u64::MAX), u64::MAX);
+        assert_eq!(sec_nsec(log_time_ns(2.000_001)), (978_307_202, 1_000));
+    }
+
+    #[test]
+    fn recordings_from_before_the_epoch_start_at_zero() {
+        assert_eq!(epoch_of(0), 0);
+        assert_eq!(epoch_of(LOG_TIME_EPOCH_NS - 1), 0);
+        assert_eq!(epoch_of(LOG_TIME_EPOCH_NS), LOG_TIME_EPOCH_NS);
+        assert_eq!(epoch_of(u64::MAX), LOG_TIME_EPOCH_NS);
     }
 }
