@@ -2,15 +2,12 @@
 //! of bad input (each part said once), output paths checked before the mission, a closed or full
 //! stdout or stderr, and the whole u64 range of seeds.
 
+mod common;
+
+use common::{mdlsim, temp_dir};
+
 use std::path::Path;
 use std::process::Command;
-
-fn mdlsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_mdlsim"))
-        .args(args)
-        .output()
-        .expect("mdlsim runs")
-}
 
 fn run_json(args: &[&str]) -> serde_json::Value {
     let out = mdlsim(args);
@@ -187,14 +184,6 @@ fn run_png_writes_every_picture_and_a_clean_run_covers_dark() {
         agree as f64 / known
     );
     std::fs::remove_dir_all(&dir).ok();
-}
-
-/// A fresh directory for one test's files.
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("mdlsim-cli-{name}-{}", std::process::id()));
-    std::fs::remove_dir_all(&dir).ok();
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// Runs mdlsim with the given stdout and stderr (whichever is not given is captured).

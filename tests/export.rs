@@ -2,22 +2,13 @@
 //! map, and the PGM holds exactly the mission's map (checked against the same mission run through
 //! the library).
 
+mod common;
+
+use common::{mdlsim, potato};
+
 use std::path::Path;
-use std::process::Command;
 
 use mdl_core::MapView;
-
-fn mdlsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_mdlsim"))
-        .args(args)
-        .output()
-        .expect("mdlsim runs")
-}
-
-fn potato() -> mdl_agents::MissionResult {
-    let text = include_str!("../scenarios/paper/exp1-potato.toml");
-    mdl_agents::run(&mdl_agents::Scenario::from_toml_str(text).unwrap()).unwrap()
-}
 
 /// (width, height, pixels top row first) of a binary PGM.
 fn read_pgm(path: &Path) -> (usize, usize, Vec<u8>) {

@@ -7,9 +7,12 @@
 //! schema with any other, so a schema update that brings a new keyword fails the test instead of
 //! being half checked.
 
+mod common;
+
+use common::record;
+
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use serde_json::Value;
 
@@ -153,28 +156,6 @@ fn check(schema: &Value, v: &Value) -> Vec<String> {
     out
 }
 
-fn record(preset: &str) -> Vec<u8> {
-    let dir = std::env::temp_dir().join(format!("mdlsim-foxglove-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    // Tests run at once: each recording its own file.
-    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let path: PathBuf = dir.join(format!("{preset}-{n}.mcap"));
-    let out = Command::new(env!("CARGO_BIN_EXE_mdlsim"))
-        .args(["run", preset, "--record"])
-        .arg(&path)
-        .output()
-        .expect("mdlsim runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let bytes = std::fs::read(&path).unwrap();
-    let _ = std::fs::remove_file(&path);
-    bytes
-}
-
 #[test]
 fn the_validator_refuses_what_the_published_schemas_forbid() {
     let grid = published("foxglove.Grid");
@@ -219,7 +200,7 @@ fn the_validator_refuses_what_the_published_schemas_forbid() {
 
 #[test]
 fn every_foxglove_channel_declares_and_keeps_to_the_published_schema() {
-    let bytes = record("exp2-2robots-full");
+    let bytes = record(&["exp2-2robots-full"]);
     let mut seen: BTreeMap<String, usize> = BTreeMap::new();
     let mut schemas: BTreeMap<String, Value> = BTreeMap::new();
     for m in mcap::MessageStream::new(&bytes).expect("MCAP") {
@@ -262,7 +243,7 @@ fn every_foxglove_channel_declares_and_keeps_to_the_published_schema() {
 
 #[test]
 fn the_foxglove_layout_shows_topics_a_recording_has() {
-    let bytes = record("exp2-2robots-full");
+    let bytes = record(&["exp2-2robots-full"]);
     let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
     let schema_of: BTreeMap<String, String> = (summary.channels.values())
         .map(|c| {

@@ -1,14 +1,9 @@
 //! End to end: `mdlsim paint-example` writes its pictures, the correction it shows improves the map
 //! at every drift scale, and bad arguments fail with one clear line.
 
-use std::process::Command;
+mod common;
 
-fn mdlsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_mdlsim"))
-        .args(args)
-        .output()
-        .expect("mdlsim runs")
-}
+use common::mdlsim;
 
 /// The (raw, corrected) pair printed on the line starting with `label`.
 fn row(stdout: &str, label: &str) -> (f64, f64) {

@@ -2,14 +2,13 @@
 //! expected channels, schemas and message counts, matching the same mission run through the
 //! library.
 
+mod common;
+
+use common::potato;
+
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::Command;
-
-fn potato() -> mdl_agents::MissionResult {
-    let text = include_str!("../scenarios/paper/exp1-potato.toml");
-    mdl_agents::run(&mdl_agents::Scenario::from_toml_str(text).unwrap()).unwrap()
-}
 
 /// The documented epoch of log times: 2001-01-01T00:00:00Z, nanoseconds from the Unix epoch.
 const EPOCH_NS: u64 = 978_307_200_000_000_000;

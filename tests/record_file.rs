@@ -2,39 +2,20 @@
 //! bytes; it is indexed (a summary with every chunk, the statistics and a metadata record naming
 //! the log time epoch) and cut into bounded chunks, so a file cut short keeps all but its last.
 
-use std::process::Command;
+mod common;
+
+use common::record;
 
 /// The documented epoch of log times: 2001-01-01T00:00:00Z, nanoseconds from the Unix epoch.
 const EPOCH_NS: u64 = 978_307_200_000_000_000;
 /// The documented target chunk size: 256 KiB.
 const CHUNK: u64 = 256 * 1024;
 
-fn record(name: &str, args: &[&str]) -> Vec<u8> {
-    let dir = std::env::temp_dir().join(format!("mdlsim-record-file-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    let out = Command::new(env!("CARGO_BIN_EXE_mdlsim"))
-        .arg("run")
-        .args(args)
-        .arg("--record")
-        .arg(&path)
-        .output()
-        .expect("mdlsim runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let bytes = std::fs::read(&path).unwrap();
-    let _ = std::fs::remove_file(&path);
-    bytes
-}
-
 #[test]
 fn one_scenario_and_seed_give_the_same_bytes() {
     let args = ["exp2-2robots-full", "--seed", "3"];
-    let a = record("a.mcap", &args);
-    let b = record("b.mcap", &args);
+    let a = record(&args);
+    let b = record(&args);
     assert!(a.len() > 100_000);
     assert!(
         a == b,
@@ -42,13 +23,13 @@ fn one_scenario_and_seed_give_the_same_bytes() {
         a.len(),
         b.len()
     );
-    let other = record("c.mcap", &["exp2-2robots-full", "--seed", "4"]);
+    let other = record(&["exp2-2robots-full", "--seed", "4"]);
     assert!(a != other, "the seed changed nothing");
 }
 
 #[test]
 fn the_recording_is_indexed_in_bounded_chunks_from_the_epoch() {
-    let bytes = record("indexed.mcap", &["exp2-2robots-full"]);
+    let bytes = record(&["exp2-2robots-full"]);
     let summary = mcap::Summary::read(&bytes)
         .expect("a readable summary")
         .expect("a summary section");

@@ -1,14 +1,9 @@
 //! End to end: the sweep gives byte-identical outputs whatever the thread count, `run` runs presets
 //! and files, and bad arguments fail with one clear line.
 
-use std::process::Command;
+mod common;
 
-fn mdlsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_mdlsim"))
-        .args(args)
-        .output()
-        .expect("mdlsim runs")
-}
+use common::mdlsim;
 
 #[test]
 fn sweep_outputs_do_not_depend_on_the_thread_count() {

@@ -29,8 +29,8 @@ use thiserror::Error;
 use crate::grid::{GlobalMap, GridError, GridSpec, LocalMap};
 
 mod sums;
-pub use sums::FusionSums;
 use crate::robot_id::RobotId;
+pub use sums::FusionSums;
 
 /// Why a weight was refused or a fusion could not run.
 #[derive(Debug, Clone, PartialEq, Error)]
