@@ -2,7 +2,12 @@
 # Builds and looks at both viewers, installing what a fresh machine lacks first:
 #   (a) the native `mdlview` under Xvfb, a screenshot of the screen it fills, twice: running the
 #       preset itself, and opening the MCAP recording `mdlsim run --record` writes of it;
-#   (b) the WASM page built by trunk, served on 127.0.0.1 and opened in headless Chromium.
+#   (b) the WASM page built by trunk, served on 127.0.0.1 and opened in headless Chromium;
+#   (c) one truth in the browser: the page runs each scenario of crates/viewer/tests/data (and
+#       opens its recording) with `?figures`, and every figure it shows must be the one
+#       `mdlsim run --json` prints for the same scenario and seed; a misspelt preset and a failed
+#       fetch must show their errors; while the stress scenario runs in the page's mission worker
+#       no task may hold the page's thread for a second; and Cancel stops it.
 # Each screenshot must show the maps, not a blank or half-drawn window (see check_picture). Exits
 # non-zero on any failure and stops every background process it started.
 #
@@ -217,7 +222,27 @@ if [ -z "$port" ]; then
   echo "FAIL: no free port in 18080-18099" >&2
   exit 1
 fi
-python3 -m http.server "$port" --bind 127.0.0.1 --directory "$dist" >"$out/http.log" 2>&1 &
+# The page's files, and a POST to /report/NAME (the page's `?figures=report/NAME`) saved as
+# $reports/NAME.
+reports=$(mktemp -d)
+scratch+=("$reports")
+cat >"$reports/serve.py" <<'PY'
+import functools, http.server, os, sys
+port, root, reports = int(sys.argv[1]), sys.argv[2], sys.argv[3]
+class Handler(http.server.SimpleHTTPRequestHandler):
+    def do_POST(self):
+        name = os.path.basename(self.path.split("?")[0])
+        body = self.rfile.read(int(self.headers.get("Content-Length", 0)))
+        if not self.path.startswith("/report/") or not name:
+            self.send_response(404); self.end_headers(); return
+        with open(os.path.join(reports, name + ".part"), "wb") as f:
+            f.write(body)
+        os.replace(os.path.join(reports, name + ".part"), os.path.join(reports, name))
+        self.send_response(204); self.end_headers()
+http.server.ThreadingHTTPServer(("127.0.0.1", port),
+    functools.partial(Handler, directory=root)).serve_forever()
+PY
+python3 "$reports/serve.py" "$port" "$dist" "$reports" >"$out/http.log" 2>&1 &
 pids+=($!)
 for _ in $(seq 1 50); do
   (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null && break
@@ -239,10 +264,138 @@ timeout 300 "$browser" --headless --no-sandbox --disable-gpu --enable-unsafe-swi
 check_picture "$web" "web screenshot"
 took "headless Chromium and screenshot"
 
+step "(c) one truth in the browser: the page's figures against mdlsim run --json"
+# The page with QUERY, in headless Chromium in real time (no virtual time: the long-task numbers
+# must be real), until it posts its report NAME (or LIMIT seconds pass); the report is
+# $reports/NAME.
+page_report() {
+  local query=$1 name=$2 limit=${3:-120} chrome
+  local profile
+  profile=$(mktemp -d)
+  scratch+=("$profile")
+  "$browser" --headless --no-sandbox --disable-gpu --enable-unsafe-swiftshader --disable-quic \
+    --no-first-run --disable-background-networking --disable-component-update --disable-sync \
+    --user-data-dir="$profile" --window-size="$width,$height" --enable-logging=stderr --v=0 \
+    "http://127.0.0.1:$port/index.html?$query" >"$out/chromium-$name.log" 2>&1 &
+  chrome=$!
+  pids+=($chrome)
+  for _ in $(seq 1 $((limit * 4))); do
+    [ -s "$reports/$name" ] && break
+    sleep 0.25
+  done
+  kill "$chrome" 2>/dev/null || true
+  wait "$chrome" 2>/dev/null || true
+  if [ ! -s "$reports/$name" ]; then
+    echo "FAIL: the page ?$query reported nothing in $limit s; its console:" >&2
+    grep -F 'CONSOLE' "$out/chromium-$name.log" | tail -20 >&2
+    exit 1
+  fi
+}
+# Compares the page's report (its figures, each with the JSON pointer of the same figure in
+# `mdlsim run --json`) with the CLI's JSON: prints one line per difference and a summary; exits
+# non-zero on any difference, a page error or no figures.
+cat >"$reports/compare.py" <<'PY'
+import json, sys
+report, cli, what = json.load(open(sys.argv[1])), json.load(open(sys.argv[2])), sys.argv[3]
+def at(value, pointer):
+    for part in pointer.split("/")[1:]:
+        part = part.replace("~1", "/").replace("~0", "~")
+        if isinstance(value, list) and part.isdigit() and int(part) < len(value):
+            value = value[int(part)]
+        elif isinstance(value, dict) and part in value:
+            value = value[part]
+        else:
+            raise KeyError(pointer)
+    return value
+if report["error"] is not None or not report["figures"]:
+    sys.exit(f"FAIL: {what}: the page shows no figures: {report['error']}")
+differences = []
+for f in report["figures"]:
+    try:
+        theirs = at(cli, f["cli"])
+    except KeyError:
+        differences.append(f"{f['name']}: `run --json` has no {f['cli']}")
+        continue
+    if f["length"]:
+        theirs = len(theirs) if isinstance(theirs, list) else None
+    # JSON numbers parse to the same double on both sides: equality is bit for bit.
+    if f["value"] != theirs:
+        differences.append(f"{f['name']}: the page shows {f['value']!r}, `run --json` has {theirs!r}")
+tasks = report.get("long_tasks") or {}
+print(f"{what}: {len(report['figures'])} figures, {len(differences)} differences"
+      f" (longest task on the page's thread, its start included: {tasks.get('longest_ms')} ms)")
+for d in differences:
+    print(f"  {d}")
+if differences:
+    sys.exit(f"FAIL: {what}: the page does not show what `run --json` prints")
+PY
+truth="$dist/one-truth"
+mkdir -p "$truth"
+compared=0
+for file in crates/viewer/tests/data/*.toml; do
+  name=$(basename "$file" .toml)
+  seed=$(python3 -c 'import sys, tomllib; print(tomllib.load(open(sys.argv[1], "rb"))["seed"])' "$file")
+  cp "$file" "$truth/$name.toml"
+  "$target/debug/mdlsim" run "$file" --seed "$seed" --json >"$out/$name.cli.json" 2>"$out/mdlsim-$name.log" ||
+    { cat "$out/mdlsim-$name.log" >&2; exit 1; }
+  "$target/debug/mdlsim" run "$file" --seed "$seed" --record "$truth/$name.mcap" >"$out/mdlsim-$name.log" 2>&1 ||
+    { cat "$out/mdlsim-$name.log" >&2; exit 1; }
+  page_report "scenario=one-truth/$name.toml&figures=report/$name" "$name"
+  python3 "$reports/compare.py" "$reports/$name" "$out/$name.cli.json" "$name (seed $seed), run in the page"
+  page_report "recording=one-truth/$name.mcap&figures=report/$name-recording" "$name-recording"
+  python3 "$reports/compare.py" "$reports/$name-recording" "$out/$name.cli.json" "$name, its recording opened in the page"
+  compared=$((compared + 2))
+done
+# What the address names, when it names nothing that can be opened: the error says what to do.
+page_report "scenario=exp2-2robot-full&figures=report/misspelt" misspelt 60
+page_report "scenario=one-truth/no-such-file.toml&figures=report/missing" missing 60
+python3 - "$reports/misspelt" "$reports/missing" <<'PY' || exit 1
+import json, sys
+for path, want in zip(sys.argv[1:], ["did you mean `exp2-2robots-full`?", "HTTP 404"]):
+    error = json.load(open(path))["error"] or ""
+    print(f"the page's error: {error}")
+    if want not in error:
+        sys.exit(f"FAIL: the error does not say {want!r}")
+PY
+# No freeze: the stress scenario (8 robots, 1000 x 1000 cells; several seconds of mission) runs in
+# the mission worker, so from the first frame until the mission is shown no task holds the page's
+# thread for a second (on the page's thread it held it for the whole mission, 6 s here).
+cp scenarios/stress-8robots-1000.toml "$truth/"
+page_report "scenario=one-truth/stress-8robots-1000.toml&timing=report/stress" stress 300
+python3 - "$reports/stress" <<'PY' || exit 1
+import json, sys
+r = json.load(open(sys.argv[1]))
+if r["error"]:
+    sys.exit(f"FAIL: the stress scenario: {r['error']}")
+first, shown = r["first_frame_ms"], r["shown_ms"]
+tasks = (r.get("long_tasks") or {}).get("tasks") or []
+during = [d for s, d in tasks if first <= s <= shown]
+longest = max(during, default=0)
+print(f"the stress scenario in the page: the mission shown {(shown - first) / 1000:.1f} s after the"
+      f" first frame; the longest task on the page's thread meanwhile {longest} ms"
+      f" ({len(during)} over 50 ms); the viewer's own frame at most"
+      f" {r['longest_ui_ms_loading']:.0f} ms while it ran, {r['longest_ui_ms_shown']:.0f} ms after")
+if longest >= 1000:
+    sys.exit("FAIL: the page froze while the mission ran")
+PY
+# Progress and Cancel: the page presses Cancel once the worker's progress messages have the
+# mission clock at 100 s (of the stress scenario's 20,000 s limit); the worker is terminated and
+# the page is the viewer again at once.
+page_report "scenario=one-truth/stress-8robots-1000.toml&cancel_at=100&timing=report/cancel" cancel 300
+python3 - "$reports/cancel" <<'PY' || exit 1
+import json, sys
+r = json.load(open(sys.argv[1]))
+print(f"cancelled in the page: {r['status']}")
+if "cancelled_ms" not in r or not r["status"].startswith("Cancelled ") or r["error"]:
+    sys.exit("FAIL: the page did not cancel the mission when its clock passed 100 s")
+PY
+cp "$reports"/[a-z]* "$out/" 2>/dev/null || true
+took "one truth in the browser ($compared pages compared, two errors, the stress scenario, a cancel)"
+
 if [ "${UPDATE_SCREENSHOTS:-0}" = 1 ]; then
   cp "$shot" "$root/docs/viewer-native.png"
   cp "$web" "$root/docs/viewer-wasm.png"
   echo "copied the screenshots to docs/"
 fi
 echo
-echo "viewer checks: 3 passed, 0 failed in $((SECONDS - started)) s (screenshots in $out)"
+echo "viewer checks: 8 passed, 0 failed in $((SECONDS - started)) s (screenshots and reports in $out)"

@@ -15,6 +15,7 @@ use mdl_core::{ActionReaction, GlobalMap, GridSpec, RobotSpec, TruthGrid};
 use mdl_sim::clock::seconds;
 use mdl_sim::radio::{RadioEvent, RadioEventKind};
 use mdl_sim::world::TerrainPatch;
+use serde::{Deserialize, Serialize};
 
 /// One robot as the viewer sees it.
 #[derive(Debug, Clone)]
@@ -75,6 +76,9 @@ pub struct Mission {
     pub duration: f64,
     /// Every radio event, for who had heard from whom by a given time.
     pub radio_events: Vec<RadioEvent>,
+    /// For a recording cut short, what of it was read (every complete chunk); `None` for a whole
+    /// recording and a mission run here.
+    pub truncated: Option<crate::recording::Truncated>,
 }
 
 impl Mission {
@@ -91,9 +95,7 @@ impl Mission {
         scenario: Scenario,
         control: &Arc<RunControl>,
     ) -> Result<Mission, String> {
-        control
-            .limit_bits
-            .store(scenario.time_limit.to_bits(), Ordering::Relaxed);
+        control.started(scenario.time_limit);
         let stop = || control.is_cancelled();
         let progress = |clock: f64| control.reached(clock);
         let hooks = MissionHooks {
@@ -117,6 +119,12 @@ impl Mission {
         scenario: Scenario,
         result: MissionResult,
     ) -> Result<Mission, String> {
+        Mission::from_parts(source, scenario, RunParts::from(result))
+    }
+
+    /// Wraps what the viewer takes of a finished run ([`RunParts`]): the same mission as
+    /// [`Mission::from_result`] of the result they were taken from.
+    pub fn from_parts(source: &str, scenario: Scenario, run: RunParts) -> Result<Mission, String> {
         let tdt = scenario.tdt_kind().map_err(|e| e.to_string())?;
         let grid = scenario.grid().map_err(|e| e.to_string())?;
         // The viewer looks every cell of the mission's grid up in the truth and in each robot's
@@ -133,12 +141,8 @@ impl Mission {
                 None => Ok(()),
             }
         };
-        on_grid(
-            "the truth",
-            &result.truth.spec,
-            &[result.truth.occupied.len()],
-        )?;
-        for (i, r) in result.robots.iter().enumerate() {
+        on_grid("the truth", &run.truth.spec, &[run.truth.occupied.len()])?;
+        for (i, r) in run.robots.iter().enumerate() {
             let g = &r.global;
             on_grid(
                 &format!("robot {i}'s global map"),
@@ -146,7 +150,7 @@ impl Mission {
                 &[g.occupancy.len(), g.known.len()],
             )?;
         }
-        let robots = result
+        let robots = run
             .robots
             .into_iter()
             .map(|r| {
@@ -165,12 +169,13 @@ impl Mission {
             source: source.to_string(),
             scenario,
             grid,
-            truth: result.truth,
+            truth: run.truth,
             tdt,
             odometry,
             robots,
-            duration: result.duration,
-            radio_events: result.radio_events,
+            duration: run.duration,
+            radio_events: run.radio_events,
+            truncated: None,
         })
     }
 
@@ -223,6 +228,57 @@ impl Mission {
     }
 }
 
+/// What the viewer takes of a finished run ([`MissionResult`]): everything a [`Mission`] is built
+/// from, and no more (not the robots' final local maps, which the viewer repaints from the logs).
+/// The browser's mission worker sends these to the page.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunParts {
+    /// [`MissionResult::duration`].
+    pub duration: f64,
+    /// [`MissionResult::truth`].
+    pub truth: TruthGrid,
+    /// [`MissionResult::radio_events`].
+    pub radio_events: Vec<RadioEvent>,
+    /// Of each robot's result, by index.
+    pub robots: Vec<RunRobot>,
+}
+
+/// What the viewer takes of one robot's result ([`mdl_agents::RobotResult`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRobot {
+    /// Its spec.
+    pub spec: RobotSpec,
+    /// Its whole log, corrected with the mission's TDT.
+    pub log: MdlLog,
+    /// Its true and believed path.
+    pub path: Vec<PathSample>,
+    /// Its own fused global map at the end.
+    pub global: GlobalMap,
+    /// Where it truly was at each statement.
+    pub true_locations: Vec<[f64; 2]>,
+}
+
+impl From<MissionResult> for RunParts {
+    fn from(result: MissionResult) -> RunParts {
+        RunParts {
+            duration: result.duration,
+            truth: result.truth,
+            radio_events: result.radio_events,
+            robots: result
+                .robots
+                .into_iter()
+                .map(|r| RunRobot {
+                    spec: r.spec,
+                    log: r.log,
+                    path: r.path,
+                    global: r.global,
+                    true_locations: r.true_locations,
+                })
+                .collect(),
+        }
+    }
+}
+
 /// How far a mission running on another thread has got, and the request to stop it: shared by
 /// the viewer's UI thread and the thread running [`Mission::run_controlled`].
 #[derive(Debug, Default)]
@@ -258,7 +314,13 @@ impl RunControl {
         self.cancelled.load(Ordering::Relaxed)
     }
 
-    fn reached(&self, clock: f64) {
+    /// Records that a run of a scenario with time limit `limit` (seconds) has started.
+    pub(crate) fn started(&self, limit: f64) {
+        self.limit_bits.store(limit.to_bits(), Ordering::Relaxed);
+    }
+
+    /// Records that the run has reached `clock`, seconds of mission clock.
+    pub(crate) fn reached(&self, clock: f64) {
         // The clock never runs back, so the largest is the latest; `fetch_max` on the bits
         // orders non-negative floats rightly.
         if clock.is_finite() && clock >= 0.0 {

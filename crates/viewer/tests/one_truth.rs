@@ -26,7 +26,7 @@ use mdl_agents::Pose;
 use mdl_core::metrics::MapMetrics;
 use mdl_sim::radio::RadioEventKind;
 use mdl_sim::TruePose;
-use mdl_viewer::app::CoverageRow;
+use mdl_viewer::app::{figure_differences, Collected, CoverageRow, FigureCollector};
 use mdl_viewer::{Mission, ViewerApp};
 use serde_json::Value;
 use support::shown;
@@ -321,6 +321,14 @@ fn check_figures(h: &mut Harness<'static, ViewerApp>, json: &Value, what: &str) 
             };
             d.check(&format!("robot {i} {mode} plots' end"), plotted, row);
         }
+        // The figures the web page reports (`ViewerApp::figures`, one source for both) agree
+        // too.
+        let figures = h.state().figures().expect("the figures are final");
+        d.found.extend(
+            figure_differences(&figures, json)
+                .into_iter()
+                .map(|f| format!("{what}: ViewerApp::figures, {mode}: {f}")),
+        );
     }
     d.found
 }
@@ -517,4 +525,48 @@ fn every_robot_is_drawn_where_run_json_says_it_ended() {
         let _ = std::fs::remove_file(&recording);
     }
     assert_none(&differences);
+}
+
+#[test]
+fn the_figures_the_web_page_reports_are_those_of_run_json() {
+    // What the page run with `?figures` does (scripts/test-viewer.sh compares its report with
+    // `run --json` in the browser): the collector shows the mission corrected and raw, and takes
+    // every figure of both.
+    let name = "three";
+    let file = scenario_file(name);
+    let (json, recording) = cli("collector", name, seed_of(&file));
+    let _ = std::fs::remove_file(&recording);
+    let mut h = harness();
+    h.state_mut().open_path(file.to_str().unwrap());
+    let mut collector = FigureCollector::new();
+    let mut figures = None;
+    for _ in 0..10_000 {
+        h.step();
+        match collector.poll(h.state_mut()) {
+            Collected::Waiting => {}
+            Collected::Done(f) => {
+                figures = Some(f);
+                break;
+            }
+            Collected::Failed(e) => panic!("{name}: {e}"),
+        }
+    }
+    let figures = figures.expect("the collector finished");
+    // Per robot 14 figures corrected, the 8 map numbers of them (side panel and plots' end)
+    // again raw; and 6 of the mission.
+    assert_eq!(figures.len(), 6 + 3 * (14 + 8), "{figures:#?}");
+    for mode in ["corrected", "raw"] {
+        assert!(figures
+            .iter()
+            .any(|f| f.cli == format!("/robots/2/{mode}/paper_coverage")));
+    }
+    assert_none(&figure_differences(&figures, &json));
+    // And they can differ: another seed's mission is not this one.
+    let other = run_cli(&file, seed_of(&file) + 1, &["--json".as_ref()]);
+    let other: Value = serde_json::from_str(&other).unwrap();
+    assert!(figure_differences(&figures, &other).len() > 20);
+    assert!(
+        h.state().corrections(),
+        "the collector leaves corrections on"
+    );
 }

@@ -45,6 +45,17 @@ impl ViewerApp {
                     self.request_path();
                 }
             }
+            #[cfg(target_arch = "wasm32")]
+            {
+                ui.separator();
+                if ui
+                    .add_enabled(!busy, egui::Button::new("Open file…"))
+                    .on_hover_text("A scenario (.toml) or a recording (.mcap) from this computer")
+                    .clicked()
+                {
+                    self.pick_file(ui.ctx());
+                }
+            }
             ui.separator();
             ui.weak("or drop a .toml scenario or .mcap recording here");
             ui.separator();

@@ -12,6 +12,7 @@
 //! share, and import nothing of the rest but each other.
 
 mod controls;
+mod figures;
 mod inspector;
 mod keys;
 mod layout;
@@ -19,11 +20,15 @@ mod load;
 mod loaded;
 mod panels;
 mod plots;
+pub mod remote;
 mod series;
 mod style;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
 
+pub use figures::{figure_differences, Collected, Figure, FigureCollector};
 pub use layout::{CentralLayout, MapSlot, GAP, STATEMENTS_MIN_WIDTH};
-pub use load::LoadRequest;
+pub use load::{address_request, AddressRequest, LoadRequest};
 pub use loaded::CoverageRow;
 #[cfg(test)]
 pub(crate) use panels::{terrain_fill, waypoint_fill};
@@ -77,14 +82,31 @@ pub struct Panels {
 /// up its result: often enough to look live, rarely enough to leave the cores to the mission.
 const LOAD_POLL: Duration = Duration::from_millis(100);
 
-/// A load under way on a worker thread (native) or in a browser task (a dropped file, web).
+/// What a load under way comes to: the mission, or (a file read or fetched in the browser) what
+/// to load next.
+enum Arrival {
+    Mission(Box<Mission>),
+    // Only the browser reads files and addresses asynchronously.
+    #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+    Request(LoadRequest),
+}
+
+/// A file picked in the browser, read: what to load, or why it cannot be.
+#[cfg(target_arch = "wasm32")]
+type Picked = Result<LoadRequest, String>;
+
+/// A load under way on a worker thread (native), in the mission worker (web) or in a browser
+/// task (a file being read or fetched, web).
 struct PendingLoad {
     /// Where the mission comes from, for the status line.
     source: String,
     /// What the load ends with.
-    result: mpsc::Receiver<Result<Mission, String>>,
+    result: mpsc::Receiver<Result<Arrival, String>>,
     /// A running mission's clock and stop flag; `None` for a recording being read.
     control: Option<Arc<RunControl>>,
+    /// What runs it, if it must be stopped when the load is dropped (cancelled or superseded): the
+    /// browser's mission worker, terminated on drop.
+    _running: Option<Box<dyn std::any::Any>>,
 }
 
 /// Pan and zoom of one map panel.
@@ -109,7 +131,9 @@ pub struct ViewerApp {
     path: String,
     status: Result<String, String>,
     pending: Option<PendingLoad>,
-    /// On the web the mission runs on this thread: the request waits one frame so "running…" shows.
+    /// A load to run on this thread at the start of the next frame, so that "running…" shows
+    /// first: every load in the tests, a recording read in the browser, and a mission in a
+    /// browser without the mission worker.
     deferred: Option<LoadRequest>,
     loaded: Option<Loaded>,
     /// The scrubbed instant, seconds of mission clock.
@@ -138,8 +162,12 @@ pub struct ViewerApp {
     /// Where the last frame put the window's panels, by name.
     panel_rects: Vec<(&'static str, egui::Rect)>,
     paint_budget: u64,
-    /// Whether loads run on a worker thread (native) or on the UI thread (web, tests).
+    /// Whether loads run off the UI thread (on a worker thread natively, in the mission worker
+    /// in the browser), or on it (tests).
     background_loads: bool,
+    /// Where files picked or fetched in the browser come back.
+    #[cfg(target_arch = "wasm32")]
+    inbox: (mpsc::Sender<Picked>, mpsc::Receiver<Picked>),
     /// Whether the keyboard shortcuts' help window is open.
     help: bool,
 }
@@ -179,7 +207,9 @@ impl Default for ViewerApp {
             layout: None,
             panel_rects: Vec::new(),
             paint_budget: DEFAULT_PAINT_BUDGET,
-            background_loads: !cfg!(target_arch = "wasm32"),
+            background_loads: true,
+            #[cfg(target_arch = "wasm32")]
+            inbox: mpsc::channel(),
             help: false,
         }
     }
@@ -199,6 +229,19 @@ impl ViewerApp {
             Some(path) => app.open_path(path),
         }
         app
+    }
+
+    /// Runs the preset `name`, as choosing it and pressing **Run preset** does; an unknown name
+    /// is an error naming the presets.
+    pub fn open_preset(&mut self, name: &str) {
+        self.preset = name.to_string();
+        self.request_preset();
+    }
+
+    /// Shows `message` as the error in the source bar (what the page's address asked for could
+    /// not be opened).
+    pub fn show_error(&mut self, message: String) {
+        self.status = Err(message);
     }
 
     /// Opens `path` as the path field does (natively): a scenario file, a recording, or a
@@ -326,6 +369,13 @@ impl ViewerApp {
         self.linked_views
     }
 
+    /// The source bar's status line: what is shown or being loaded, or the error.
+    pub fn status(&self) -> &str {
+        match &self.status {
+            Ok(s) | Err(s) => s,
+        }
+    }
+
     /// The error shown to the user, if any.
     pub fn error(&self) -> Option<&str> {
         self.status.as_ref().err().map(String::as_str)
@@ -362,30 +412,85 @@ impl ViewerApp {
     /// else at the start of the next frame. The mission is shown once loaded; an error goes to the
     /// status line ([`ViewerApp::error`]).
     pub fn request(&mut self, request: LoadRequest) {
-        self.status = Ok("Running the mission…".into());
-        if self.background_loads {
-            // A load already under way is superseded: its mission is stopped, not left running.
-            if let Some(control) = self.pending.take().and_then(|p| p.control) {
-                control.cancel();
-            }
+        self.status = Ok(if request.runs_a_mission() {
+            "Running the mission…".into()
+        } else {
+            format!("Reading {}…", request.source())
+        });
+        self.request_superseded();
+        if !self.background_loads {
+            self.deferred = Some(request);
+            return;
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        {
             let (tx, rx) = mpsc::channel();
             let control = Arc::new(RunControl::default());
             self.pending = Some(PendingLoad {
                 source: request.source().to_string(),
                 result: rx,
                 control: request.runs_a_mission().then(|| Arc::clone(&control)),
+                _running: None,
             });
-            #[cfg(not(target_arch = "wasm32"))]
             std::thread::spawn(move || {
                 // The receiver is gone if the load was cancelled; nobody wants the result then.
-                let _ = tx.send(request.load_controlled(&control));
+                let _ = tx.send(
+                    request
+                        .load_controlled(&control)
+                        .map(|m| Arrival::Mission(Box::new(m))),
+                );
             });
-            #[cfg(target_arch = "wasm32")]
-            {
-                let _ = tx.send(request.load_controlled(&control));
+        }
+        #[cfg(target_arch = "wasm32")]
+        self.request_in_browser(request);
+    }
+
+    /// Drops the load under way, if any, for a newer one: its mission is stopped, not left
+    /// running (dropping it terminates the browser's mission worker).
+    fn request_superseded(&mut self) {
+        if let Some(control) = self.pending.take().and_then(|p| p.control) {
+            control.cancel();
+        }
+        self.deferred = None;
+    }
+
+    /// Starts `request` in the browser: a mission in the mission worker, off the page's thread;
+    /// a recording (or a mission when no worker can be started) on the page's thread next frame.
+    #[cfg(target_arch = "wasm32")]
+    fn request_in_browser(&mut self, request: LoadRequest) {
+        let (source, scenario) = match request.into_run() {
+            Ok(Ok(run)) => run,
+            Ok(Err(recording)) => {
+                self.deferred = Some(recording);
+                return;
             }
-        } else {
-            self.deferred = Some(request);
+            Err(e) => {
+                self.status = Err(e);
+                return;
+            }
+        };
+        let (tx, rx) = mpsc::channel();
+        let control = Arc::new(RunControl::default());
+        match web::start_mission(&source, &scenario, &control, tx) {
+            Ok(worker) => {
+                self.pending = Some(PendingLoad {
+                    source,
+                    result: rx,
+                    control: Some(control),
+                    _running: Some(Box::new(worker)),
+                });
+            }
+            Err(e) => {
+                web_sys::console::warn_1(
+                    &format!("no mission worker ({e}): the mission runs on the page's thread")
+                        .into(),
+                );
+                self.status = Ok("Running the mission (on the page's thread: no worker)…".into());
+                self.deferred = Some(LoadRequest::Scenario {
+                    source,
+                    scenario: Box::new(scenario),
+                });
+            }
         }
     }
 
@@ -396,7 +501,13 @@ impl ViewerApp {
                 scenario: Box::new(scenario),
             }),
             Some(Err(e)) => self.status = Err(format!("preset {}: {e}", self.preset)),
-            None => self.status = Err(format!("no preset named `{}`", self.preset)),
+            // The scenario loader's error lists the presets and names the nearest.
+            None => {
+                self.status = Err(match mdl_agents::Scenario::load(&self.preset) {
+                    Err(e @ mdl_agents::ScenarioError::NotFound { .. }) => e.to_string(),
+                    _ => format!("no preset named `{}`", self.preset),
+                })
+            }
         }
     }
 
@@ -530,8 +641,15 @@ impl ViewerApp {
 
     /// Takes what a load produced and moves time on.
     fn advance(&mut self, ctx: &egui::Context) {
+        #[cfg(target_arch = "wasm32")]
+        while let Ok(picked) = self.inbox.1.try_recv() {
+            match picked {
+                Ok(request) => self.request(request),
+                Err(e) => self.status = Err(e),
+            }
+        }
         if let Some(request) = self.deferred.take() {
-            if self.status.as_ref().is_ok_and(|s| s.ends_with('…')) && !self.background_loads {
+            if self.status.as_ref().is_ok_and(|s| s.ends_with('…')) {
                 match request.load() {
                     Ok(m) => self.install(m),
                     Err(e) => self.status = Err(e),
@@ -540,9 +658,13 @@ impl ViewerApp {
         }
         if let Some(pending) = &self.pending {
             match pending.result.try_recv() {
-                Ok(Ok(m)) => {
+                Ok(Ok(Arrival::Mission(m))) => {
                     self.pending = None;
-                    self.install(m);
+                    self.install(*m);
+                }
+                Ok(Ok(Arrival::Request(r))) => {
+                    self.pending = None;
+                    self.request(r);
                 }
                 Ok(Err(e)) => {
                     self.pending = None;
@@ -687,18 +809,19 @@ impl ViewerApp {
         }
         #[cfg(target_arch = "wasm32")]
         {
-            // Browsers read files asynchronously: the bytes come back through a channel.
+            // Browsers read files asynchronously: the request comes back through a channel.
             let (tx, rx) = mpsc::channel();
             self.pending = Some(PendingLoad {
                 source: name.clone(),
                 result: rx,
                 control: None,
+                _running: None,
             });
             self.status = Ok(format!("Reading {name}…"));
             let ctx = ctx.clone();
             wasm_bindgen_futures::spawn_local(async move {
                 let result = match file.bytes_async().await {
-                    Ok(bytes) => LoadRequest::for_file(&name, bytes).and_then(LoadRequest::load),
+                    Ok(bytes) => LoadRequest::for_file(&name, bytes).map(Arrival::Request),
                     Err(e) => Err(format!("cannot read {name}: {e}")),
                 };
                 let _ = tx.send(result);

@@ -37,22 +37,34 @@ pub(super) struct Channels {
     pub(super) robots: BTreeMap<usize, RobotChannels>,
     pub(super) truth: Option<TruthGrid>,
     pub(super) radio_events: Vec<RadioEvent>,
-    /// The latest log time of any message, nanoseconds from the mission's start.
+    /// The earliest and the latest log time of any message, nanoseconds from the Unix epoch (the
+    /// recording's epoch, [`epoch_of`](mdl_agents::recording::epoch_of), tells the mission's start).
+    pub(super) first_ns: u64,
     pub(super) end_ns: u64,
+    /// How many messages were read.
+    pub(super) messages: u64,
 }
 
 /// Reads every message of `bytes` into its channel. `source` names the recording in messages.
-pub(super) fn channels(source: &str, bytes: &[u8]) -> Result<Channels, String> {
+/// A recording `cut` short ends in an error of the `mcap` crate after its last complete chunk:
+/// there reading stops, with what came before.
+pub(super) fn channels(source: &str, bytes: &[u8], cut: bool) -> Result<Channels, String> {
     let stream = mcap::MessageStream::new(bytes)
         .map_err(|e| format!("{source} is not an MCAP recording: {e}"))?;
     let mut scenario: Option<Scenario> = None;
     let mut robots: BTreeMap<usize, RobotChannels> = BTreeMap::new();
     let mut truth: Option<TruthGrid> = None;
     let mut radio_events = Vec::new();
-    let mut end_ns = 0u64;
+    let (mut first_ns, mut end_ns, mut messages) = (u64::MAX, 0u64, 0u64);
     for message in stream {
-        let message = message.map_err(|e| format!("{source}: damaged recording: {e}"))?;
+        let message = match message {
+            Ok(m) => m,
+            Err(_) if cut => break,
+            Err(e) => return Err(format!("{source}: damaged recording: {e}")),
+        };
+        messages += 1;
         let topic = message.channel.topic.as_str();
+        first_ns = first_ns.min(message.log_time);
         end_ns = end_ns.max(message.log_time);
         let v: Value = serde_json::from_slice(&message.data)
             .map_err(|e| format!("{source}: {topic}: message is not JSON: {e}"))?;
@@ -98,7 +110,9 @@ pub(super) fn channels(source: &str, bytes: &[u8]) -> Result<Channels, String> {
         robots,
         truth,
         radio_events,
+        first_ns,
         end_ns,
+        messages,
     })
 }
 
@@ -155,7 +169,15 @@ impl RobotChannels {
                     known,
                 });
             }
-            RobotTopic::PerceivedPose | RobotTopic::LocalCorrected => {}
+            // Foxglove's drawings of what the channels above hold, and what the viewer
+            // repaints from the log itself.
+            RobotTopic::PerceivedPose
+            | RobotTopic::LocalCorrected
+            | RobotTopic::TruePoseInFrame
+            | RobotTopic::BelievedPoseInFrame
+            | RobotTopic::Scene
+            | RobotTopic::Sonar
+            | RobotTopic::Coverage => {}
         }
         Ok(())
     }

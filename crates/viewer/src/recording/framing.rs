@@ -88,9 +88,13 @@ fn lengths_fit(mut body: &[u8], fields: &[Field]) -> bool {
 /// Checks that every record length in `bytes` lies within what holds it: each file record within
 /// the file and, in each uncompressed chunk, each record within the chunk's records. The `mcap`
 /// crate's reader adds and subtracts these lengths unchecked (a length near 2⁶⁴ overflows), so a
-/// file is only handed to it once they are known to fit. Reading stops quietly where the file is
-/// too short to say more (a truncated file); the crate reports that.
-pub(super) fn check_framing(bytes: &[u8]) -> Result<(), String> {
+/// file is only handed to it once they are known to fit.
+///
+/// A file that does not end with the MCAP magic was cut short (a crash, a full disk, a partial
+/// copy): its last record runs past its end, or stops inside its header. That is not damage: the
+/// answer is then `Some(n)`, the length of its complete records, which the reader reads (every
+/// complete chunk). A whole file answers `None`, and there a record past the end is damage.
+pub(super) fn check_framing(bytes: &[u8]) -> Result<Option<usize>, String> {
     /// One record: opcode, body, and the bytes after it.
     struct Record<'a> {
         opcode: u8,
@@ -115,9 +119,14 @@ pub(super) fn check_framing(bytes: &[u8]) -> Result<(), String> {
                 .ok_or(len),
         )
     }
+    let whole = bytes.len() >= 2 * mcap::MAGIC.len() && bytes.ends_with(mcap::MAGIC);
+    // Cut inside the magic: nothing complete.
+    if !whole && mcap::MAGIC.starts_with(bytes) {
+        return Ok(Some(0));
+    }
     // Without the magic it is not MCAP at all, which the crate says.
     let Some(mut rest) = bytes.strip_prefix(mcap::MAGIC) else {
-        return Ok(());
+        return Ok(None);
     };
     while rest != mcap::MAGIC {
         let Record {
@@ -127,6 +136,7 @@ pub(super) fn check_framing(bytes: &[u8]) -> Result<(), String> {
         } = match record(rest) {
             None => break,
             Some(Ok(r)) => r,
+            Some(Err(_)) if !whole => break,
             Some(Err(len)) => {
                 return Err(format!(
                     "a record of {len} bytes at byte {} runs past the file's end",
@@ -170,7 +180,7 @@ pub(super) fn check_framing(bytes: &[u8]) -> Result<(), String> {
         }
         rest = after;
     }
-    Ok(())
+    Ok((!whole).then(|| bytes.len() - rest.len()))
 }
 
 #[cfg(test)]

@@ -1,5 +1,10 @@
 //! Reads an MCAP recording written by `mdlsim run --record` (docs/cli.md) into a [`Mission`].
 //!
+//! Log times count from the recording's epoch ([`LOG_TIME_EPOCH_NS`](mdl_agents::recording::LOG_TIME_EPOCH_NS),
+//! or 0 in recordings written before it existed), which is subtracted. A recording cut short (it
+//! does not end with the MCAP magic) is read up to its last complete chunk, and says so
+//! ([`Mission::truncated`]).
+//!
 //! The recording's chunks are uncompressed, so the `mcap` crate is built without its C compressors
 //! and this works in the browser too. The logs are rebuilt statement by statement and the recorded
 //! fixes re-applied where they were taken, with the scenario's TDT, so a recording can be
@@ -18,7 +23,7 @@ mod framing;
 #[cfg(test)]
 mod tests;
 
-use mdl_agents::recording::{RobotTopic, NS_PER_MICROSECOND};
+use mdl_agents::recording::{epoch_of, RobotTopic, NS_PER_MICROSECOND};
 use mdl_agents::PathSample;
 use mdl_core::log::MdlLog;
 use mdl_core::paint::Painter;
@@ -30,21 +35,74 @@ use crate::mission::{Mission, RobotTrack};
 use decode::{Channels, RobotChannels};
 use framing::check_framing;
 
-/// Reads a whole recording. `source` names it in messages.
+/// What was kept of a recording cut short: every message of its complete chunks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Truncated {
+    /// The messages read.
+    pub messages: u64,
+    /// Where its complete records end, bytes from the start.
+    pub complete_bytes: usize,
+    /// The file's length, bytes.
+    pub bytes: usize,
+}
+
+impl std::fmt::Display for Truncated {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "truncated after {} messages (its complete chunks end at byte {} of {})",
+            self.messages, self.complete_bytes, self.bytes
+        )
+    }
+}
+
+/// Reads a whole recording, or what is complete of one cut short. `source` names it in messages
+/// and, for one cut short, becomes "`source` (truncated after N messages)".
 pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
     if bytes.is_empty() {
         return Err(format!(
             "{source}: the file is empty (0 bytes), not a recording"
         ));
     }
-    check_framing(bytes).map_err(|e| format!("{source}: damaged recording: {e}"))?;
+    let complete = check_framing(bytes).map_err(|e| format!("{source}: damaged recording: {e}"))?;
+    let kept = &bytes[..complete.unwrap_or(bytes.len()).min(bytes.len())];
+    let channels = decode::channels(source, kept, complete.is_some())?;
+    let truncated = complete.map(|n| Truncated {
+        messages: channels.messages,
+        complete_bytes: n,
+        bytes: bytes.len(),
+    });
+    match (assemble(source, channels), truncated) {
+        (Ok(mut m), Some(t)) => {
+            m.source = format!("{source} ({})", t.short());
+            m.truncated = Some(t);
+            Ok(m)
+        }
+        (Ok(m), None) => Ok(m),
+        (Err(e), Some(t)) => Err(format!("{source}: {t}; what is left cannot be shown: {e}")),
+        (Err(e), None) => Err(e),
+    }
+}
+
+impl Truncated {
+    /// "truncated after N messages".
+    fn short(&self) -> String {
+        format!("truncated after {} messages", self.messages)
+    }
+}
+
+/// The mission the channels of recording `source` hold.
+fn assemble(source: &str, channels: Channels) -> Result<Mission, String> {
     let Channels {
         scenario,
         robots,
         truth,
         radio_events,
+        first_ns,
         end_ns,
-    } = decode::channels(source, bytes)?;
+        messages: _,
+    } = channels;
+    let end_ns = end_ns.saturating_sub(epoch_of(first_ns));
     let scenario = scenario.ok_or_else(|| {
         format!(
             "{source} has no /scenario channel (it was written by an older mdlsim); \
@@ -95,6 +153,7 @@ pub fn read(source: &str, bytes: &[u8]) -> Result<Mission, String> {
         robots: tracks,
         duration: seconds(end_ns / NS_PER_MICROSECOND),
         radio_events,
+        truncated: None,
     })
 }
 

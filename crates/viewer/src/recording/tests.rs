@@ -73,12 +73,20 @@ fn grid_message(spec: &GridSpec, data: &[u8]) -> Value {
     })
 }
 
-/// The MCAP file of `messages`.
+/// The MCAP file of `messages`, log times from 0 (as recordings were before their epoch), in one
+/// chunk.
 fn mcap(messages: &[(String, f64, Value)]) -> Vec<u8> {
-    let mut w = mcap::WriteOptions::new()
-        .compression(None)
-        .create(std::io::Cursor::new(Vec::new()))
-        .unwrap();
+    mcap_with(messages, 0, None)
+}
+
+/// The MCAP file of `messages`, log times from `epoch` (nanoseconds), in chunks of about
+/// `chunk_size` bytes (the `mcap` crate's default without).
+fn mcap_with(messages: &[(String, f64, Value)], epoch: u64, chunk_size: Option<u64>) -> Vec<u8> {
+    let mut options = mcap::WriteOptions::new().compression(None);
+    if chunk_size.is_some() {
+        options = options.chunk_size(chunk_size);
+    }
+    let mut w = options.create(std::io::Cursor::new(Vec::new())).unwrap();
     let schema = w.add_schema("test", "jsonschema", b"{}").unwrap();
     let mut channels = BTreeMap::new();
     for (sequence, (topic, time, body)) in messages.iter().enumerate() {
@@ -87,7 +95,7 @@ fn mcap(messages: &[(String, f64, Value)]) -> Vec<u8> {
                 .unwrap()
         });
         // Nanoseconds from the start, on the mission clock's microsecond grid.
-        let t = (time * 1e6).round() as u64 * 1000;
+        let t = epoch + (time * 1e6).round() as u64 * 1000;
         w.write_to_known_channel(
             &mcap::records::MessageHeader {
                 channel_id: channel,
@@ -514,6 +522,112 @@ fn an_empty_file_is_called_empty_not_damaged() {
         refused("nothing.mcap", &[]),
         "nothing.mcap: the file is empty (0 bytes), not a recording"
     );
-    // One byte is a damaged recording.
-    assert!(refused("one.mcap", &[0x89]).contains("damaged recording"));
+    // One byte of the magic is a recording cut short, another byte not a recording at all.
+    let cut = refused("one.mcap", &[0x89]);
+    assert!(cut.contains("truncated after 0 messages"), "{cut}");
+    assert!(refused("zero.mcap", &[0]).contains("damaged recording"));
+}
+
+/// Byte offsets where each chunk record of `bytes` ends, with the messages in it.
+fn chunk_ends(bytes: &[u8]) -> Vec<(usize, u64)> {
+    let mut out = Vec::new();
+    let mut at = mcap::MAGIC.len();
+    while at + 9 <= bytes.len() - mcap::MAGIC.len() {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        if bytes[at] == OP_CHUNK {
+            let body = &bytes[at + 9..at + 9 + len];
+            let compression = u32::from_le_bytes(body[28..32].try_into().unwrap()) as usize;
+            let mut inner = &body[32 + compression + 8..];
+            let mut messages = 0;
+            while !inner.is_empty() {
+                let n = u64::from_le_bytes(inner[1..9].try_into().unwrap()) as usize;
+                messages += u64::from(inner[0] == 0x05);
+                inner = &inner[9 + n..];
+            }
+            out.push((at + 9 + len, messages));
+        }
+        at += 9 + len;
+    }
+    out
+}
+
+/// The messages a read of `bytes` kept: all of a whole recording's, or what a cut one says.
+fn kept(bytes: &[u8], all: u64) -> u64 {
+    match read("cut.mcap", bytes) {
+        Ok(m) => m.truncated.map_or(all, |t| {
+            assert_eq!(
+                m.source,
+                format!("cut.mcap (truncated after {} messages)", t.messages)
+            );
+            t.messages
+        }),
+        Err(e) => {
+            let n = e
+                .split_once("truncated after ")
+                .and_then(|(_, rest)| rest.split(' ').next()?.parse().ok());
+            n.unwrap_or_else(|| panic!("a cut recording refused without saying so: {e}"))
+        }
+    }
+}
+
+#[test]
+fn a_recording_cut_anywhere_keeps_every_complete_chunk() {
+    let (result, messages) = messages(|_, t| Some(json!(t)));
+    let all = messages.len() as u64;
+    let bytes = mcap_with(
+        &messages,
+        mdl_agents::recording::LOG_TIME_EPOCH_NS,
+        Some(8 * 1024),
+    );
+    let chunks = chunk_ends(&bytes);
+    assert!(chunks.len() > 4, "{} chunks", chunks.len());
+    assert_eq!(chunks.iter().map(|c| c.1).sum::<u64>(), all);
+    // Every byte around each chunk's end, and every 251st byte.
+    let mut cuts: Vec<usize> = (chunks.iter())
+        .flat_map(|&(end, _)| [end - 1, end, end + 1])
+        .chain((1..bytes.len()).step_by(251))
+        .chain([bytes.len() - 1])
+        .collect();
+    cuts.sort_unstable();
+    cuts.dedup();
+    let mut previous = 0;
+    for &cut in &cuts {
+        let n = kept(&bytes[..cut], all);
+        assert!(
+            n >= previous,
+            "cut at {cut}: {n} messages kept, {previous} at an earlier cut"
+        );
+        // Exactly the messages of the chunks that end by the cut.
+        let complete: u64 = chunks.iter().filter(|c| c.0 <= cut).map(|c| c.1).sum();
+        assert_eq!(n, complete, "cut at {cut}");
+        previous = n;
+    }
+    assert_eq!(kept(&bytes[..bytes.len() - 1], all), all);
+    let whole = read("whole.mcap", &bytes).unwrap();
+    assert_eq!(whole.truncated, None);
+    assert_eq!(whole.duration, result.duration);
+    // Cut after the first chunks: the mission up to there (the truth, written second here, is
+    // in the first chunk, so the clock still ends at the mission's end).
+    let (end, _) = chunks[chunks.len() / 2];
+    let m = read("half.mcap", &bytes[..end]).unwrap();
+    let t = m.truncated.expect("cut short");
+    assert_eq!((t.complete_bytes, t.bytes), (end, end));
+    let statements = m.robots[0].log.len();
+    assert!(statements > 0 && statements < result.robots[0].log.len());
+    assert!(m.robots[0]
+        .log
+        .statements()
+        .iter()
+        .all(|s| s.time.0 <= m.duration));
+}
+
+#[test]
+fn log_times_from_the_epoch_and_from_zero_read_the_same() {
+    let (_, messages) = messages(|_, t| Some(json!(t)));
+    let old = read("old.mcap", &mcap_with(&messages, 0, None)).unwrap();
+    let epoch = mdl_agents::recording::LOG_TIME_EPOCH_NS;
+    let new = read("new.mcap", &mcap_with(&messages, epoch, None)).unwrap();
+    assert!(old.duration > 10.0);
+    assert_eq!(old.duration, new.duration);
+    assert_eq!(old.robots[0].log, new.robots[0].log);
 }
