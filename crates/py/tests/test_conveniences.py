@@ -72,7 +72,15 @@ def interrupt_child(tmp_path, body: str):
     returns (the next line, seconds until it came, the rest of the output)."""
     script = tmp_path / "interrupt.py"
     script.write_text(textwrap.dedent(body))
-    child = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    # The child takes Ctrl-C as a terminal would give it, even when this test runs where SIGINT
+    # is ignored (a background job of a shell without job control): Python installs its
+    # KeyboardInterrupt handler only if SIGINT is not ignored when it starts.
+    child = subprocess.Popen(
+        [sys.executable, str(script)],
+        stdout=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     assert child.stdout.readline().strip() == "running"
     time.sleep(1.0)
     sent = time.monotonic()

@@ -198,7 +198,15 @@ def test_ctrl_c_during_a_ray_sweep_raises_with_the_finished_rows(tmp_path):
         except mdlsim.SweepInterrupted as e:
             print(json.dumps({{"rows": len(e.rows), "missing": e.missing}}))
     """))
-    child = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    # The child takes Ctrl-C as a terminal would give it, even when this test runs where SIGINT
+    # is ignored (a background job of a shell without job control): Python installs its
+    # KeyboardInterrupt handler only if SIGINT is not ignored when it starts.
+    child = subprocess.Popen(
+        [sys.executable, str(script)],
+        stdout=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     # Interrupt once the tasks run (the child's Ray instance is up).
     deadline = time.monotonic() + 120
     while not task_processes() and time.monotonic() < deadline:
