@@ -15,7 +15,8 @@ use wasm_bindgen_futures::JsFuture;
 use web_sys::{ErrorEvent, MessageEvent, Worker};
 
 use super::remote::{self, PostedRun};
-use super::{Arrival, LoadRequest, PendingLoad, ViewerApp};
+use super::requests::{Arrival, PendingLoad};
+use super::{LoadRequest, ViewerApp};
 use crate::mission::{Mission, RunControl};
 
 /// A JavaScript error as text.
