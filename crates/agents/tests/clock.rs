@@ -123,11 +123,13 @@ fn map_lags(events: &[RadioEvent], min_bytes: usize, end_us: u64) -> Vec<(usize,
 }
 
 #[test]
-fn a_low_bandwidth_makes_the_map_exchange_lag_more_and_more() {
+fn a_low_bandwidth_delays_each_map_by_its_own_airtime_only() {
     // A map of experiment two's 100 × 100 grid grows to tens of kilobytes as it fills. At 1000
-    // bytes a second its airtime soon exceeds the 10 s exchange period, so every broadcast waits
-    // for the ones before it: each map arrives at least its own airtime late, and the last ones
-    // far later than the first.
+    // bytes a second its airtime soon exceeds the 10 s exchange period. A robot whose transmitter
+    // is still busy skips the exchange instead of queueing another map behind the last (which
+    // made each map later than the one before, and the queue grow with the mission): so each map
+    // arrives its own airtime and the latency after it was sent, and is heard at the receiver's
+    // next exchange.
     for seed in 0..3 {
         let mut s = Scenario::paper_experiment_two(2, 1.0, 0.1, "linear", seed);
         s.radio.bandwidth = 1000.0;
@@ -142,16 +144,22 @@ fn a_low_bandwidth_makes_the_map_exchange_lag_more_and_more() {
             "seed {seed}: {} maps delivered",
             lags.len()
         );
+        let mut longer_than_the_period = 0;
         for &(bytes, lag) in &lags {
+            let airtime = bytes as f64 / 1000.0;
+            longer_than_the_period += usize::from(airtime > s.team.exchange_period);
+            // Robots hear at their exchanges: the first one after the map arrived.
+            let period = s.team.exchange_period;
+            let heard_by = ((airtime + s.radio.latency) / period).ceil() * period;
             assert!(
-                lag >= bytes as f64 / 1000.0,
-                "seed {seed}: a {bytes}-byte map arrived {lag} s after it was sent"
+                lag >= airtime && lag <= heard_by + 1e-6,
+                "seed {seed}: a {bytes}-byte map ({airtime} s on the air) was heard {lag} s after \
+                 it was sent"
             );
         }
-        let (first, last) = (lags[0].1, lags[lags.len() - 1].1);
         assert!(
-            last > first + s.team.exchange_period,
-            "seed {seed}: first map {first:.1} s late, last {last:.1} s"
+            longer_than_the_period > 0,
+            "seed {seed}: every map was short"
         );
         // The default radio (125 000 bytes/s) puts a map on the air for a fifth of a second at
         // most, so every map is there for the receiver's next exchange, one period later.

@@ -243,3 +243,45 @@ fn faults_that_took_effect_are_reported_with_their_instants() {
     let old: MissionResult = serde_json::from_value(json).unwrap();
     assert!(old.faults.is_empty() && old.robots.iter().all(|x| x.died_at.is_none()));
 }
+
+#[test]
+fn a_robot_does_not_broadcast_while_its_last_map_is_still_on_the_air() {
+    // At 1,000 bytes a second a robot's map (experiment two, 10⁴ cells) takes longer to send than
+    // the 10 s exchange period. Broadcasting every period would queue map behind map, each staler
+    // than the last, and the queue (held in memory) would grow with the mission; a robot instead
+    // waits for its transmitter. So a robot's sends never overlap: each map send starts after the
+    // airtime of the one before.
+    let mut s = Scenario::paper_experiment_two(2, 2.0, 0.25, "linear", 0);
+    s.radio.bandwidth = 1_000.0;
+    s.time_limit = 600.0;
+    let r = run(&s).unwrap();
+    let mut overlapping = 0;
+    let mut long_maps = 0;
+    for robot in 0..2u32 {
+        let mut busy_until = 0u64;
+        let mut batch_at = None;
+        for e in r.radio_events.iter().filter(|e| e.from == robot) {
+            if let RadioEventKind::Sent { bytes, .. } = e.kind {
+                // The closing round sends at the mission's end, when nothing is transmitted any
+                // more (its copies are heard at once).
+                if e.at_us >= micros(r.duration) {
+                    continue;
+                }
+                // What one exchange sends (the map, then any tunnels and notes) goes out as one
+                // batch: only a later send must wait for the transmitter.
+                if batch_at != Some(e.at_us) && e.at_us < busy_until {
+                    overlapping += 1;
+                }
+                batch_at = Some(e.at_us);
+                let airtime = micros(bytes as f64 / s.radio.bandwidth);
+                long_maps += usize::from(airtime > micros(s.team.exchange_period));
+                busy_until = busy_until.max(e.at_us) + airtime;
+            }
+        }
+    }
+    assert!(long_maps > 0, "no map took longer than the period to send");
+    assert_eq!(
+        overlapping, 0,
+        "a send started while an earlier one was on the air"
+    );
+}

@@ -186,6 +186,12 @@ impl RobotIo<'_> {
         self.sim.send(self.robot, to, payload);
     }
 
+    /// Whether this robot's transmitter is still sending what it was given earlier (airtime at
+    /// the radio's bandwidth): what a robot knows of its own radio.
+    pub fn transmitting(&self) -> bool {
+        self.sim.transmitting(self.robot)
+    }
+
     /// Messages delivered by now, oldest first.
     pub fn receive(&mut self) -> Vec<Message> {
         self.sim.receive(self.robot)

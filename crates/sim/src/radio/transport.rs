@@ -157,6 +157,12 @@ impl Radio {
         seq
     }
 
+    /// Until when `from`'s transmitter is busy with what it was given, microseconds (0 when it
+    /// never sent): what a robot knows of its own radio.
+    pub fn transmitting_until(&self, from: u32) -> u64 {
+        self.free_at.get(&from).copied().unwrap_or(0)
+    }
+
     /// Puts `bytes` on `from`'s transmitter at `now` (after whatever it is still sending) and
     /// returns when the copies arrive: the airtime, then the latency, and never at `now` itself.
     fn transmit(&mut self, now: u64, from: u32, bytes: usize) -> u64 {

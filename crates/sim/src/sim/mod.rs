@@ -479,6 +479,11 @@ impl Sim {
         duration_micros(secs.max(MIN_COMMAND_SECONDS))
     }
 
+    /// Whether `robot`'s transmitter is still sending what it was given before now.
+    pub(crate) fn transmitting(&self, robot: RobotId) -> bool {
+        self.radio.transmitting_until(robot.0) > self.now
+    }
+
     pub(crate) fn send(&mut self, robot: RobotId, to: Destination, payload: Vec<u8>) {
         if !self.robots[robot.0 as usize].alive {
             return;
