@@ -18,7 +18,6 @@ mod support;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::OnceLock;
 
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
@@ -29,7 +28,7 @@ use mdl_sim::TruePose;
 use mdl_viewer::app::{figure_differences, Collected, CoverageRow, FigureCollector};
 use mdl_viewer::{Mission, ViewerApp};
 use serde_json::Value;
-use support::shown;
+use support::{mdlsim, shown};
 
 /// The scenarios, as `tests/data/<name>.toml`.
 const SCENARIOS: [&str; 5] = ["terrain", "moving", "three", "kill", "smoothing"];
@@ -45,34 +44,6 @@ fn seed_of(file: &Path) -> u64 {
     mdl_agents::Scenario::load(file.to_str().expect("a UTF-8 path"))
         .expect("the scenario loads")
         .seed
-}
-
-/// The `mdlsim` binary of this workspace, built by cargo for this test's profile (once per test
-/// process; cargo rebuilds only what changed).
-fn mdlsim() -> &'static Path {
-    static BIN: OnceLock<PathBuf> = OnceLock::new();
-    BIN.get_or_init(|| {
-        let mut cargo = Command::new(env!("CARGO"));
-        cargo
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .args(["build", "-p", "mdlsim", "--bin", "mdlsim"])
-            .arg("--message-format=json-render-diagnostics");
-        if !cfg!(debug_assertions) {
-            cargo.arg("--release");
-        }
-        let out = cargo.output().expect("cargo runs");
-        assert!(
-            out.status.success(),
-            "cargo could not build mdlsim:\n{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .filter_map(|line| serde_json::from_str::<Value>(line).ok())
-            .filter(|m| m["reason"] == "compiler-artifact" && m["target"]["name"] == "mdlsim")
-            .find_map(|m| m["executable"].as_str().map(PathBuf::from))
-            .expect("cargo names the mdlsim executable it built")
-    })
 }
 
 /// Runs `mdlsim run <file> --seed <seed>` with `args`; returns its standard output.

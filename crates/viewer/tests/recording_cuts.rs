@@ -3,34 +3,12 @@
 //! fall as the cut moves later, every cut after the first chunk opens as a mission that says it
 //! was truncated, and the whole file keeps every message.
 
-use std::path::{Path, PathBuf};
+mod support;
+
+use std::path::Path;
 use std::process::Command;
 
-use serde_json::Value;
-
-/// The `mdlsim` binary, built as this test is built (as `one_truth.rs` does).
-fn mdlsim() -> PathBuf {
-    let mut cargo = Command::new(env!("CARGO"));
-    cargo
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["build", "-p", "mdlsim", "--bin", "mdlsim"])
-        .arg("--message-format=json-render-diagnostics");
-    if !cfg!(debug_assertions) {
-        cargo.arg("--release");
-    }
-    let out = cargo.output().expect("cargo runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .filter_map(|line| serde_json::from_str::<Value>(line).ok())
-        .filter(|m| m["reason"] == "compiler-artifact" && m["target"]["name"] == "mdlsim")
-        .find_map(|m| m["executable"].as_str().map(PathBuf::from))
-        .expect("cargo names the mdlsim executable it built")
-}
+use support::mdlsim;
 
 fn record(bin: &Path, preset: &str) -> Vec<u8> {
     let dir = std::env::temp_dir().join(format!("mdl-viewer-cuts-{}", std::process::id()));
@@ -63,7 +41,7 @@ fn chunk_ends(bytes: &[u8]) -> Vec<usize> {
 
 #[test]
 fn a_recording_cut_anywhere_opens_up_to_its_last_complete_chunk() {
-    let bytes = record(&mdlsim(), "exp2-2robots-full");
+    let bytes = record(mdlsim(), "exp2-2robots-full");
     let all = mcap::MessageStream::new(&bytes).unwrap().count() as u64;
     let ends = chunk_ends(&bytes);
     assert!(ends.len() >= 4, "{} chunks", ends.len());
