@@ -48,6 +48,33 @@ fn closed_polyline(outline: &[[f64; 2]]) -> ColliderBuilder {
     ColliderBuilder::polyline(vertices, Some(indices))
 }
 
+/// The colliders a bundle of rays can hit ([`Physics::ray_scope`]). A ray cast here gives what
+/// [`Physics::cast_ray`] gives, bit for bit, as long as it stays within the scope's square: the
+/// same shapes, each cast the same way, the nearest hit kept, and one exactly at `max` dropped as
+/// the query pipeline drops it. The broad phase only prunes; gathering once spares every ray a
+/// walk down the tree of every collider.
+pub(crate) struct RayScope<'a> {
+    parts: Vec<(&'a Pose, &'a dyn Shape)>,
+}
+
+impl RayScope<'_> {
+    /// As [`Physics::cast_ray`].
+    pub(crate) fn cast_ray(&self, from: (f64, f64), dir: (f64, f64), max: f64) -> Option<f64> {
+        let ray = Ray::new(Vector::new(from.0, from.1), Vector::new(dir.0, dir.1));
+        let mut best = max;
+        let mut hit = false;
+        for (pose, shape) in &self.parts {
+            if let Some(t) = shape.cast_ray(pose, &ray, best, true) {
+                if t < best || !hit {
+                    best = t;
+                    hit = true;
+                }
+            }
+        }
+        (hit && best < max).then_some(best)
+    }
+}
+
 impl Physics {
     /// `walls` are axis-aligned boxes `[x0, y0, x1, y1]`, `obstacles` closed outlines, `moving` the
     /// outlines of moving obstacles in their local frame, `robots` the discs `(x, y, radius)`.
@@ -196,6 +223,35 @@ impl Physics {
             .map(|(_, toi)| toi)
     }
 
+    /// Everything a ray from within `reach` of `centre` can hit within `reach` of it, gathered
+    /// once for many rays (a sonar ring's): the colliders `cast_ray` would test, filtered alike,
+    /// whose broad-phase boxes meet the square of half-side `reach` about `centre`.
+    pub(crate) fn ray_scope(
+        &self,
+        centre: (f64, f64),
+        reach: f64,
+        hits: Hits,
+        except_robot: Option<usize>,
+    ) -> RayScope<'_> {
+        let aabb = Aabb::new(
+            Vector::new(centre.0 - reach, centre.1 - reach),
+            Vector::new(centre.0 + reach, centre.1 + reach),
+        );
+        let handles: Vec<ColliderHandle> = self
+            .query(hits, except_robot)
+            .intersect_aabb_conservative(aabb)
+            .map(|(h, _)| h)
+            .collect();
+        let parts = handles
+            .into_iter()
+            .map(|h| {
+                let co = &self.colliders[h];
+                (co.position(), co.shape())
+            })
+            .collect();
+        RayScope { parts }
+    }
+
     /// How far the disc of `radius` at `from` can travel along the unit direction `dir` (at most
     /// `max`) before it comes within `skin` of anything but itself; `None` if nothing is in the way.
     pub(crate) fn cast_disc(
@@ -328,6 +384,47 @@ mod tests {
             [40.0, 60.0],
         ];
         Physics::new(&walls, &[u], &[], &[(20.0, 20.0, 5.0), (80.0, 20.0, 5.0)])
+    }
+
+    #[test]
+    fn a_ray_scope_casts_exactly_as_the_query_pipeline() {
+        // Rays from about robot 0 and about the U, in every direction, at several ranges (some
+        // ending short of everything, some exactly on a surface), with and without robots.
+        let p = scene();
+        let mut rng = crate::rng::StreamRng::new(7, 0, crate::rng::Stream::Program);
+        let mut hits = 0;
+        for (centre, caster) in [((20.0, 20.0), Some(0)), ((50.0, 52.0), None)] {
+            for kind in [Hits::Everything, Hits::Scenery] {
+                for max in [3.0, 10.0, 25.0, 30.0, 55.0] {
+                    let scope = p.ray_scope(centre, max + 2.0, kind, caster);
+                    for _ in 0..200 {
+                        let from = (
+                            centre.0 + 4.0 * (rng.next_f64() - 0.5),
+                            centre.1 + 4.0 * (rng.next_f64() - 0.5),
+                        );
+                        let a = std::f64::consts::TAU * rng.next_f64();
+                        let dir = (math::cos(a), math::sin(a));
+                        let want = p.cast_ray(from, dir, max, kind, caster);
+                        let got = scope.cast_ray(from, dir, max);
+                        assert_eq!(
+                            got.map(f64::to_bits),
+                            want.map(f64::to_bits),
+                            "from {from:?} at {a} rad, max {max}"
+                        );
+                        hits += usize::from(want.is_some());
+                    }
+                }
+            }
+        }
+        // Straight at robot 1's surface, 55 away: a hit exactly at the limit is no hit, as the
+        // pipeline has it.
+        let scope = p.ray_scope((20.0, 20.0), 60.0, Hits::Everything, Some(0));
+        assert_eq!(scope.cast_ray((20.0, 20.0), (1.0, 0.0), 55.0), None);
+        assert_eq!(
+            p.cast_ray((20.0, 20.0), (1.0, 0.0), 55.0, Hits::Everything, Some(0)),
+            None
+        );
+        assert!(hits > 1000, "{hits} of 4000 rays hit");
     }
 
     #[test]

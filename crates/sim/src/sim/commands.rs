@@ -205,6 +205,14 @@ fn sense(
                 }
                 _ => Vec::with_capacity(cfg.sonars.len()),
             };
+            // Every ray of the ring starts within the mounts' offsets of the body's centre and
+            // ends within its range: one gathering of what they can hit serves them all.
+            let reach = cfg
+                .sonars
+                .iter()
+                .map(|m| math::hypot(m.offset_x, m.offset_y) + m.max_range)
+                .fold(0.0, f64::max);
+            let scope = physics.ray_scope((r.x, r.y), reach, Hits::Everything, Some(i));
             for m in &cfg.sonars {
                 let (p, axis) = mount_pose(m.offset_x, m.offset_y, m.heading);
                 let half = m.beam_width / 2.0;
@@ -212,7 +220,7 @@ fn sense(
                     .filter_map(|k| {
                         let a = axis - half + m.beam_width * k as f64 / (SONAR_RAYS - 1) as f64;
                         let (s, c) = math::sin_cos(a);
-                        physics.cast_ray(p, (c, s), m.max_range, Hits::Everything, Some(i))
+                        scope.cast_ray(p, (c, s), m.max_range)
                     })
                     .min_by(f64::total_cmp);
                 // One draw per mount whether or not it echoes: the stream stays aligned.
