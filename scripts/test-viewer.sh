@@ -256,10 +256,14 @@ fi
 profile=$(mktemp -d)
 scratch+=("$profile")
 web="$out/viewer-wasm.png"
+# Virtual time does not wait for the mission worker, which runs in real time beside the page's
+# virtual clock: the screenshot could catch the page still waiting (it did, once in three runs).
+# So here the page runs the mission on its own thread (`worker=0`), as it did before the worker;
+# (c) below runs missions in the worker, in real time, until the page reports.
 timeout 300 "$browser" --headless --no-sandbox --disable-gpu --enable-unsafe-swiftshader \
   --disable-quic --no-first-run --disable-background-networking --disable-component-update \
   --disable-sync --user-data-dir="$profile" --window-size="$width,$height" \
-  --virtual-time-budget=30000 --screenshot="$web" "http://127.0.0.1:$port/index.html#$preset" \
+  --virtual-time-budget=30000 --screenshot="$web" "http://127.0.0.1:$port/index.html?worker=0#$preset" \
   >"$out/chromium.log" 2>&1 || { cat "$out/chromium.log" >&2; exit 1; }
 check_picture "$web" "web screenshot"
 took "headless Chromium and screenshot"
