@@ -237,14 +237,12 @@ impl Physics {
             Vector::new(centre.0 - reach, centre.1 - reach),
             Vector::new(centre.0 + reach, centre.1 + reach),
         );
-        let handles: Vec<ColliderHandle> = self
+        // The pipeline lends its colliders only for its own life; the scope takes them from the
+        // set itself, by handle.
+        let parts = self
             .query(hits, except_robot)
             .intersect_aabb_conservative(aabb)
-            .map(|(h, _)| h)
-            .collect();
-        let parts = handles
-            .into_iter()
-            .map(|h| {
+            .map(|(h, _)| {
                 let co = &self.colliders[h];
                 (co.position(), co.shape())
             })

@@ -406,16 +406,17 @@ impl<'a> Mission<'a> {
             let outgoing = if record.finished {
                 // What its program said before it finished still goes out.
                 agent.queued_notes()
-            } else if self.sim.io(id(i)).transmitting() {
-                // Its last broadcast is still going out (a map that takes longer to send than the
-                // exchange period at the radio's bandwidth). A new one would queue behind it,
-                // stale before it left, and the queue would grow with the mission: it broadcasts
-                // at the first exchange its transmitter is free.
-                agent.fuse_decoded(&self.decoded);
-                Vec::new()
             } else {
                 agent.fuse_decoded(&self.decoded);
-                agent.share(now)
+                if self.sim.io(id(i)).transmitting() {
+                    // Its last broadcast is still going out (a map that takes longer to send than
+                    // the exchange period at the radio's bandwidth). A new one would queue behind
+                    // it, stale before it left, and the queue would grow with the mission: it
+                    // broadcasts at the first exchange its transmitter is free.
+                    Vec::new()
+                } else {
+                    agent.share(now)
+                }
             };
             for (to, bytes) in outgoing {
                 self.sim.io(id(i)).send(to, bytes);

@@ -316,24 +316,39 @@ impl ViewerApp {
         }
         #[cfg(target_arch = "wasm32")]
         {
-            // Browsers read files asynchronously: the request comes back through a channel.
-            let (tx, rx) = mpsc::channel();
-            self.pending = Some(PendingLoad {
-                source: name.clone(),
-                result: rx,
-                control: None,
-                _running: None,
-            });
-            self.status = Ok(format!("Reading {name}…"));
-            let ctx = ctx.clone();
-            wasm_bindgen_futures::spawn_local(async move {
-                let result = match file.bytes_async().await {
+            // Browsers read files asynchronously.
+            let status = format!("Reading {name}…");
+            self.in_browser_task(ctx, name.clone(), status, async move {
+                match file.bytes_async().await {
                     Ok(bytes) => LoadRequest::for_file(&name, bytes).map(Arrival::Request),
                     Err(e) => Err(format!("cannot read {name}: {e}")),
-                };
-                let _ = tx.send(result);
-                ctx.request_repaint();
+                }
             });
         }
+    }
+
+    /// Waits for `task` (a file read, a fetch) in a browser task: meanwhile the source bar shows
+    /// `status` and Cancel, and a frame takes what it comes to as it takes a finished mission.
+    #[cfg(target_arch = "wasm32")]
+    pub(super) fn in_browser_task(
+        &mut self,
+        ctx: &egui::Context,
+        source: String,
+        status: String,
+        task: impl std::future::Future<Output = Result<Arrival, String>> + 'static,
+    ) {
+        let (tx, rx) = mpsc::channel();
+        self.pending = Some(PendingLoad {
+            source,
+            result: rx,
+            control: None,
+            _running: None,
+        });
+        self.status = Ok(status);
+        let ctx = ctx.clone();
+        wasm_bindgen_futures::spawn_local(async move {
+            let _ = tx.send(task.await);
+            ctx.request_repaint();
+        });
     }
 }

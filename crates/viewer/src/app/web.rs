@@ -15,7 +15,7 @@ use wasm_bindgen_futures::JsFuture;
 use web_sys::{ErrorEvent, MessageEvent, Worker};
 
 use super::remote::{self, PostedRun};
-use super::requests::{Arrival, PendingLoad};
+use super::requests::Arrival;
 use super::{LoadRequest, ViewerApp};
 use crate::mission::{Mission, RunControl};
 
@@ -172,19 +172,11 @@ impl ViewerApp {
     /// source bar shows the fetch under way (Cancel stops waiting for it); a failed fetch shows
     /// its error.
     pub fn fetch(&mut self, ctx: &egui::Context, url: &str, recording: bool) {
-        let (tx, rx) = std::sync::mpsc::channel();
         self.request_superseded();
-        self.pending = Some(PendingLoad {
-            source: url.to_string(),
-            result: rx,
-            control: None,
-            _running: None,
-        });
-        self.status = Ok(format!("Fetching {url}…"));
+        let status = format!("Fetching {url}…");
         let url = url.to_string();
-        let ctx = ctx.clone();
-        wasm_bindgen_futures::spawn_local(async move {
-            let result = fetch_bytes(&url).await.and_then(|bytes| {
+        self.in_browser_task(ctx, url.clone(), status, async move {
+            fetch_bytes(&url).await.and_then(|bytes| {
                 Ok(Arrival::Request(if recording {
                     LoadRequest::Recording {
                         source: url.clone(),
@@ -197,9 +189,7 @@ impl ViewerApp {
                             .map_err(|_| format!("{url} is not UTF-8 text, so not a scenario"))?,
                     }
                 }))
-            });
-            let _ = tx.send(result);
-            ctx.request_repaint();
+            })
         });
     }
 
